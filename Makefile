@@ -1,0 +1,36 @@
+# One command each: `make demo` (set up + one full episode) and `make test` (set up + tests).
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup demo test test-all lint bench clean
+
+$(STAMP): pyproject.toml
+	@# Open3D needs libusb at import time; install it when we can (root, apt), else say so.
+	@$(PY) -c "import ctypes.util,sys; sys.exit(0 if ctypes.util.find_library('usb-1.0') else 1)" \
+	  || (command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ] && apt-get install -y -q libusb-1.0-0 >/dev/null) \
+	  || echo "warning: libusb-1.0 is missing (Open3D needs it): install the libusb-1.0-0 package"
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q torch==2.13.0
+	$(BIN)/pip install -q -e ".[dev]"
+	@touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/relafford run "open the microwave door" --seed 0
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q
+
+test-all: $(STAMP)
+	$(BIN)/python -m pytest -q -m "slow or not slow"
+
+lint: $(STAMP)
+	$(BIN)/ruff check relafford_drake tests diagrams
+	$(BIN)/ruff format --check relafford_drake tests diagrams
+
+clean:
+	rm -rf $(VENV) .pytest_cache

@@ -1,0 +1,48 @@
+"""Named errors a user can cause. The CLI prints one line for each and exits with code 2."""
+
+from __future__ import annotations
+
+
+class RelaffordError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class InstructionError(RelaffordError):
+    """The instruction is empty, unmatchable, or not a manipulation request.
+
+    ``candidates`` lists the nearest relations ("microwave: door handle / body") when known.
+    """
+
+    def __init__(self, message: str, candidates: tuple[str, ...] = ()):
+        if candidates:
+            message = f"{message} (nearest: {', '.join(candidates)})"
+        super().__init__(message)
+        self.candidates = tuple(candidates)
+
+
+class UnknownObjectError(RelaffordError):
+    """An object category, scenario or model path that the station cannot build."""
+
+
+class ModelLoadError(RelaffordError):
+    """A model file (URDF/SDF/mesh) that cannot be read or simulated."""
+
+
+class KnowledgeBaseError(RelaffordError):
+    """The knowledge-base data file is malformed; the message names the entry."""
+
+
+class ReasonerError(RelaffordError):
+    """A reasoner failed (e.g. a dead LLM endpoint) and no fallback was allowed."""
+
+
+class PerceptionError(RelaffordError):
+    """A part could not be segmented or localised in the camera images."""
+
+
+class UnreachablePoseError(RelaffordError):
+    """Inverse kinematics found no joint configuration for a required end-effector pose."""
+
+
+class TrackingLostError(RelaffordError):
+    """The tracker lost the anchor part for longer than allowed."""

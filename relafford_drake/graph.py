@@ -1,0 +1,281 @@
+"""Value types of the relational 6D affordance graph (RelAfford6D §3).
+
+Plain frozen dataclasses that cross module and port boundaries: the knowledge base produces
+:class:`KinematicRelation` and :class:`Topology`, perception produces :class:`PartObservation`
+and :class:`RelationalGraph`, the tracker :class:`TrackedPoses`, the replanner
+:class:`ManifoldPlan`, and an episode ends in an :class:`EpisodeResult`. No Drake systems live
+here; poses are ``pydrake.math.RigidTransform`` in monogram notation (``X_WP``: pose of the
+primary part P in world W; ``X_WA``: anchor A; ``X_WE``: end effector E).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+
+class JointType(str, enum.Enum):
+    """The kinematic edge between primary and anchor."""
+
+    REVOLUTE = "revolute"
+    PRISMATIC = "prismatic"
+    HELICAL = "helical"
+
+
+class Action(str, enum.Enum):
+    """Action tokens of the knowledge base: how the primary is driven along its joint."""
+
+    PULL = "pull"
+    PUSH = "push"
+    ROTATE = "rotate"
+    LIFT = "lift"
+    PRESS = "press"
+    SLIDE = "slide"
+    TWIST = "twist"
+
+
+class Direction(str, enum.Enum):
+    """Whether the instruction opens (increases the joint coordinate) or closes it."""
+
+    OPEN = "open"
+    CLOSE = "close"
+
+
+class AxisRule(str, enum.Enum):
+    """How the joint axis is read off the two parts' poses and boxes (DESIGN.md §2)."""
+
+    FRONT_NORMAL = "front_normal"
+    FAR_EDGE_OF_FRONT = "far_edge_of_front"
+    SHARED_EDGE = "shared_edge"
+    OWN_AXIS = "own_axis"
+
+
+@dataclass(frozen=True)
+class KinematicRelation:
+    """One entry (primary part, anchor part, action token) of the knowledge base K."""
+
+    category: str
+    primary: str
+    anchor: str
+    action: Action
+    joint: JointType
+    axis_rule: AxisRule
+    # Default joint targets (rad for revolute/helical, m for prismatic), measured from closed.
+    open_target: float
+    close_target: float = 0.0
+    # Words that name this category or part in instructions ("fridge", "tap").
+    synonyms: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Topology:
+    """The relational topology the reasoner outputs for one instruction.
+
+    ``q_target`` is the *change* of the joint coordinate the motion should achieve, signed in
+    the opening sense (positive opens); a close instruction has a negative ``q_target``.
+    """
+
+    category: str
+    primary: str
+    anchor: str
+    action: Action
+    joint: JointType
+    axis_rule: AxisRule
+    direction: Direction
+    q_target: float
+    # Where the topology came from ("rules", "smollm", ...) and its confidence in [0, 1].
+    source: str = "rules"
+    confidence: float = 1.0
+
+    def to_dict(self) -> dict:
+        return {
+            "category": self.category,
+            "primary": self.primary,
+            "anchor": self.anchor,
+            "action": self.action.value,
+            "joint": self.joint.value,
+            "axis_rule": self.axis_rule.value,
+            "direction": self.direction.value,
+            "q_target": self.q_target,
+            "source": self.source,
+            "confidence": self.confidence,
+        }
+
+
+@dataclass(frozen=True)
+class OrientedBox:
+    """An oriented bounding box: ``X_WB`` (centre and axes) and full ``extents`` along B's axes."""
+
+    X_WB: RigidTransform
+    extents: np.ndarray
+
+
+@dataclass(frozen=True)
+class PartObservation:
+    """One part as perceived: its SE(3) pose, its box and the world-frame points it came from."""
+
+    name: str
+    X_WP: RigidTransform
+    box: OrientedBox
+    points_W: np.ndarray  # (N, 3)
+    # Unit vector along the part's longest visible dimension (e.g. a handle's bar), in W.
+    long_axis_W: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
+
+
+@dataclass(frozen=True)
+class ScrewAxis:
+    """A joint axis expressed in the anchor frame A.
+
+    Revolute: unit direction ``u_A`` through point ``p_A`` (pitch 0). Prismatic: unit direction
+    ``u_A`` (``p_A`` unused). Helical: ``u_A``, ``p_A`` and ``pitch`` (m per rad).
+    The sign of ``u_A`` is chosen so that a positive joint coordinate opens.
+    """
+
+    joint: JointType
+    u_A: np.ndarray
+    p_A: np.ndarray
+    pitch: float = 0.0
+
+
+@dataclass(frozen=True)
+class RelationalGraph:
+    """Ψ: the topology instantiated with metric poses of its two parts and the joint axis."""
+
+    topology: Topology
+    primary: PartObservation
+    anchor: PartObservation
+    axis: ScrewAxis
+    # Grasp target of the end effector at the primary part, in W.
+    X_WG: RigidTransform
+    time: float = 0.0
+
+
+@dataclass(frozen=True)
+class TrackedPoses:
+    """Live part poses from the tracker at ``time``; ``*_visible`` tells what vision saw."""
+
+    time: float
+    X_WP: RigidTransform
+    X_WA: RigidTransform
+    primary_visible: bool
+    anchor_visible: bool
+    # ICP inlier RMSE of the anchor registration (m); inf when not registered.
+    anchor_rmse: float = float("inf")
+
+
+@dataclass(frozen=True)
+class ManifoldPlan:
+    """An instantiated constraint manifold M_a(q) over [0, q_goal] (DESIGN.md §2).
+
+    ``X_WA`` is the anchor pose it was built from, ``X_WE0`` the end-effector pose at q = 0 of
+    this plan, ``q_offset`` the joint coordinate already achieved before this plan began, and
+    ``version`` increases with every replan.
+    """
+
+    X_WA: RigidTransform
+    axis: ScrewAxis
+    X_WE0: RigidTransform
+    q_goal: float
+    q_offset: float
+    t_start: float
+    version: int
+
+
+class Phase(str, enum.Enum):
+    """Sequencer phases, in order."""
+
+    PERCEIVE = "perceive"
+    REACH = "reach"
+    GRASP = "grasp"
+    EXECUTE = "execute"
+    RELEASE = "release"
+    DONE = "done"
+    FAILED = "failed"
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """What one episode achieved, measured against the simulator's ground truth."""
+
+    instruction: str
+    seed: int
+    success: bool
+    joint_type: str
+    joint_delta: float
+    q_target: float
+    topology: dict
+    phases: list
+    replans: int
+    latency_ms: dict
+    failure_reason: str | None
+    robot: str = "panda"
+    category: str = ""
+    reached_target: bool = False
+    axis_error_deg: float | None = None
+    axis_distance_cm: float | None = None
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "instruction": self.instruction,
+            "seed": self.seed,
+            "robot": self.robot,
+            "category": self.category,
+            "success": self.success,
+            "reached_target": self.reached_target,
+            "joint_type": self.joint_type,
+            "joint_delta": self.joint_delta,
+            "q_target": self.q_target,
+            "topology": self.topology,
+            "phases": self.phases,
+            "replans": self.replans,
+            "latency_ms": self.latency_ms,
+            "axis_error_deg": self.axis_error_deg,
+            "axis_distance_cm": self.axis_distance_cm,
+            "sim_time_s": self.sim_time_s,
+            "wall_time_s": self.wall_time_s,
+            "failure_reason": self.failure_reason,
+        }
+
+
+@dataclass(frozen=True)
+class PerceptionState:
+    """Output of the PerceptionSystem: the graph once found, or why it could not be."""
+
+    graph: RelationalGraph | None = None
+    failure: str | None = None
+    attempts: int = 0
+
+
+@dataclass(frozen=True)
+class TrackerState:
+    """Output of the PoseTracker; ``poses`` is None until the first frame is registered."""
+
+    poses: TrackedPoses | None = None
+    # Grasp offset X_EP captured when the suction cup sealed (primary follows the hand).
+    X_EP: RigidTransform | None = None
+    # Time since which the anchor has not been seen (None while it is seen).
+    anchor_lost_since: float | None = None
+    lost: bool = False
+
+
+@dataclass(frozen=True)
+class ReplannerState:
+    """Output of the Replanner: the current manifold plan and how many replans happened."""
+
+    plan: ManifoldPlan | None = None
+    replans: int = 0
+
+
+@dataclass(frozen=True)
+class SequencerStatus:
+    """The sequencer's phase, when it began, the phase log and the failure reason."""
+
+    phase: Phase = Phase.PERCEIVE
+    t_phase: float = 0.0
+    log: tuple = ()
+    failure: str | None = None

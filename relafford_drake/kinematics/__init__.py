@@ -1,0 +1,1 @@
+"""SE(3) helpers, screw axes, constraint manifolds and axis rules (DESIGN.md §2)."""

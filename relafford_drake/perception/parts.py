@@ -1,0 +1,129 @@
+"""f_geo: metric SE(3) poses and boxes of parts from their masked point clouds.
+
+Objects stand on a horizontal table, so boxes are gravity-aligned: the footprint is the
+minimum-area rectangle of the points projected on the table plane (rotating calipers over the
+2-D convex hull), the height their vertical extent. A part's long axis is the principal
+direction of its points. The anchor frame A is its box frame with +x the outward normal of the
+vertical face the primary sits on and +z up, so axes expressed in A survive the anchor's motion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from scipy.spatial import ConvexHull, QhullError
+
+from relafford_drake.errors import PerceptionError
+from relafford_drake.graph import OrientedBox, PartObservation
+
+
+def min_area_rectangle(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Centre, extents (along the rectangle's axes) and yaw of the min-area enclosing rectangle."""
+    if len(xy) < 3:
+        raise PerceptionError("too few points for a footprint")
+    try:
+        hull = xy[ConvexHull(xy).vertices]
+    except QhullError as e:
+        raise PerceptionError(f"degenerate footprint: {e}") from e
+    best = None
+    for i in range(len(hull)):
+        edge = hull[(i + 1) % len(hull)] - hull[i]
+        yaw = np.arctan2(edge[1], edge[0])
+        c, s = np.cos(yaw), np.sin(yaw)
+        R = np.array([[c, s], [-s, c]])  # world → rectangle axes
+        local = hull @ R.T
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        area = float(np.prod(hi - lo))
+        if best is None or area < best[0]:
+            centre = R.T @ ((lo + hi) / 2.0)
+            best = (area, centre, hi - lo, yaw)
+    _, centre, extents, yaw = best
+    return centre, extents, yaw
+
+
+def gravity_aligned_box(points_W: np.ndarray, floor_z: float | None = None) -> OrientedBox:
+    """The yaw-only oriented box of ``points_W``; ``floor_z`` extends it down to the table."""
+    centre_xy, ext_xy, yaw = min_area_rectangle(points_W[:, :2])
+    z_lo = points_W[:, 2].min() if floor_z is None else min(floor_z, points_W[:, 2].min())
+    z_hi = points_W[:, 2].max()
+    R = RotationMatrix.MakeZRotation(yaw)
+    X_WB = RigidTransform(R, [centre_xy[0], centre_xy[1], (z_lo + z_hi) / 2.0])
+    return OrientedBox(X_WB=X_WB, extents=np.array([ext_xy[0], ext_xy[1], z_hi - z_lo]))
+
+
+def principal_axis(points_W: np.ndarray) -> np.ndarray:
+    """Unit direction of largest spread; sign fixed to point up (or along +x, +y if level)."""
+    centred = points_W - points_W.mean(axis=0)
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    a = vt[0]
+    for k in (2, 0, 1):
+        if abs(a[k]) > 1e-6:
+            return a if a[k] > 0 else -a
+    return a
+
+
+def observe_part(name: str, points_W: np.ndarray, min_points: int = 20) -> PartObservation:
+    """A part's pose (centroid, axes of its box), box and long axis from its points."""
+    if len(points_W) < min_points:
+        raise PerceptionError(
+            f"part {name!r} not found in the image ({len(points_W)} points; need {min_points})"
+        )
+    box = gravity_aligned_box(points_W)
+    X_WP = RigidTransform(box.X_WB.rotation(), points_W.mean(axis=0))
+    return PartObservation(
+        name=name, X_WP=X_WP, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
+    )
+
+
+def anchor_frame_facing(anchor_box: OrientedBox, primary_centre_W: np.ndarray) -> OrientedBox:
+    """Re-express the anchor box so +x is the outward normal of the vertical face nearest the
+    primary (in half-extent units) and +z is up."""
+    R = anchor_box.X_WB.rotation().matrix()
+    half = anchor_box.extents / 2.0
+    c_B = anchor_box.X_WB.inverse() @ primary_centre_W
+    scores = [c_B[0] / half[0], c_B[1] / half[1], -c_B[0] / half[0], -c_B[1] / half[1]]
+    k = int(np.argmax(scores))
+    x = [R[:, 0], R[:, 1], -R[:, 0], -R[:, 1]][k]
+    z = np.array([0.0, 0.0, 1.0])
+    y = np.cross(z, x)
+    extents = anchor_box.extents[[0, 1, 2]] if k in (0, 2) else anchor_box.extents[[1, 0, 2]]
+    X_WA = RigidTransform(RotationMatrix(np.column_stack([x, y, z])), anchor_box.X_WB.translation())
+    return OrientedBox(X_WB=X_WA, extents=extents.copy())
+
+
+def observe_anchor(
+    name: str, points_W: np.ndarray, primary: PartObservation, floor_z: float = 0.0,
+    min_points: int = 100,
+) -> PartObservation:
+    """The anchor part: gravity-aligned box down to the table, framed to face the primary."""
+    if len(points_W) < min_points:
+        raise PerceptionError(
+            f"anchor part {name!r} not found in the image ({len(points_W)} points)"
+        )
+    box = anchor_frame_facing(gravity_aligned_box(points_W, floor_z), primary.X_WP.translation())
+    return PartObservation(
+        name=name, X_WP=box.X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
+    )
+
+
+def grasp_pose(primary: PartObservation, approach_W: np.ndarray) -> RigidTransform:
+    """Suction grasp on the primary's outermost surface along ``approach_W`` (outward normal).
+
+    Frame G: z into the part (−approach), x along the part's long axis (sign as observed), at
+    the centre of the points on the part's front-most surface.
+    """
+    n = np.asarray(approach_W, float)
+    n /= np.linalg.norm(n)
+    pts = primary.points_W
+    height = pts @ n
+    front = np.percentile(height, 95.0)
+    face = pts[height >= front - 0.004]
+    c = face.mean(axis=0)
+    c = c + (front - c @ n) * n
+    z = -n
+    x = primary.long_axis_W - (primary.long_axis_W @ z) * z
+    if np.linalg.norm(x) < 1e-6:
+        x = np.cross(z, [0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return RigidTransform(RotationMatrix(np.column_stack([x, y, z])), c)

@@ -1,0 +1,56 @@
+"""Text-prompted part segmentation (f_sem of RelAfford6D), with a simulator stand-in.
+
+RelAfford6D prompts an open-vocabulary segmenter (SAM3) with part names. No such model ships
+with weights here, so :class:`LabelImageSegmenter` answers the same query from the simulator's
+label image: the station tells it which render labels belong to which named part, exactly the
+knowledge a trained segmenter would bring. Anything implementing :class:`PartSegmenter` (e.g. a
+wrapper around SAM3 on the RGB image) can replace it.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+
+class PartSegmenter(Protocol):
+    def mask(self, part: str, color: np.ndarray | None, label: np.ndarray | None) -> np.ndarray:
+        """Boolean (H, W) mask of ``part`` in the image."""
+
+
+def _words(name: str) -> set[str]:
+    return set(name.lower().replace("_", " ").split())
+
+
+class LabelImageSegmenter:
+    """Masks from a label image, for the part names of the scene (stand-in for SAM3).
+
+    A query matches a known part exactly, or else the part sharing the most words with it
+    ("handle" → "door handle"); a query that shares no word with any part matches nothing.
+    """
+
+    def __init__(self, part_labels: dict[str, tuple[int, ...]]):
+        self._labels = {k.lower(): tuple(v) for k, v in part_labels.items()}
+
+    @property
+    def parts(self) -> list[str]:
+        return sorted(self._labels)
+
+    def resolve(self, part: str) -> str | None:
+        key = part.lower().strip()
+        if key in self._labels:
+            return key
+        query = _words(key)
+        scored = [(len(query & _words(name)), name) for name in self._labels]
+        best = max(scored, default=(0, None))
+        return best[1] if best[0] > 0 else None
+
+    def mask(self, part: str, color: np.ndarray | None, label: np.ndarray | None) -> np.ndarray:
+        name = self.resolve(part)
+        if label is None:
+            raise ValueError("LabelImageSegmenter needs the label image")
+        label = np.asarray(label).reshape(label.shape[0], label.shape[1])
+        if name is None:
+            return np.zeros(label.shape, bool)
+        return np.isin(label, self._labels[name])

@@ -1,0 +1,1 @@
+"""Grasp IK, reaching motions and manifold (re)planning."""

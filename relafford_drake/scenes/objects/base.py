@@ -1,0 +1,112 @@
+"""What every articulated object generator returns, and the category registry.
+
+A generator takes a ``numpy.random.Generator`` and returns a :class:`GeneratedObject`: the SDF
+text, how it sits on the table, which link is which named part (the vocabulary of the simulated
+segmenter), and the ground-truth joint. Ground truth is for evaluation and scene building only;
+the pipeline never reads it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from relafford_drake.errors import UnknownObjectError
+from relafford_drake.graph import JointType
+
+
+@dataclass(frozen=True)
+class JointGroundTruth:
+    """The object's task joint, in the object's root-link frame O (evaluation only)."""
+
+    name: str
+    joint: JointType
+    axis_O: np.ndarray  # unit; positive coordinate opens
+    point_O: np.ndarray  # a point on the axis (revolute/helical)
+    lower: float
+    upper: float
+    damping: float
+    # Sign that maps the simulator's joint coordinate to "positive opens".
+    sign: float = 1.0
+
+
+@dataclass(frozen=True)
+class GeneratedObject:
+    """One generated (or loaded) articulated object, ready to add to the station."""
+
+    category: str
+    model_name: str
+    sdf: str
+    root_link: str
+    # Part name (the knowledge base's canonical names) -> link names that render as that part.
+    parts: dict[str, tuple[str, ...]]
+    primary: str
+    anchor: str
+    joint: JointGroundTruth
+    # Pose of the root link on the table, in world.
+    X_WO: RigidTransform
+    # The link the suction cup welds to and the nominal grasp frame G on it (z into the part,
+    # x along the part's long axis): the simulated suction cup engages near it.
+    grasp_link: str
+    X_LG: RigidTransform
+    # Initial joint coordinate (simulator convention).
+    q0: float = 0.0
+    # Weld the root link to the world instead of letting it rest on the table.
+    fixed_base: bool = False
+    params: dict = field(default_factory=dict)
+
+
+Generator = Callable[[np.random.Generator], GeneratedObject]
+_REGISTRY: dict[str, Generator] = {}
+
+
+def register(category: str):
+    """Decorator: register a generator under a category name."""
+
+    def wrap(fn: Generator) -> Generator:
+        _REGISTRY[category] = fn
+        return fn
+
+    return wrap
+
+
+def categories() -> list[str]:
+    return sorted(_REGISTRY)
+
+
+def generate(category: str, seed: int) -> GeneratedObject:
+    """The object of ``category`` for ``seed`` (same seed, same object)."""
+    key = category.strip().lower()
+    if key not in _REGISTRY:
+        raise UnknownObjectError(
+            f"unknown object {category!r}; known categories: {', '.join(categories())}"
+        )
+    return _REGISTRY[key](np.random.default_rng(seed))
+
+
+def place_facing_robot(
+    rng: np.random.Generator,
+    depth: float,
+    distance: tuple[float, float] = (0.55, 0.65),
+    lateral: tuple[float, float] = (-0.12, 0.12),
+    yaw_jitter: float = 0.2,
+    z: float = 0.0,
+) -> RigidTransform:
+    """A pose X_WO with the object's front (+x of O) facing the robot at the world origin.
+
+    The front face lands ``distance`` metres in front of the robot base; the object is rotated
+    by up to ``yaw_jitter`` rad about the vertical.
+    """
+    from pydrake.math import RollPitchYaw
+
+    front = rng.uniform(*distance)
+    y = rng.uniform(*lateral)
+    yaw = np.pi + rng.uniform(-yaw_jitter, yaw_jitter)
+    R = RollPitchYaw(0.0, 0.0, yaw)
+    # O's origin is the footprint centre; its front face is depth/2 along O's +x.
+    x_O = R.ToRotationMatrix().matrix()[:, 0].copy()
+    p = np.array([front, y, z]) - x_O * depth / 2.0
+    return RigidTransform(R, p)

@@ -1,0 +1,65 @@
+"""ManifoldTrajectorySource: X_WE desired(t) = M_a(q(t)) along the current plan."""
+
+from __future__ import annotations
+
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from relafford_drake.graph import JointType, ReplannerState
+from relafford_drake.kinematics.manifolds import manifold_pose, plan_coordinate, plan_duration
+
+
+class ManifoldTrajectorySource(LeafSystem):
+    """Min-jerk traversal of the plan's [0, q_goal]; ``progress`` = (q commanded, fraction).
+
+    .. pydrake_system::
+
+        name: ManifoldTrajectorySource
+        input_ports:
+        - manifold_plan
+        output_ports:
+        - X_WE_desired
+        - progress
+    """
+
+    def __init__(self, revolute_rate: float, prismatic_rate: float, min_duration: float = 1.0):
+        super().__init__()
+        self._rates = {
+            JointType.REVOLUTE: revolute_rate,
+            JointType.HELICAL: revolute_rate,
+            JointType.PRISMATIC: prismatic_rate,
+        }
+        self._min_duration = min_duration
+        self._plan = self.DeclareAbstractInputPort(
+            "manifold_plan", AbstractValue.Make(ReplannerState())
+        )
+        self.DeclareAbstractOutputPort(
+            "X_WE_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
+        )
+        self.DeclareVectorOutputPort("progress", 2, self._calc_progress)
+
+    def duration(self, plan) -> float:
+        return plan_duration(
+            plan.q_goal, plan.axis.joint, self._rates[plan.axis.joint], self._min_duration
+        )
+
+    def _q(self, context):
+        plan = self._plan.Eval(context).plan
+        if plan is None:
+            return None, 0.0, 0.0
+        T = self.duration(plan)
+        q = plan_coordinate(plan, context.get_time(), T)
+        fraction = min(1.0, max(0.0, (context.get_time() - plan.t_start) / T)) if T > 0 else 1.0
+        return plan, q, fraction
+
+    def _calc_pose(self, context, output) -> None:
+        plan, q, _ = self._q(context)
+        if plan is None:
+            output.set_value(RigidTransform())
+            return
+        output.set_value(manifold_pose(plan.X_WA, plan.axis, plan.X_WE0, q))
+
+    def _calc_progress(self, context, output: BasicVector) -> None:
+        plan, q, fraction = self._q(context)
+        output.SetFromVector([q + (plan.q_offset if plan else 0.0), fraction])

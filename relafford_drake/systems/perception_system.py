@@ -1,0 +1,92 @@
+"""PerceptionSystem: RGB-D + topology → relational graph Ψ (f_sem then f_geo)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
+
+from relafford_drake.errors import PerceptionError
+from relafford_drake.graph import PerceptionState, Topology
+from relafford_drake.perception.relational import build_relational_graph
+from relafford_drake.perception.segmentation import PartSegmenter
+from relafford_drake.scenes.cameras import CameraCalibration
+from relafford_drake.systems.latency import LatencyLog
+
+
+class PerceptionSystem(LeafSystem):
+    """Builds Ψ from the static camera; retries each period until found or out of attempts.
+
+    Reads only camera images and the camera's calibration; never the plant.
+
+    .. pydrake_system::
+
+        name: PerceptionSystem
+        input_ports:
+        - color_image
+        - depth_image_32f
+        - label_image
+        - topology
+        output_ports:
+        - perception
+    """
+
+    def __init__(
+        self,
+        calibration: CameraCalibration,
+        segmenter: PartSegmenter,
+        period: float = 0.05,
+        max_attempts: int = 5,
+        latency: LatencyLog | None = None,
+    ):
+        super().__init__()
+        self._calibration = calibration
+        self._K = calibration.intrinsics()
+        self._segmenter = segmenter
+        self._max_attempts = max_attempts
+        self._latency = latency or LatencyLog()
+        self._color = self.DeclareAbstractInputPort("color_image", AbstractValue.Make(ImageRgba8U()))
+        self._depth = self.DeclareAbstractInputPort(
+            "depth_image_32f", AbstractValue.Make(ImageDepth32F())
+        )
+        self._label = self.DeclareAbstractInputPort(
+            "label_image", AbstractValue.Make(ImageLabel16I())
+        )
+        self._topology = self.DeclareAbstractInputPort(
+            "topology", AbstractValue.Make(_placeholder_topology())
+        )
+        self._state = self.DeclareAbstractState(AbstractValue.Make(PerceptionState()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("perception", self._state)
+
+    def _update(self, context, state) -> None:
+        current: PerceptionState = context.get_abstract_state(self._state).get_value()
+        if current.graph is not None or current.failure is not None:
+            return
+        topology: Topology = self._topology.Eval(context)
+        with self._latency.time("perception"):
+            try:
+                graph = build_relational_graph(
+                    topology,
+                    self._segmenter,
+                    self._color.Eval(context).data,
+                    np.array(self._depth.Eval(context).data, copy=False),
+                    self._label.Eval(context).data,
+                    self._K,
+                    self._calibration.X_PC,
+                    time=context.get_time(),
+                )
+                new = PerceptionState(graph=graph, attempts=current.attempts + 1)
+            except PerceptionError as e:
+                attempts = current.attempts + 1
+                failure = f"perception_failed: {e}" if attempts >= self._max_attempts else None
+                new = PerceptionState(failure=failure, attempts=attempts)
+        state.get_mutable_abstract_state(self._state).set_value(new)
+
+
+def _placeholder_topology() -> Topology:
+    from relafford_drake.graph import Action, AxisRule, Direction, JointType
+
+    return Topology("", "", "", Action.PULL, JointType.PRISMATIC, AxisRule.FRONT_NORMAL,
+                    Direction.OPEN, 0.0)

@@ -1,0 +1,152 @@
+"""PoseTracker: live poses of the primary and anchor parts at the tracker rate (≥ 5 Hz)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I
+
+from relafford_drake.graph import PerceptionState, RelationalGraph, TrackedPoses, TrackerState
+from relafford_drake.perception.relational import part_points
+from relafford_drake.perception.segmentation import PartSegmenter
+from relafford_drake.perception.tracking import TemplateTracker
+from relafford_drake.scenes.cameras import CameraCalibration
+from relafford_drake.systems.latency import LatencyLog
+
+
+class PoseTracker(LeafSystem):
+    """Registers each frame's part points to the first frame's (ICP) to follow both parts.
+
+    While the suction cup holds the primary (``vacuum``), the primary follows the hand by the
+    grasp offset X_EP taken at sealing time, as the hand hides most of it from the camera;
+    otherwise it is registered like the anchor. The anchor is declared lost after
+    ``lost_after`` seconds without a registration.
+
+    .. pydrake_system::
+
+        name: PoseTracker
+        input_ports:
+        - depth_image_32f
+        - label_image
+        - perception
+        - X_WE_measured
+        - vacuum
+        output_ports:
+        - tracked_poses
+    """
+
+    def __init__(
+        self,
+        calibration: CameraCalibration,
+        segmenter: PartSegmenter,
+        period: float = 0.1,
+        min_anchor_points: int = 200,
+        min_primary_points: int = 30,
+        max_rmse: float = 0.01,
+        lost_after: float = 1.0,
+        latency: LatencyLog | None = None,
+    ):
+        super().__init__()
+        self._calibration = calibration
+        self._K = calibration.intrinsics()
+        self._segmenter = segmenter
+        self._min_anchor = min_anchor_points
+        self._min_primary = min_primary_points
+        self._max_rmse = max_rmse
+        self._lost_after = lost_after
+        self._latency = latency or LatencyLog()
+        self._templates: dict[int, tuple[TemplateTracker, TemplateTracker]] = {}
+        self._depth = self.DeclareAbstractInputPort(
+            "depth_image_32f", AbstractValue.Make(ImageDepth32F())
+        )
+        self._label = self.DeclareAbstractInputPort(
+            "label_image", AbstractValue.Make(ImageLabel16I())
+        )
+        self._perception = self.DeclareAbstractInputPort(
+            "perception", AbstractValue.Make(PerceptionState())
+        )
+        self._X_WE = self.DeclareAbstractInputPort(
+            "X_WE_measured", AbstractValue.Make(RigidTransform())
+        )
+        self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
+        self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("tracked_poses", self._state)
+
+    def _trackers(self, graph: RelationalGraph) -> tuple[TemplateTracker, TemplateTracker]:
+        # Templates derive from the graph (an input), so they are a cache, not state.
+        key = id(graph)
+        if key not in self._templates:
+            self._templates = {
+                key: (TemplateTracker(graph.primary.points_W), TemplateTracker(graph.anchor.points_W))
+            }
+        return self._templates[key]
+
+    def _update(self, context, state) -> None:
+        perception: PerceptionState = self._perception.Eval(context)
+        graph = perception.graph
+        if graph is None:
+            return
+        with self._latency.time("tracking"):
+            new = self._track(context, graph)
+        state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def _track(self, context, graph: RelationalGraph) -> TrackerState:
+        t = context.get_time()
+        prev: TrackerState = context.get_abstract_state(self._state).get_value()
+        primary_tracker, anchor_tracker = self._trackers(graph)
+        depth = np.array(self._depth.Eval(context).data, copy=False)
+        label = self._label.Eval(context).data
+        X_WC = self._calibration.X_PC
+        held = self._vacuum.Eval(context)[0] > 0.5
+        X_WE: RigidTransform = self._X_WE.Eval(context)
+
+        # Anchor: motion of its template since the first frame.
+        T_A_prev = (
+            prev.poses.X_WA @ graph.anchor.X_WP.inverse() if prev.poses else RigidTransform()
+        )
+        pts = part_points(self._segmenter, graph.topology.anchor, None, depth, label, self._K, X_WC)
+        anchor_visible, rmse = False, float("inf")
+        T_A = T_A_prev
+        if len(pts) >= self._min_anchor:
+            reg = anchor_tracker.register(pts, T_A_prev)
+            if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
+                T_A, rmse, anchor_visible = reg.T, reg.rmse, True
+        X_WA = T_A @ graph.anchor.X_WP
+
+        # Primary: rigidly in the hand while held, else registered to its template.
+        X_EP = prev.X_EP
+        primary_visible = False
+        if held:
+            if X_EP is None:
+                X_WP_last = prev.poses.X_WP if prev.poses else graph.primary.X_WP
+                X_EP = X_WE.inverse() @ X_WP_last
+            X_WP = X_WE @ X_EP
+        else:
+            X_EP = None
+            T_P_prev = (
+                prev.poses.X_WP @ graph.primary.X_WP.inverse() if prev.poses else RigidTransform()
+            )
+            T_P = T_P_prev
+            pts_p = part_points(
+                self._segmenter, graph.topology.primary, None, depth, label, self._K, X_WC
+            )
+            if len(pts_p) >= self._min_primary:
+                reg = primary_tracker.register(pts_p, T_P_prev)
+                if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
+                    T_P, primary_visible = reg.T, True
+            X_WP = T_P @ graph.primary.X_WP
+
+        lost_since = None if anchor_visible else (prev.anchor_lost_since or t)
+        lost = lost_since is not None and t - lost_since >= self._lost_after
+        poses = TrackedPoses(
+            time=t,
+            X_WP=X_WP,
+            X_WA=X_WA,
+            primary_visible=primary_visible,
+            anchor_visible=anchor_visible,
+            anchor_rmse=rmse,
+        )
+        return TrackerState(poses=poses, X_EP=X_EP, anchor_lost_since=lost_since, lost=lost)

@@ -1,0 +1,85 @@
+"""Replanner: creates the manifold plan at grasp and re-instantiates it when the anchor moves."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import LeafSystem
+
+from relafford_drake.graph import (
+    PerceptionState,
+    Phase,
+    ReplannerState,
+    SequencerStatus,
+    TrackerState,
+)
+from relafford_drake.planning.replanning import anchor_moved, initial_plan, replan
+from relafford_drake.systems.latency import LatencyLog
+
+
+class Replanner(LeafSystem):
+    """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R.
+
+    .. pydrake_system::
+
+        name: Replanner
+        input_ports:
+        - perception
+        - tracked_poses
+        - X_WE_measured
+        - sequencer_status
+        output_ports:
+        - manifold_plan
+    """
+
+    def __init__(
+        self,
+        period: float,
+        max_translation: float = 0.05,
+        max_rotation: float = np.radians(10.0),
+        latency: LatencyLog | None = None,
+    ):
+        super().__init__()
+        self._max_translation = max_translation
+        self._max_rotation = max_rotation
+        self._latency = latency or LatencyLog()
+        self._perception = self.DeclareAbstractInputPort(
+            "perception", AbstractValue.Make(PerceptionState())
+        )
+        self._tracked = self.DeclareAbstractInputPort(
+            "tracked_poses", AbstractValue.Make(TrackerState())
+        )
+        self._X_WE = self.DeclareAbstractInputPort(
+            "X_WE_measured", AbstractValue.Make(RigidTransform())
+        )
+        self._status = self.DeclareAbstractInputPort(
+            "sequencer_status", AbstractValue.Make(SequencerStatus())
+        )
+        self._state = self.DeclareAbstractState(AbstractValue.Make(ReplannerState()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("manifold_plan", self._state)
+
+    def _update(self, context, state) -> None:
+        status: SequencerStatus = self._status.Eval(context)
+        if status.phase != Phase.EXECUTE:
+            return
+        current: ReplannerState = context.get_abstract_state(self._state).get_value()
+        graph = self._perception.Eval(context).graph
+        tracked: TrackerState = self._tracked.Eval(context)
+        X_WA = tracked.poses.X_WA if tracked.poses else graph.anchor.X_WP
+        X_WE = self._X_WE.Eval(context)
+        t = context.get_time()
+        new = current
+        if current.plan is None:
+            new = ReplannerState(
+                plan=initial_plan(X_WA, graph.axis, X_WE, graph.topology.q_target, t), replans=0
+            )
+        elif tracked.poses and tracked.poses.anchor_visible and anchor_moved(
+            current.plan, X_WA, self._max_translation, self._max_rotation
+        ):
+            with self._latency.time("replan"):
+                plan = replan(current.plan, X_WA, X_WE, graph.topology.q_target, t)
+            new = ReplannerState(plan=plan, replans=current.replans + 1)
+        if new is not current:
+            state.get_mutable_abstract_state(self._state).set_value(new)

@@ -1,0 +1,263 @@
+"""Sequencer: perceive → reach → grasp → execute → release → done (or failed), with a log.
+
+It owns the phase and the end-effector command: during the reach a joint-space min-jerk
+transit to the IK pre-grasp followed by a straight approach to the (live) grasp pose; during
+execution it passes the manifold trajectory through; on release it backs off along the
+approach axis. Every phase change and the failure reason are recorded.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from relafford_drake.errors import UnreachablePoseError
+from relafford_drake.graph import (
+    PerceptionState,
+    Phase,
+    ReplannerState,
+    SequencerStatus,
+    TrackerState,
+)
+from relafford_drake.kinematics.manifolds import min_jerk
+from relafford_drake.planning.grasp_ik import solve_pose_ik
+from relafford_drake.systems.latency import LatencyLog
+
+
+def interpolate_pose(X0: RigidTransform, X1: RigidTransform, s: float) -> RigidTransform:
+    """Straight-line position and slerped orientation between two poses, s ∈ [0, 1]."""
+    s = min(max(s, 0.0), 1.0)
+    q0 = X0.rotation().ToQuaternion()
+    q1 = X1.rotation().ToQuaternion()
+    q = Quaternion(q0.slerp(s, q1).wxyz())
+    p = (1 - s) * X0.translation() + s * X1.translation()
+    return RigidTransform(RotationMatrix(q), p)
+
+
+@dataclass(frozen=True)
+class SequencerMemory:
+    """The sequencer's abstract state."""
+
+    status: SequencerStatus = SequencerStatus()
+    X_WE_command: RigidTransform | None = None
+    suction_on: bool = False
+    # Reach: joint-space transit q0 → q_pre over [t0, t0 + T], then approach over T_approach.
+    q_start: np.ndarray | None = None
+    q_pre: np.ndarray | None = None
+    T_transit: float = 0.0
+    X_PG: RigidTransform | None = None  # grasp frame in the primary part's frame
+    X_WG_final: RigidTransform | None = None
+    X_WE_release: RigidTransform | None = None
+    t_done: float | None = None  # when the manifold traversal first reported completion
+
+
+class Sequencer(LeafSystem):
+    """The episode's state machine.
+
+    .. pydrake_system::
+
+        name: Sequencer
+        input_ports:
+        - perception
+        - tracked_poses
+        - robot_state
+        - X_WE_measured
+        - vacuum
+        - manifold_plan
+        - manifold_X_WE_desired
+        - manifold_progress
+        output_ports:
+        - X_WE_desired
+        - suction_command
+        - status
+    """
+
+    def __init__(
+        self,
+        robot: MultibodyPlant,
+        ee_frame,
+        period: float,
+        pregrasp_distance: float = 0.1,
+        approach_time: float = 1.2,
+        grasp_timeout: float = 1.5,
+        settle_time: float = 0.3,
+        release_distance: float = 0.08,
+        release_time: float = 1.0,
+        transit_speed: float = 0.6,
+        latency: LatencyLog | None = None,
+    ):
+        super().__init__()
+        self._robot = robot
+        self._frame = ee_frame
+        self._robot_context = robot.CreateDefaultContext()
+        self._n = robot.num_positions()
+        self._pregrasp = pregrasp_distance
+        self._approach_time = approach_time
+        self._grasp_timeout = grasp_timeout
+        self._settle = settle_time
+        self._release_distance = release_distance
+        self._release_time = release_time
+        self._transit_speed = transit_speed
+        self._latency = latency or LatencyLog()
+
+        self._perception = self.DeclareAbstractInputPort(
+            "perception", AbstractValue.Make(PerceptionState())
+        )
+        self._tracked = self.DeclareAbstractInputPort(
+            "tracked_poses", AbstractValue.Make(TrackerState())
+        )
+        self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * self._n)
+        self._X_WE = self.DeclareAbstractInputPort(
+            "X_WE_measured", AbstractValue.Make(RigidTransform())
+        )
+        self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
+        self._plan = self.DeclareAbstractInputPort(
+            "manifold_plan", AbstractValue.Make(ReplannerState())
+        )
+        self._manifold_pose = self.DeclareAbstractInputPort(
+            "manifold_X_WE_desired", AbstractValue.Make(RigidTransform())
+        )
+        self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
+        self._memory = self.DeclareAbstractState(AbstractValue.Make(SequencerMemory()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareAbstractOutputPort(
+            "X_WE_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
+        )
+        self.DeclareVectorOutputPort("suction_command", 1, self._calc_suction)
+        self.DeclareAbstractOutputPort(
+            "status", lambda: AbstractValue.Make(SequencerStatus()), self._calc_status
+        )
+
+    # -- outputs --------------------------------------------------------------------------
+    def _memory_of(self, context) -> SequencerMemory:
+        return context.get_abstract_state(self._memory).get_value()
+
+    def _calc_pose(self, context, output) -> None:
+        m = self._memory_of(context)
+        output.set_value(m.X_WE_command if m.X_WE_command is not None else self._X_WE.Eval(context))
+
+    def _calc_suction(self, context, output: BasicVector) -> None:
+        output.SetAtIndex(0, 1.0 if self._memory_of(context).suction_on else 0.0)
+
+    def _calc_status(self, context, output) -> None:
+        output.set_value(self._memory_of(context).status)
+
+    # -- the state machine ----------------------------------------------------------------
+    def _fk(self, q: np.ndarray) -> RigidTransform:
+        self._robot.SetPositions(self._robot_context, q)
+        return self._frame.CalcPoseInWorld(self._robot_context)
+
+    @staticmethod
+    def _enter(m: SequencerMemory, phase: Phase, t: float, failure: str | None = None, **kw):
+        log = m.status.log + ({"phase": phase.value, "t": round(t, 3)},)
+        status = SequencerStatus(phase=phase, t_phase=t, log=log, failure=failure)
+        return replace(m, status=status, **kw)
+
+    def _update(self, context, state) -> None:
+        with self._latency.time("control"):
+            m = self._step(context, self._memory_of(context))
+        state.get_mutable_abstract_state(self._memory).set_value(m)
+
+    def _step(self, context, m: SequencerMemory) -> SequencerMemory:
+        t = context.get_time()
+        phase = m.status.phase
+        if not m.status.log:
+            m = self._enter(m, Phase.PERCEIVE, t, X_WE_command=self._X_WE.Eval(context))
+        if phase == Phase.PERCEIVE:
+            return self._perceive(context, m, t)
+        if phase == Phase.REACH:
+            return self._reach(context, m, t)
+        if phase == Phase.GRASP:
+            return self._grasp(context, m, t)
+        if phase == Phase.EXECUTE:
+            return self._execute(context, m, t)
+        if phase == Phase.RELEASE:
+            return self._release(context, m, t)
+        return m
+
+    def _perceive(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
+        perception: PerceptionState = self._perception.Eval(context)
+        if perception.failure:
+            return self._enter(m, Phase.FAILED, t, failure=perception.failure)
+        graph = perception.graph
+        if graph is None:
+            return m
+        q = self._robot_state.Eval(context)[: self._n]
+        X_WG = graph.X_WG
+        X_WPre = X_WG @ RigidTransform([0.0, 0.0, -self._pregrasp])
+        try:
+            q_pre = solve_pose_ik(self._robot, self._frame, X_WPre, q, what="pre-grasp pose")
+            solve_pose_ik(self._robot, self._frame, X_WG, q_pre, what="grasp pose")
+        except UnreachablePoseError as e:
+            return self._enter(m, Phase.FAILED, t, failure=f"unreachable: {e}")
+        T = max(1.5, 1.875 * float(np.max(np.abs(q_pre - q))) / self._transit_speed)
+        return self._enter(
+            m, Phase.REACH, t, q_start=q, q_pre=q_pre, T_transit=T,
+            X_PG=graph.primary.X_WP.inverse() @ X_WG,
+        )
+
+    def _live_grasp(self, context, m: SequencerMemory) -> RigidTransform:
+        tracked: TrackerState = self._tracked.Eval(context)
+        graph = self._perception.Eval(context).graph
+        X_WP = tracked.poses.X_WP if tracked.poses else graph.primary.X_WP
+        return X_WP @ m.X_PG
+
+    def _reach(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
+        tau = t - m.status.t_phase
+        if tau <= m.T_transit:
+            s = min_jerk(tau / m.T_transit)
+            return replace(m, X_WE_command=self._fk(m.q_start + s * (m.q_pre - m.q_start)))
+        X_WG = self._live_grasp(context, m)
+        X_WPre = X_WG @ RigidTransform([0.0, 0.0, -self._pregrasp])
+        s = min_jerk((tau - m.T_transit) / self._approach_time)
+        m = replace(m, X_WE_command=interpolate_pose(X_WPre, X_WG, s))
+        if tau >= m.T_transit + self._approach_time:
+            return self._enter(m, Phase.GRASP, t, X_WG_final=X_WG, suction_on=True)
+        return m
+
+    def _grasp(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
+        m = replace(m, X_WE_command=m.X_WG_final, suction_on=True)
+        if self._vacuum.Eval(context)[0] > 0.5 and t - m.status.t_phase >= 0.2:
+            return self._enter(m, Phase.EXECUTE, t)
+        if t - m.status.t_phase > self._grasp_timeout:
+            return self._enter(
+                m, Phase.FAILED, t, suction_on=False,
+                failure="grasp_failed: the suction cup did not seal on the primary part",
+            )
+        return m
+
+    def _execute(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
+        if self._vacuum.Eval(context)[0] < 0.5:
+            return self._enter(m, Phase.FAILED, t, suction_on=False,
+                               failure="grasp_lost: vacuum dropped during execution")
+        tracked: TrackerState = self._tracked.Eval(context)
+        if tracked.lost:
+            return self._enter(m, Phase.FAILED, t, failure="tracking_lost: anchor not seen")
+        if self._plan.Eval(context).plan is None:
+            return m
+        m = replace(m, X_WE_command=self._manifold_pose.Eval(context))
+        if self._progress.Eval(context)[1] >= 1.0:
+            t_done = m.t_done if m.t_done is not None else t
+            if t - t_done >= self._settle:
+                return self._enter(
+                    m, Phase.RELEASE, t, suction_on=False,
+                    X_WE_release=self._X_WE.Eval(context), t_done=t_done,
+                )
+            return replace(m, t_done=t_done)
+        return replace(m, t_done=None)
+
+    def _release(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
+        tau = t - m.status.t_phase
+        X_back = m.X_WE_release @ RigidTransform([0.0, 0.0, -self._release_distance])
+        m = replace(
+            m, X_WE_command=interpolate_pose(m.X_WE_release, X_back, min_jerk(tau / self._release_time))
+        )
+        if tau >= self._release_time:
+            return self._enter(m, Phase.DONE, t)
+        return m
