@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from relafford_drake.errors import InstructionError
 
@@ -68,7 +68,8 @@ _FRACTION_TURNS = [
 _SCALE_WORDS = [
     (re.compile(r"\b(halfway|half way|half[ -]open(ed)?|partially|partly|part way|partway)\b"),
      0.5),
-    (re.compile(r"\b(slightly|a little( bit)?|a bit|a crack|a tad|ajar|just a bit|a touch)\b"),
+    (re.compile(r"\b(slightly|a little( bit)?|a bit|a crack|crack open|a tad|ajar|just a bit|"
+                r"a touch)\b"),
      0.25),
 ]  # fmt: skip
 
@@ -77,8 +78,8 @@ _OPEN_STRONG = re.compile(
     r"\b(open(s|ed|ing)?|unscrew(s|ed|ing)?|loosen(s|ed|ing)?|unfold(s|ed|ing)?|"
     r"uncap|uncover|unlock|unlatch|extend(s|ed|ing)?|(turn|switch)(s|es|ed|ing)? (it |the \w+ |the \w+ \w+ )?on|"
     r"on position|start|activate|power on|pop(ped)? (it |the \w+ )?open|ajar|"
-    r"counter ?clockwise|anti ?clockwise|unwind|take off|remove|pull out|pull(ed)? open|"
-    r"draw out|slide out|bring out|flip open|swing open|crack open|wide)\b"
+    r"counter ?clockwise|anti ?clockwise|unwind|take (\w+ ){0,3}off|remove|pull out|pull(ed)? open|"
+    r"draw out|slide out|bring out|flip open|swing open|crack open|wide|spread|apart)\b"
 )
 _CLOSE_STRONG = re.compile(
     r"\b(close(s|d)?|closing|shut(s|ting)?|tighten(s|ed|ing)?|screw(ed)? (it |the \w+ )?"
@@ -88,14 +89,14 @@ _CLOSE_STRONG = re.compile(
     r"push(ed)? (it |the \w+ )?(in|back|closed|shut)|slide (it |the \w+ )?(in|back|closed|"
     r"shut)|slam|put (it |the \w+ )?back|cap the|cover the|lock(s|ed)? (the|it)|"
     r"latch (the|it)|collapse|clockwise|release|"
-    r"seal|put (it |the \w+ )?on|put the \w+ on|put on)\b"
+    r"seal|put (it |the \w+ )?on|put the \w+ on|put on|put (\w+ ){0,3}down)\b"
 )
 _OPEN_WEAK = re.compile(r"\b(pull(s|ed|ing)?|lift(s|ed|ing)?|raise(s|d)?|up|out|flip|pop|tilt)\b")
 _CLOSE_WEAK = re.compile(r"\b(push(es|ed|ing)?|lower(s|ed|ing)?|down|back|put down)\b")
 
 # Manipulation verbs: an instruction must contain one (or a direction cue) to be a request.
 _VERBS = {
-    "open", "close", "shut", "pull", "push", "press", "depress", "push", "click", "tap", "hit",
+    "open", "close", "shut", "pull", "push", "press", "depress", "click", "tap", "hit",
     "poke", "turn", "rotate", "twist", "spin", "swivel", "crank", "wind", "unwind", "screw",
     "unscrew", "loosen", "tighten", "lift", "raise", "lower", "slide", "swing", "flip", "pop",
     "fold", "unfold", "extend", "retract", "toggle", "switch", "start", "stop", "activate",
@@ -103,17 +104,33 @@ _VERBS = {
     "cover", "unlock", "lock", "unlatch", "latch", "slam", "crack", "flush", "pump", "squeeze",
     "move", "adjust", "set", "put", "take", "remove", "release", "roll", "dial", "prop",
     "collapse", "shove", "nudge", "pry", "operate", "actuate", "engage", "trigger", "ring",
-    "seal", "unseal", "bring", "get", "make", "let", "fully",
+    "seal", "unseal", "bring", "get", "make", "let", "fully", "spread", "step", "scroll",
+    "grab", "hold", "grasp", "give",
 }  # fmt: skip
 _VERB_FORMS = {}
 for _v in list(_VERBS):
     for _suffix in ("", "s", "es", "ed", "d", "ing", "ping", "ped", "ning", "ned"):
         _VERB_FORMS[_v + _suffix] = _v
-for _f, _v in {"shutting": "shut", "swung": "swing", "drew": "draw", "spun": "spin",
-               "took": "take", "put": "put", "set": "set", "wound": "wind", "got": "get",
-               "made": "make", "let": "let", "pushing": "push", "closing": "close"}.items():
+for _f, _v in {
+    "shutting": "shut",
+    "swung": "swing",
+    "drew": "draw",
+    "spun": "spin",
+    "took": "take",
+    "put": "put",
+    "set": "set",
+    "wound": "wind",
+    "got": "get",
+    "made": "make",
+    "let": "let",
+    "pushing": "push",
+    "closing": "close",
+}.items():
     _VERB_FORMS[_f] = _v  # fmt: skip
-_NON_REQUEST_VERBS = {"make", "get", "bring", "let", "fully", "take", "put", "set", "move"}
+_NON_REQUEST_VERBS = {
+    "make", "get", "bring", "let", "fully", "take", "put", "set", "move", "grab", "hold",
+    "grasp", "give",
+}  # fmt: skip
 
 # Verb classes: which action tokens a verb points to (soft evidence for the reasoner).
 VERB_ACTIONS = {
@@ -126,7 +143,7 @@ VERB_ACTIONS = {
     "spin": {"rotate", "twist"}, "swivel": {"rotate", "twist"}, "crank": {"rotate"},
     "wind": {"rotate", "twist"}, "unwind": {"rotate", "twist"}, "dial": {"rotate"},
     "screw": {"twist"}, "unscrew": {"twist"}, "loosen": {"twist"}, "tighten": {"twist"},
-    "roll": {"rotate"},
+    "roll": {"rotate"}, "scroll": {"rotate"}, "step": {"press"}, "spread": {"rotate"},
     "pull": {"pull"}, "draw": {"pull"}, "drag": {"pull"}, "yank": {"pull"}, "tug": {"pull"},
     "extend": {"pull", "slide"}, "retract": {"pull", "slide", "press"},
     "slide": {"slide", "pull"}, "shove": {"push", "pull", "slide"},
@@ -139,7 +156,8 @@ _PARTICLE_ACTIONS = {
     "turn on": {"press"}, "turn off": {"press"}, "switch on": {"press"},
     "switch off": {"press"}, "power on": {"press"}, "power off": {"press"},
     "pull out": {"pull", "slide"}, "slide out": {"pull", "slide"}, "push in": {"pull", "slide"},
-    "push down": {"press"}, "press down": {"press"},
+    "push down": {"press"}, "press down": {"press"}, "flip open": {"lift", "rotate"},
+    "flip up": {"lift", "rotate"}, "flip down": {"lift", "rotate"}, "give a spin": {"rotate"},
 }  # fmt: skip
 
 _STEP_SPLIT = re.compile(
@@ -149,7 +167,11 @@ _STEP_SPLIT = re.compile(
 _AND_SPLIT = re.compile(r"\s*(?:,\s*and|,|\band)\s+")
 _AFTER = re.compile(r"^(?P<a>.+?)\s*,?\s*\b(?:after|once)\b\s+(?P<b>.+)$")
 _BEFORE_LEAD = re.compile(r"^(?:before|after)\b")
-_NEGATION = re.compile(r"\b(do not|don't|dont|never|avoid|without|not)\b")
+_NEGATION = re.compile(r"^(do not|don't|dont|never|avoid|please do not|please don't)\b")
+_STATE = re.compile(
+    r"\b(is|are|was|seems|looks|appears) (still |now |currently |already )?"
+    r"(open|opened|closed|shut|on|off|ajar)\b"
+)
 _FILLER = re.compile(
     r"\b(please|kindly|robot|hey|hi|hello|ok|okay|now|carefully|gently|slowly|quickly|"
     r"could you|can you|would you|will you|i want you to|i need you to|i'd like you to|"
@@ -182,7 +204,8 @@ class Step:
     quantity: Quantity | None
     negated: bool = False
     has_pronoun: bool = False
-    spans: list[tuple[int, int]] = field(default_factory=list)
+    # the text the cues were read from (K phrases masked out), "" = ``text``
+    cue_text: str = ""
 
 
 def check_instruction(instruction: object) -> str:
@@ -273,10 +296,9 @@ def _direction(text: str) -> tuple[str | None, int]:
     return None, 0
 
 
-def _make_step(raw: str) -> Step:
-    negated = bool(_NEGATION.search(raw))
-    text = _FILLER.sub(" ", raw)
-    text = re.sub(r"\s+", " ", text).strip(" ,.")
+def cues(text: str) -> tuple[list[str], set[str], str | None, int]:
+    """Verbs, action tokens and direction cue of a (normalised) text."""
+    text = _STATE.sub(" ", text)
     tokens = text.split()
     verbs = [_VERB_FORMS[t] for t in tokens if t in _VERB_FORMS]
     actions: set[str] = set()
@@ -285,9 +307,21 @@ def _make_step(raw: str) -> Step:
     for particle, acts in _PARTICLE_ACTIONS.items():
         pattern = particle.replace(" ", r"(?: \w+){0,2}? ")
         if re.search(r"\b" + pattern + r"\b", text):
-            actions = (actions - {"rotate", "twist"} if particle.endswith(("on", "off")) else
-                       actions) | acts  # fmt: skip
+            if particle.endswith((" on", " off")):
+                actions -= {"rotate", "twist"}
+            if particle.startswith(("flip ", "give")):
+                actions -= {"press"}
+            actions |= acts
     direction, strength = _direction(text)
+    return verbs, actions, direction, strength
+
+
+def _make_step(raw: str) -> Step:
+    text = _FILLER.sub(" ", raw)
+    text = re.sub(r"\s+", " ", text).strip(" ,.")
+    negated = bool(_NEGATION.search(text))
+    tokens = text.split()
+    verbs, actions, direction, strength = cues(text)
     return Step(
         text=text,
         raw=raw,
@@ -299,6 +333,27 @@ def _make_step(raw: str) -> Step:
         quantity=read_quantity(text),
         negated=negated,
         has_pronoun=bool(re.search(r"\b(it|them|that|this one|the same one)\b", text)),
+    )
+
+
+def masked(step: Step, mask: set[int]) -> Step:
+    """The step with its cues recomputed without the tokens in ``mask`` (K phrases)."""
+    if not mask:
+        return step
+    text = " ".join("_" if i in mask else t for i, t in enumerate(step.tokens))
+    verbs, actions, direction, strength = cues(text)
+    return Step(
+        text=step.text,
+        raw=step.raw,
+        tokens=step.tokens,
+        verbs=verbs,
+        actions=actions,
+        direction=direction,
+        direction_strength=strength,
+        quantity=step.quantity,
+        negated=step.negated,
+        has_pronoun=step.has_pronoun,
+        cue_text=text,
     )
 
 
@@ -352,4 +407,4 @@ def parse_instruction(instruction: str) -> list[Step]:
 def is_request(step: Step) -> bool:
     """Whether a step asks for a manipulation at all (a verb or a direction cue)."""
     real = [v for v in step.verbs if v not in _NON_REQUEST_VERBS]
-    return bool(real) or step.direction_strength == 2
+    return bool(real) or step.direction_strength >= 1

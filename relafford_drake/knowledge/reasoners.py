@@ -60,8 +60,6 @@ def get_reasoner(name: str | None = None) -> Reasoner:
 
             r = NoKnowledgeReasoner()
         else:
-            raise ReasonerError(
-                f"unknown reasoner {name!r}; choose one of {', '.join(REASONERS)}"
-            )
+            raise ReasonerError(f"unknown reasoner {name!r}; choose one of {', '.join(REASONERS)}")
         _CACHE[key] = r
         return r

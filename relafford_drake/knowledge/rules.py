@@ -24,6 +24,7 @@ from relafford_drake.knowledge.parse import (
     _VERB_FORMS,
     Step,
     is_request,
+    masked,
     parse_instruction,
 )
 from relafford_drake.knowledge.targets import make_topology
@@ -132,7 +133,8 @@ class StepObject:
 
     categories: list[Mention]
     distractors: list[Mention]
-    parts: dict[str, int]  # relation id → longest matched phrase length
+    parts: dict[str, float]  # relation id → longest matched phrase length
+    mask: set[int]  # token indices covered by K phrases (excluded from verb cues)
 
     @property
     def empty(self) -> bool:
@@ -152,11 +154,14 @@ def find_object(lex: Lexicon, step: Step) -> StepObject:
         Mention(s, e, rid)
         for s, e, p in lex.find(tokens, lex.part_phrases)
         for rid in lex.part_phrases[p]
+        # a lone verb-like word in verb position ("switch off the fan") is the verb
+        if not (s == 0 and e == 1 and step.tokens[0] in _VERB_FORMS)
     ]
-    cats = _longest_only(cats + [m for m in parts if False])
+    cats = _longest_only(cats)
     cats = [
         Mention(m.start, m.end, m.key, bool(_DISTRACTOR_PREP.search(text[: offsets[m.start]])))
         for m in cats
+        if not (m.start == 0 and m.length == 1 and step.tokens[0] in _VERB_FORMS)
     ]
     real = [m for m in cats if not m.distractor]
     real_names = {m.key for m in real}
@@ -164,9 +169,8 @@ def find_object(lex: Lexicon, step: Step) -> StepObject:
     # door" names the microwave's door, not the category door).
     demoted = []
     for m in real:
-        span = (m.start, m.end)
         for p in parts:
-            if (p.start, p.end) == span or (p.start <= m.start and m.end <= p.end):
+            if p.start <= m.start and m.end <= p.end:
                 owner = p.key.split("/")[0]
                 if owner != m.key and owner in real_names:
                     demoted.append(m)
@@ -174,15 +178,26 @@ def find_object(lex: Lexicon, step: Step) -> StepObject:
     real = [m for m in real if m not in demoted]
     distractors = [m for m in cats if m.distractor]
     # part matches inside a distractor phrase ("next to the fridge door") do not count
-    dist_spans = []
-    for d in distractors:
-        dist_spans.append((d.start, d.end + 2))
-    best: dict[str, int] = {}
+    dist_spans = [(d.start, d.end + 2) for d in distractors]
+    best: dict[str, float] = {}
+    mask: set[int] = set()
+    for m in cats:
+        if m.start > 0:
+            mask.update(range(m.start, m.end))
     for p in parts:
         if any(s <= p.start < e for s, e in dist_spans):
             continue
-        best[p.key] = max(best.get(p.key, 0), p.length)
-    return StepObject(categories=real, distractors=distractors, parts=best)
+        best[p.key] = max(best.get(p.key, 0.0), float(p.length))
+        if p.start > 0:
+            mask.update(range(p.start, p.end))
+    # multi-word part phrases whose words all occur ("the lid of the water tank")
+    present = set(tokens)
+    for phrase, rids in lex.part_phrases.items():
+        if len(phrase) >= 2 and phrase[-1] in present and present.issuperset(phrase):
+            for rid in rids:
+                if rid.split("/")[0] in real_names or not real_names:
+                    best[rid] = max(best.get(rid, 0.0), 0.9 * len(phrase))
+    return StepObject(categories=real, distractors=distractors, parts=best, mask=mask)
 
 
 def _action_score(entry: RelationEntry, step: Step) -> float:
@@ -244,6 +259,8 @@ def choose(
         if via_hint:
             conf = 0.9 if part else 0.8
         return Choice(e, conf, "category")
+    if context is not None and step.has_pronoun:
+        return Choice(context, 0.9, "context")
     if context is not None:
         ctx_cat = context.relation.category
         in_ctx = {rid: n for rid, n in obj.parts.items() if rid.startswith(ctx_cat + "/")}
@@ -310,29 +327,31 @@ class RulesReasoner:
         steps = parse_instruction(instruction)
         hint = self.kb.category(category).name if category else None
         objs = [find_object(self.lex, s) for s in steps]
-        active = [i for i, s in enumerate(steps) if not s.negated or not objs[i].empty]
-        active = [i for i in active if not steps[i].negated]
-        if not active:
-            raise InstructionError(
-                "the instruction only says what not to do", nearest_candidates(instruction)
-            )
+        steps = [masked(s, o.mask) for s, o in zip(steps, objs, strict=True)]
+        keep = [i for i, s in enumerate(steps) if not s.negated]
+        # fragments with neither a request nor an object ("hey robot") are filler
+        keep = [i for i in keep if is_request(steps[i]) or not objs[i].empty]
+        if not keep:
+            if all(s.negated for s in steps):
+                msg = "the instruction only says what not to do"
+            else:
+                msg = (
+                    f"{instruction.strip()[:80]!r} is not a request to open, close, turn, pull "
+                    "or press a part"
+                )
+            raise InstructionError(msg, nearest_candidates(instruction))
         out: list[Topology] = []
         context: RelationEntry | None = None
         prev_step: Step | None = None
-        for j, i in enumerate(active):
+        for j, i in enumerate(keep):
             step, obj = steps[i], objs[i]
             if obj.empty and context is None:
                 # "open and close the door": borrow the object of the next step
-                later = [objs[k] for k in active[j + 1 :] if not objs[k].empty]
+                later = [objs[k] for k in keep[j + 1 :] if not objs[k].empty]
                 if later:
                     obj = later[0]
             if not step.verbs and step.direction_strength == 0 and prev_step is not None:
                 step = _inherit_verb(step, prev_step)
-            if not is_request(step):
-                raise InstructionError(
-                    f"{step.raw!r} is not a request to open, close, turn, pull or press a part",
-                    nearest_candidates(step.raw),
-                )
             try:
                 choice = choose(self.kb, self.lex, step, obj, context, hint)
             except LookupError:
@@ -341,16 +360,33 @@ class RulesReasoner:
                     f"{step.raw!r}",
                     nearest_candidates(step.raw),
                 ) from None
+            if not is_request(step):
+                if j + 1 < len(keep):
+                    # "grab the fridge handle and pull it open": the object for the next step
+                    context = choice.entry
+                    continue
+                raise InstructionError(
+                    f"{step.raw!r} is not a request to open, close, turn, pull or press a part",
+                    nearest_candidates(step.raw),
+                )
             if choice.confidence < self.threshold:
                 raise InstructionError(
                     f"{step.raw!r} is ambiguous (confidence {choice.confidence:.2f} < "
                     f"{self.threshold}); name the object",
                     nearest_candidates(step.raw),
                 )
-            out.append(make_topology(choice.entry, step, self.name, choice.confidence))
+            topo = make_topology(choice.entry, step, self.name, choice.confidence)
+            if out and _same_motion(out[-1], topo) and step.quantity is None:
+                # "turn the doorknob and open the door" is one motion
+                continue
+            out.append(topo)
             context = choice.entry
             prev_step = step
         return out
+
+
+def _same_motion(a: Topology, b: Topology) -> bool:
+    return (a.category, a.primary, a.direction) == (b.category, b.primary, b.direction)
 
 
 def _inherit_verb(step: Step, prev: Step) -> Step:
@@ -366,4 +402,5 @@ def _inherit_verb(step: Step, prev: Step) -> Step:
         quantity=step.quantity,
         negated=step.negated,
         has_pronoun=step.has_pronoun,
+        cue_text=step.cue_text,
     )

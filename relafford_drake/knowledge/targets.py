@@ -12,7 +12,7 @@ import math
 import re
 
 from relafford_drake.errors import InstructionError
-from relafford_drake.graph import Action, Direction, JointType, Topology
+from relafford_drake.graph import Action, AxisRule, Direction, JointType, Topology
 from relafford_drake.knowledge.kb import RelationEntry
 from relafford_drake.knowledge.parse import Quantity, Step
 
@@ -27,7 +27,7 @@ def direction_for(entry: RelationEntry, step: Step) -> Direction:
     action = entry.relation.action
     if action is Action.PRESS:
         # pressing is the positive sense; "release" / "turn off" return it
-        if _RELEASE.search(step.text):
+        if _RELEASE.search(step.cue_text or step.text):
             return Direction.CLOSE
         if step.direction_strength == 2:
             return Direction(step.direction)
@@ -35,6 +35,19 @@ def direction_for(entry: RelationEntry, step: Step) -> Direction:
     if step.direction is None:
         return Direction.OPEN
     if step.direction_strength == 1 and action is Action.PUSH:
+        return Direction.OPEN
+    r = entry.relation
+    drop_down = (
+        r.joint is JointType.REVOLUTE
+        and r.axis_rule is AxisRule.SHARED_EDGE
+        and action is Action.PULL
+    )
+    if (
+        step.direction_strength == 1
+        and drop_down
+        and re.search(r"\b(lower|down)\b", step.cue_text or step.text)
+    ):
+        # a door hinged at the bottom (oven, dishwasher) opens downwards
         return Direction.OPEN
     return Direction(step.direction)
 
@@ -48,7 +61,9 @@ def magnitude_for(entry: RelationEntry, q: Quantity | None) -> float:
     if q.kind == "scale":
         value = q.value * default
     elif q.kind == "bare":
-        value = math.radians(q.value) if rotational else (q.value / 100 if q.value >= 1 else q.value)
+        value = (
+            math.radians(q.value) if rotational else (q.value / 100 if q.value >= 1 else q.value)
+        )
     elif q.kind == "angle":
         if not rotational:
             raise InstructionError(
@@ -63,8 +78,10 @@ def magnitude_for(entry: RelationEntry, q: Quantity | None) -> float:
                 "(give an angle such as '45 degrees')"
             )
         value = q.value
-    limit = (_MAX_HELICAL if r.joint is JointType.HELICAL else _MAX_ANGLE) if rotational else (
-        _MAX_LENGTH
+    limit = (
+        (_MAX_HELICAL if r.joint is JointType.HELICAL else _MAX_ANGLE)
+        if rotational
+        else (_MAX_LENGTH)
     )
     if not (0.0 < value <= limit):
         unit = "rad" if rotational else "m"

@@ -68,11 +68,11 @@ categories:
     prior: 37
     synonyms: [camera, digital camera, dslr]
     relations:
-      - {primary: button, anchor: camera body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.003, words: [button, shutter button, shutter, shutter release], sources: [OBJ]}
       - {primary: lid, anchor: camera body, partnet_label: lid, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.02, words: [lid, cover, lens cover, battery cover, flap], sources: [A3], common_sense: true}
+      - {primary: button, anchor: camera body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.003, words: [button, shutter button, shutter, shutter release], sources: [OBJ]}
       - {primary: knob, anchor: camera body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, mode dial], sources: [A3], common_sense: true}
       - {primary: lens, anchor: camera body, partnet_label: lens, action: twist, joint: revolute, axis_rule: own_axis, open: 90, words: [lens, zoom ring, focus ring, lens ring], sources: [A3], common_sense: true}
-      - {primary: slider, anchor: camera body, partnet_label: slider, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.01, words: [slider, slide switch, sliding switch], sources: [A3], common_sense: true}
+      - {primary: slider, anchor: camera body, partnet_label: slider, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.01, words: [slider, slide switch, sliding switch, switch], sources: [A3], common_sense: true}
       - {primary: toggle button, anchor: camera body, partnet_label: toggle_button, action: press, joint: revolute, axis_rule: shared_edge, open: 15, words: [toggle button, toggle, power switch, switch], sources: [A3], common_sense: true}
   - name: cart
     partnet: Cart
@@ -91,7 +91,7 @@ categories:
     relations:
       - {primary: seat, anchor: chair leg, partnet_label: seat, action: twist, joint: helical, axis_rule: own_axis, open: 90, pitch: 0.01, words: [seat, swivel seat, seat height], sources: [OBJ], note: "a gas-lift swivel seat: screw with unlimited rotation"}
       - {primary: folding seat, anchor: chair leg, partnet_label: seat, action: lift, joint: revolute, axis_rule: shared_edge, open: 90, words: [folding seat, fold-up seat, flip seat, flip-up seat], sources: [RG], common_sense: true}
-      - {primary: body, anchor: chair leg, partnet_label: rotation_body, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [body, upper body, backrest, back], sources: [A3], common_sense: true}
+      - {primary: body, anchor: chair leg, partnet_label: rotation_body, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [body, upper body, backrest], sources: [A3], common_sense: true}
       - {primary: lever, anchor: chair leg, partnet_label: lever, action: pull, joint: revolute, axis_rule: shared_edge, open: 20, words: [lever, height lever, adjustment lever], sources: [A3], common_sense: true}
       - {primary: knob, anchor: chair leg, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, tension knob], sources: [A3], common_sense: true}
       - {primary: caster, anchor: chair leg, partnet_label: caster, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [caster, castor, swivel caster], sources: [OBJ]}
@@ -110,9 +110,9 @@ categories:
     prior: 54
     synonyms: [coffee machine, coffee maker, espresso machine, coffeemaker]
     relations:
+      - {primary: lid, anchor: coffee machine body, partnet_label: lid, action: lift, joint: prismatic, axis_rule: front_normal, open: 0.02, words: [lid, top lid, cover], sources: [OBJ]}
       - {primary: button, anchor: coffee machine body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, start button, power button, brew button], sources: [OBJ]}
       - {primary: container, anchor: coffee machine body, partnet_label: container, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.05, words: [container, water tank, tank, carafe, pot, drip tray, reservoir], sources: [OBJ]}
-      - {primary: lid, anchor: coffee machine body, partnet_label: lid, action: lift, joint: prismatic, axis_rule: front_normal, open: 0.02, words: [lid, top lid, cover], sources: [OBJ]}
       - {primary: container lid, anchor: container, partnet_label: lid, action: lift, joint: prismatic, axis_rule: front_normal, open: 0.02, words: [container lid, tank lid, water tank lid, carafe lid], sources: [OBJ]}
       - {primary: knob, anchor: coffee machine body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, steam knob], sources: [OBJ]}
       - {primary: lever, anchor: coffee machine body, partnet_label: lever, action: pull, joint: revolute, axis_rule: shared_edge, open: 51, words: [lever, handle], sources: [OBJ]}
@@ -140,8 +140,8 @@ categories:
     prior: 57
     synonyms: [dispenser, soap dispenser, lotion bottle, pump bottle, soap pump]
     relations:
-      - {primary: pressing lid, anchor: dispenser body, partnet_label: pressing_lid, action: press, joint: prismatic, axis_rule: front_normal, open: 0.01, words: [pressing lid, pump, pump head, pump top, plunger], sources: [A3], common_sense: true}
       - {primary: lid, anchor: dispenser body, partnet_label: lid, action: twist, joint: revolute, axis_rule: own_axis, open: 180, words: [lid, cap, top, screw cap], sources: [A3], common_sense: true}
+      - {primary: pressing lid, anchor: dispenser body, partnet_label: pressing_lid, action: press, joint: prismatic, axis_rule: front_normal, open: 0.01, words: [pressing lid, pump, pump head, pump top, plunger], sources: [A3], common_sense: true}
       - {primary: handle, anchor: dispenser body, partnet_label: handle, action: press, joint: revolute, axis_rule: shared_edge, open: 30, words: [handle, trigger, lever], sources: [A3], common_sense: true}
       - {primary: nose, anchor: dispenser body, partnet_label: nose, action: rotate, joint: revolute, axis_rule: own_axis, open: 45, words: [nose, nozzle, spout], sources: [A3], common_sense: true}
   - name: display
@@ -176,7 +176,7 @@ categories:
     relations:
       - {primary: button, anchor: fan frame, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.005, words: [button, power button, speed button], sources: [A3], common_sense: true}
       - {primary: rotor, anchor: fan frame, partnet_label: rotor, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [rotor, blades, blade, propeller, fan blades], sources: [A3], common_sense: true}
-      - {primary: slider, anchor: fan frame, partnet_label: slider, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.02, words: [slider, speed slider, switch], sources: [A3], common_sense: true}
+      - {primary: slider, anchor: fan frame, partnet_label: slider, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.02, words: [slider, speed slider], sources: [A3], common_sense: true}
   - name: faucet
     partnet: Faucet
     evidence: full
@@ -210,8 +210,8 @@ categories:
     relations:
       - {primary: lid, anchor: kettle body, partnet_label: lid, action: lift, joint: prismatic, axis_rule: front_normal, open: 0.03, words: [lid, cover, top], sources: [OBJ]}
       - {primary: rotating lid, anchor: kettle body, partnet_label: rotation_lid, action: lift, joint: revolute, axis_rule: shared_edge, open: 80, words: [rotating lid, hinged lid, flip lid, flip-top lid], sources: [A3], common_sense: true}
-      - {primary: button, anchor: kettle body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, lid release button, release button], sources: [A3], common_sense: true}
       - {primary: lever, anchor: kettle body, partnet_label: lever, action: press, joint: revolute, axis_rule: shared_edge, open: 20, words: [lever, switch, power switch, on switch], sources: [A3], common_sense: true}
+      - {primary: button, anchor: kettle body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, lid release button, release button], sources: [A3], common_sense: true}
       - {primary: handle, anchor: kettle body, partnet_label: handle, action: lift, joint: revolute, axis_rule: shared_edge, open: 90, words: [handle, folding handle], sources: [A3], common_sense: true}
   - name: keyboard
     partnet: Keyboard
@@ -237,7 +237,7 @@ categories:
     synonyms: [knife, pocket knife, folding knife, utility knife, box cutter, penknife, jackknife]
     relations:
       - {primary: rotating blade, anchor: knife body, partnet_label: rotation_blade, action: rotate, joint: revolute, axis_rule: shared_edge, open: 180, words: [rotating blade, folding blade, blade], sources: [A3], common_sense: true}
-      - {primary: sliding blade, anchor: knife body, partnet_label: translation_blade, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.03, words: [sliding blade, retractable blade, cutter blade], sources: [A3], common_sense: true}
+      - {primary: sliding blade, anchor: knife body, partnet_label: translation_blade, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.03, words: [sliding blade, retractable blade, cutter blade, blade], sources: [A3], common_sense: true}
   - name: lamp
     partnet: Lamp
     evidence: labels
@@ -397,7 +397,7 @@ categories:
     synonyms: [suitcase, luggage, trolley case, travel case, carry-on, briefcase, baggage]
     relations:
       - {primary: lid, anchor: suitcase body, partnet_label: lid, action: lift, joint: revolute, axis_rule: shared_edge, open: 90, words: [lid, top, cover, top half, shell], sources: [OBJ], note: "tables: 0..180 deg (span 90-180)"}
-      - {primary: sliding handle, anchor: suitcase body, partnet_label: translation_handle, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.30, words: [sliding handle, telescopic handle, telescoping handle, trolley handle, extendable handle, pull handle], sources: [A3], common_sense: true}
+      - {primary: sliding handle, anchor: suitcase body, partnet_label: translation_handle, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.30, words: [sliding handle, telescopic handle, telescoping handle, trolley handle, extendable handle, pull handle, handle], sources: [A3], common_sense: true}
       - {primary: rotating handle, anchor: suitcase body, partnet_label: rotation_handle, action: lift, joint: revolute, axis_rule: shared_edge, open: 90, words: [rotating handle, carry handle, carrying handle, handle, grip], sources: [OBJ]}
       - {primary: lock, anchor: suitcase body, partnet_label: lock, action: rotate, joint: revolute, axis_rule: shared_edge, open: 90, words: [lock, latch, clasp], sources: [OBJ]}
       - {primary: button, anchor: suitcase body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.005, words: [button, release button, handle button], sources: [OBJ]}
