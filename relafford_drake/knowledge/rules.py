@@ -242,6 +242,9 @@ def choose(
 ) -> Choice:
     """The relation a step means, with a confidence in [0, 1]."""
     cats = list(dict.fromkeys(m.key for m in obj.categories))
+    if hint and cats and hint not in cats and any(r.startswith(hint + "/") for r in obj.parts):
+        # the scene's object owns the named part: "open the door" of the safe in front of us
+        cats = [hint, *cats]
     if not cats and hint:
         cats = [hint]
         via_hint = True
