@@ -14,7 +14,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+
+# Model loading progress bars would break the one-line error contract on stderr.
+os.environ.setdefault("TQDM_DISABLE", "1")
+os.environ.setdefault("HF_HUB_DISABLE_PROGRESS_BARS", "1")
+os.environ.setdefault("TRANSFORMERS_VERBOSITY", "error")
 
 from relafford_drake.errors import RelaffordError
 
@@ -32,7 +38,10 @@ def _add_run_parser(sub) -> None:
     p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view")
     p.add_argument("--record", default=None, metavar="FILE.html", help="save a Meshcat recording")
     p.add_argument(
-        "--disturb", type=float, default=None, metavar="M",
+        "--disturb",
+        type=float,
+        default=None,
+        metavar="M",
         help="knock the object by M metres during execution (tests replanning)",
     )
 
@@ -51,9 +60,7 @@ def _cmd_run(args) -> int:
         reasoner=args.reasoner,
         disturbance=args.disturb,
     )
-    result = run_episode(
-        scenario, meshcat=args.meshcat, record=args.record, verbose=not args.json
-    )
+    result = run_episode(scenario, meshcat=args.meshcat, record=args.record, verbose=not args.json)
     if args.json:
         print(json.dumps(result.to_dict()))
     return 0
@@ -110,6 +117,9 @@ _COMMANDS = {"run": _cmd_run, "topology": _cmd_topology, "objects": _cmd_objects
 
 
 def main(argv: list[str] | None = None) -> int:
+    import logging
+
+    logging.getLogger("drake").setLevel(logging.ERROR)
     args = build_parser().parse_args(argv)
     try:
         return _COMMANDS[args.command](args)

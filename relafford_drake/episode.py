@@ -77,7 +77,8 @@ class Pusher(LeafSystem):
             "sequencer_status", AbstractValue.Make(SequencerStatus())
         )
         self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
             self._calc,
         )
 
@@ -139,8 +140,14 @@ def build_episode(
     )
     sequencer = builder.AddNamedSystem(
         "sequencer",
-        Sequencer(robot, ee, period=dt, pregrasp_distance=scenario.pregrasp_distance,
-                  latency=latency),
+        Sequencer(
+            robot,
+            ee,
+            period=dt,
+            X_WE_initial=_home_pose(robot, ee, station),
+            pregrasp_distance=scenario.pregrasp_distance,
+            latency=latency,
+        ),
     )
     diff_ik = builder.AddNamedSystem("differential_ik", _make_diff_ik(robot, ee, station, dt))
     interpolator = builder.AddNamedSystem(
@@ -192,13 +199,29 @@ def build_episode(
     diagram = builder.Build()
     diagram.set_name("relafford_episode")
     return EpisodeDiagram(
-        diagram=diagram, station=station, topology_source=topology_source,
-        perception=perception, tracker=tracker, replanner=replanner, sequencer=sequencer,
-        diff_ik=diff_ik, interpolator=interpolator, pusher=pusher, latency=latency,
+        diagram=diagram,
+        station=station,
+        topology_source=topology_source,
+        perception=perception,
+        tracker=tracker,
+        replanner=replanner,
+        sequencer=sequencer,
+        diff_ik=diff_ik,
+        interpolator=interpolator,
+        pusher=pusher,
+        latency=latency,
     )
 
 
-def _make_diff_ik(robot, ee, station: Station, dt: float) -> DifferentialInverseKinematicsIntegrator:
+def _home_pose(robot, ee, station: Station) -> RigidTransform:
+    context = robot.CreateDefaultContext()
+    robot.SetPositions(context, np.array(station.robot.spec.q_home, float))
+    return ee.CalcPoseInWorld(context)
+
+
+def _make_diff_ik(
+    robot, ee, station: Station, dt: float
+) -> DifferentialInverseKinematicsIntegrator:
     spec = station.robot.spec
     n = robot.num_positions()
     params = DifferentialInverseKinematicsParameters(n, n)
@@ -225,9 +248,11 @@ def load_object(scenario: Scenario) -> GeneratedObject:
 
 def _axis_errors(ep: EpisodeDiagram, root_context, X_WO0: RigidTransform):
     """Angle (deg) and line distance (cm) between the estimated and the true joint axis."""
-    graph = ep.perception.GetOutputPort("perception").Eval(
-        ep.perception.GetMyContextFromRoot(root_context)
-    ).graph
+    graph = (
+        ep.perception.GetOutputPort("perception")
+        .Eval(ep.perception.GetMyContextFromRoot(root_context))
+        .graph
+    )
     if graph is None:
         return None, None
     gt = ep.station.object.joint
@@ -267,18 +292,18 @@ def run_episode(
     st = ep.station
     if verbose:
         t = topology
-        print(f"topology: {t.category}: primary '{t.primary}' -> anchor '{t.anchor}', "
-              f"{t.joint.value} ({t.action.value}, {t.direction.value}, "
-              f"q_target {t.q_target:+.3f}, axis rule {t.axis_rule.value})")
+        print(
+            f"topology: {t.category}: primary '{t.primary}' -> anchor '{t.anchor}', "
+            f"{t.joint.value} ({t.action.value}, {t.direction.value}, "
+            f"q_target {t.q_target:+.3f}, axis rule {t.axis_rule.value})"
+        )
 
     simulator = Simulator(ep.diagram)
     root = simulator.get_mutable_context()
     st.set_default_context(root)
     q_home = np.array(st.robot.spec.q_home, float)
     ep.diff_ik.SetPositions(ep.diff_ik.GetMyMutableContextFromRoot(root), q_home)
-    ep.interpolator.set_initial_position(
-        ep.interpolator.GetMyMutableContextFromRoot(root), q_home
-    )
+    ep.interpolator.set_initial_position(ep.interpolator.GetMyMutableContextFromRoot(root), q_home)
     simulator.Initialize()
     latency.record("init", (time.perf_counter() - wall0) * 1e3)
     X_WO0 = st.object_root_pose(root)
@@ -295,7 +320,7 @@ def run_episode(
     while True:
         t += dt
         simulator.AdvanceTo(t)
-        st.set_suction(root, st.suction_engaged(root))
+        st.sync_suction(root)
         status: SequencerStatus = status_port.Eval(seq_context)
         if status.phase in (Phase.DONE, Phase.FAILED):
             t_end = t_end or t + 0.5  # let the object settle before measuring
@@ -321,9 +346,11 @@ def run_episode(
     if failure is None and not success:
         failure = f"joint moved {delta:+.3f}, short of the 0.1 success threshold"
     angle, dist = _axis_errors(ep, root, X_WO0)
-    replans = ep.replanner.GetOutputPort("manifold_plan").Eval(
-        ep.replanner.GetMyContextFromRoot(root)
-    ).replans
+    replans = (
+        ep.replanner.GetOutputPort("manifold_plan")
+        .Eval(ep.replanner.GetMyContextFromRoot(root))
+        .replans
+    )
     summary = latency.summary()
     result = EpisodeResult(
         instruction=scenario.instruction,
@@ -370,13 +397,20 @@ def run_episode(
 def _print_result(r: EpisodeResult) -> None:
     print("phases: " + " -> ".join(f"{p['phase']}@{p['t']:.2f}s" for p in r.phases))
     lat = r.latency_ms
-    print("latency (ms): " + ", ".join(
-        f"{k} {v:.1f}" for k, v in lat.items() if isinstance(v, float | int) and k != "tracking_hz_sim"
-    ))
+    print(
+        "latency (ms): "
+        + ", ".join(
+            f"{k} {v:.1f}"
+            for k, v in lat.items()
+            if isinstance(v, float | int) and k != "tracking_hz_sim"
+        )
+    )
     if r.axis_error_deg is not None:
         extra = f", {r.axis_distance_cm:.2f} cm" if r.axis_distance_cm is not None else ""
         print(f"axis error: {r.axis_error_deg:.2f} deg{extra}")
     unit = "m" if r.joint_type == "prismatic" else "rad"
     verdict = "SUCCESS" if r.success else f"FAILED ({r.failure_reason})"
-    print(f"joint moved {r.joint_delta:+.3f} {unit} (target {r.q_target:+.3f}); replans {r.replans}; "
-          f"{r.sim_time_s:.1f} s simulated in {r.wall_time_s:.1f} s: {verdict}")
+    print(
+        f"joint moved {r.joint_delta:+.3f} {unit} (target {r.q_target:+.3f}); replans {r.replans}; "
+        f"{r.sim_time_s:.1f} s simulated in {r.wall_time_s:.1f} s: {verdict}"
+    )

@@ -70,11 +70,7 @@ def se3_log(X: RigidTransform) -> np.ndarray:
     if theta < 1e-12:
         return np.concatenate([w, p])
     K = hat(w / theta)
-    G_inv = (
-        np.eye(3) / theta
-        - 0.5 * K
-        + (1.0 / theta - 0.5 / np.tan(theta / 2.0)) * K @ K
-    )
+    G_inv = np.eye(3) / theta - 0.5 * K + (1.0 / theta - 0.5 / np.tan(theta / 2.0)) * K @ K
     return np.concatenate([w, theta * (G_inv @ p)])
 
 

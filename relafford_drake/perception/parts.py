@@ -52,14 +52,13 @@ def gravity_aligned_box(points_W: np.ndarray, floor_z: float | None = None) -> O
 
 
 def principal_axis(points_W: np.ndarray) -> np.ndarray:
-    """Unit direction of largest spread; sign fixed to point up (or along +x, +y if level)."""
+    """Unit direction of largest spread; sign: up when steeper than 45°, else along the
+    larger of its world x, y components (a deterministic, documented convention)."""
     centred = points_W - points_W.mean(axis=0)
     _, _, vt = np.linalg.svd(centred, full_matrices=False)
     a = vt[0]
-    for k in (2, 0, 1):
-        if abs(a[k]) > 1e-6:
-            return a if a[k] > 0 else -a
-    return a
+    k = 2 if abs(a[2]) >= np.sqrt(0.5) else int(np.argmax(np.abs(a[:2])))
+    return a if a[k] >= 0 else -a
 
 
 def observe_part(name: str, points_W: np.ndarray, min_points: int = 20) -> PartObservation:
@@ -92,7 +91,10 @@ def anchor_frame_facing(anchor_box: OrientedBox, primary_centre_W: np.ndarray) -
 
 
 def observe_anchor(
-    name: str, points_W: np.ndarray, primary: PartObservation, floor_z: float = 0.0,
+    name: str,
+    points_W: np.ndarray,
+    primary: PartObservation,
+    floor_z: float = 0.0,
     min_points: int = 100,
 ) -> PartObservation:
     """The anchor part: gravity-aligned box down to the table, framed to face the primary."""

@@ -53,8 +53,9 @@ def camera_config(
     name: str, mount: CameraMount, renderer_name: str, parent_frame: str = "world"
 ) -> tuple[CameraConfig, CameraCalibration]:
     """A ``CameraConfig`` (RGB + depth + label) for ``mount`` and the matching calibration."""
-    X_PC = look_at(mount.position, mount.target, up=(0, 0, 1) if parent_frame == "world"
-                   else (1, 0, 0))
+    X_PC = look_at(
+        mount.position, mount.target, up=(0, 0, 1) if parent_frame == "world" else (1, 0, 0)
+    )
     config = CameraConfig()
     config.name = name
     config.width = mount.width

@@ -95,10 +95,22 @@ def register_robot_packages(parser: Parser) -> None:
 
 def suction_cup_sdf() -> str:
     """A 13 cm suction tool: a rod and a cup, visual only (the weld constraint does the holding)."""
-    rod = Shape("rod", "cylinder", (0.008, SUCTION_TIP_Z - 0.01), (0, 0, (SUCTION_TIP_Z - 0.01) / 2),
-                rgba=(0.3, 0.3, 0.32, 1.0), collision=False)
-    cup = Shape("cup", "cylinder", (0.016, 0.012), (0, 0, SUCTION_TIP_Z - 0.006),
-                rgba=(0.1, 0.35, 0.8, 1.0), collision=False)
+    rod = Shape(
+        "rod",
+        "cylinder",
+        (0.008, SUCTION_TIP_Z - 0.01),
+        (0, 0, (SUCTION_TIP_Z - 0.01) / 2),
+        rgba=(0.3, 0.3, 0.32, 1.0),
+        collision=False,
+    )
+    cup = Shape(
+        "cup",
+        "cylinder",
+        (0.016, 0.012),
+        (0, 0, SUCTION_TIP_Z - 0.006),
+        rgba=(0.1, 0.35, 0.8, 1.0),
+        collision=False,
+    )
     return model_text("suction_cup", [Link("cup", 0.05, (0.02, 0.02, 0.1), shapes=[rod, cup])], [])
 
 
@@ -131,7 +143,9 @@ def add_robot(
     cup_body = plant.GetBodyByName("cup", cup)
     plant.WeldFrames(plant.GetFrameByName(spec.hand_link, instance), cup_body.body_frame())
     plant.AddFrame(
-        FixedOffsetFrame("suction_tip", cup_body.body_frame(), RigidTransform([0, 0, SUCTION_TIP_Z]))
+        FixedOffsetFrame(
+            "suction_tip", cup_body.body_frame(), RigidTransform([0, 0, SUCTION_TIP_Z])
+        )
     )
     if actuate:
         for name, effort, kp, kd in zip(

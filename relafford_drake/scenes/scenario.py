@@ -78,7 +78,10 @@ class Scenario:
     # The wrist camera, mounted on the hand, looking along the approach axis.
     wrist_camera: CameraMount = field(
         default_factory=lambda: CameraMount(
-            position=[0.07, 0.0, 0.03], target=[0.0, 0.0, 0.35], width=320, height=240,
+            position=[0.07, 0.0, 0.03],
+            target=[0.0, 0.0, 0.35],
+            width=320,
+            height=240,
             fov_y_deg=60.0,
         )
     )
@@ -111,7 +114,7 @@ def load_scenario(
     reasoner: str | None = None,
     disturbance: float | None = None,
 ) -> Scenario:
-    """The named scenario from ``filename`` (default: the package's scenarios.yaml) with overrides."""
+    """The named scenario from ``filename`` (default: the package's scenarios.yaml), overridden."""
     path = Path(filename) if filename else SCENARIOS_FILE
     if not path.exists():
         raise UnknownObjectError(f"scenario file {str(path)!r} does not exist")
@@ -119,7 +122,7 @@ def load_scenario(
         scenario = yaml_load_typed(
             schema=Scenario, filename=str(path), child_name=name, defaults=Scenario()
         )
-    except RuntimeError as e:
+    except (RuntimeError, KeyError, ValueError) as e:
         raise UnknownObjectError(f"cannot load scenario {name!r} from {path}: {e}") from e
     overrides = {}
     if seed is not None:

@@ -140,8 +140,14 @@ def feet(length: float, width: float, radius: float = 0.01, inset: float = 0.03)
     give a stable support polygon.
     """
     return [
-        Shape(f"foot{i}", "sphere", (radius,), (sx * (length / 2 - inset), sy * (width / 2 - inset),
-              radius), rgba=(0.1, 0.1, 0.1, 1.0), stiffness=1.0e6)
+        Shape(
+            f"foot{i}",
+            "sphere",
+            (radius,),
+            (sx * (length / 2 - inset), sy * (width / 2 - inset), radius),
+            rgba=(0.1, 0.1, 0.1, 1.0),
+            stiffness=1.0e6,
+        )
         for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1)))
     ]
 

@@ -26,7 +26,7 @@ from pydrake.geometry import (
     Role,
     SceneGraph,
 )
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -44,6 +44,16 @@ TABLE_SIZE = (1.3, 1.5, 0.05)
 TABLE_CENTRE = (0.45, 0.0, -0.025)
 
 
+SUCTION_ROLLS = 12
+
+
+def suction_grasp_frames(X_LG: RigidTransform, n: int = SUCTION_ROLLS) -> list[RigidTransform]:
+    """The grasp frame at ``n`` rolls about its z axis (the cup is axisymmetric)."""
+    return [
+        X_LG @ RigidTransform(RotationMatrix.MakeZRotation(2 * np.pi * k / n)) for k in range(n)
+    ]
+
+
 def table_sdf() -> str:
     top = Shape("top", "box", TABLE_SIZE, rgba=(0.55, 0.42, 0.3, 1.0), mu=0.8)
     return model_text("table", [Link("table", 20.0, TABLE_SIZE, shapes=[top])], [])
@@ -59,7 +69,8 @@ class Station:
     robot: RobotHandles
     object: GeneratedObject
     object_instance: object
-    suction_constraint: object
+    # One weld per roll variant of the grasp frame (see SuctionCupDriver).
+    suction_constraints: list
     suction_driver: SuctionCupDriver
     calibrations: dict[str, CameraCalibration]
     # Part name -> render labels: the vocabulary of the simulated segmentation model.
@@ -71,16 +82,19 @@ class Station:
         self.plant.SetPositions(
             plant_context, self.robot.instance, np.array(self.robot.spec.q_home, float)
         )
-        self.plant.SetConstraintActiveStatus(plant_context, self.suction_constraint, False)
+        for constraint in self.suction_constraints:
+            self.plant.SetConstraintActiveStatus(plant_context, constraint, False)
 
-    def set_suction(self, root_context, engaged: bool) -> None:
+    def sync_suction(self, root_context) -> None:
+        """Make the plant's weld constraints follow the suction driver's seal state."""
+        variant = self.suction_driver.variant(
+            self.suction_driver.GetMyContextFromRoot(root_context)
+        )
         plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
-        if self.plant.GetConstraintActiveStatus(plant_context, self.suction_constraint) != engaged:
-            self.plant.SetConstraintActiveStatus(plant_context, self.suction_constraint, engaged)
-
-    def suction_engaged(self, root_context) -> bool:
-        ctx = self.suction_driver.GetMyContextFromRoot(root_context)
-        return bool(ctx.get_discrete_state_vector().GetAtIndex(0) > 0.5)
+        for k, constraint in enumerate(self.suction_constraints):
+            active = k == variant
+            if self.plant.GetConstraintActiveStatus(plant_context, constraint) != active:
+                self.plant.SetConstraintActiveStatus(plant_context, constraint, active)
 
     # -- ground truth, for evaluation only ---------------------------------------------------
     def object_joint_position(self, root_context) -> float:
@@ -126,7 +140,10 @@ def make_station(
     cup_body = plant.GetBodyByName("cup", robot.cup_instance)
     X_CupTip = robot.ee_frame(plant).GetFixedPoseInBodyFrame()
     part_body = plant.GetBodyByName(obj.grasp_link, obj_instance)
-    suction = plant.AddWeldConstraint(cup_body, X_CupTip, part_body, obj.X_LG)
+    suction = [
+        plant.AddWeldConstraint(cup_body, X_CupTip, part_body, X_LG)
+        for X_LG in suction_grasp_frames(obj.X_LG)
+    ]
     plant.Finalize()
 
     control_plant, _ = make_robot_plant(robot.spec)
@@ -137,7 +154,11 @@ def make_station(
 
     driver = builder.AddSystem(
         SuctionCupDriver(
-            plant, cup_body.index(), X_CupTip, part_body.index(), obj.X_LG,
+            plant,
+            cup_body.index(),
+            X_CupTip,
+            part_body.index(),
+            suction_grasp_frames(obj.X_LG),
             period=scenario.control_period,
         )
     )
@@ -164,7 +185,9 @@ def make_station(
 
     builder.ExportInput(plant.get_desired_state_input_port(robot.instance), "robot.desired_state")
     builder.ExportInput(driver.GetInputPort("command"), "suction.command")
-    builder.ExportInput(plant.get_applied_spatial_force_input_port(), "object.applied_spatial_force")
+    builder.ExportInput(
+        plant.get_applied_spatial_force_input_port(), "object.applied_spatial_force"
+    )
     builder.ExportOutput(plant.get_state_output_port(robot.instance), "robot.state_estimated")
     builder.ExportOutput(driver.GetOutputPort("vacuum"), "suction.vacuum")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
@@ -183,7 +206,7 @@ def make_station(
         robot=robot,
         object=obj,
         object_instance=obj_instance,
-        suction_constraint=suction,
+        suction_constraints=suction,
         suction_driver=driver,
         calibrations=calibrations,
         part_labels=part_labels,

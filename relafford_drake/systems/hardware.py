@@ -42,21 +42,39 @@ class GravityCompensation(LeafSystem):
         output.SetFromVector(-tau_g[: output.size()])
 
 
-def within_tolerance(
-    X_WTip: RigidTransform, X_WTarget: RigidTransform, max_distance: float, max_angle: float
-) -> bool:
-    """Whether the cup tip is close enough to the grasp target for the cup to seal."""
-    d = np.linalg.norm(X_WTip.translation() - X_WTarget.translation())
-    angle = (X_WTip.rotation().inverse() @ X_WTarget.rotation()).ToAngleAxis().angle()
-    return bool(d <= max_distance and abs(angle) <= max_angle)
+def seal_variant(
+    X_WTip: RigidTransform,
+    X_WTargets: list[RigidTransform],
+    max_distance: float,
+    max_tilt: float,
+) -> int | None:
+    """Index of the roll variant of the grasp frame the cup seals to, or None.
+
+    A suction cup is symmetric about its axis, so the part offers the same grasp frame at
+    several rolls about z; the cup seals when its tip is within ``max_distance`` of the
+    target point and its axis within ``max_tilt`` of the target's z, to the nearest roll.
+    """
+    p_tip = X_WTip.translation()
+    z_tip = X_WTip.rotation().matrix()[:, 2]
+    best, best_angle = None, np.inf
+    for k, X in enumerate(X_WTargets):
+        if np.linalg.norm(p_tip - X.translation()) > max_distance:
+            return None
+        if np.arccos(np.clip(z_tip @ X.rotation().matrix()[:, 2], -1, 1)) > max_tilt:
+            return None
+        angle = abs((X_WTip.rotation().inverse() @ X.rotation()).ToAngleAxis().angle())
+        if angle < best_angle:
+            best, best_angle = k, angle
+    return best
 
 
 class SuctionCupDriver(LeafSystem):
     """The suction cup: seals when commanded on within tolerance of the part, releases when off.
 
-    The seal itself is a weld constraint of the plant that the episode loop switches to follow
-    ``engaged`` (a LeafSystem cannot change another system's context). ``vacuum`` is the
-    cup's pressure switch: 1 while sealed.
+    The seal itself is one of several weld constraints of the plant (the grasp frame at
+    ``len(X_PartG)`` rolls about the cup axis); the episode loop activates the one in
+    ``engaged`` (a LeafSystem cannot change another system's context). State: 0 when off,
+    k + 1 when sealed with roll variant k. ``vacuum`` is the cup's pressure switch.
 
     .. pydrake_system::
 
@@ -74,10 +92,10 @@ class SuctionCupDriver(LeafSystem):
         cup_body_index,
         X_CupTip: RigidTransform,
         part_body_index,
-        X_PartG: RigidTransform,
+        X_PartG: list[RigidTransform],
         period: float,
         max_distance: float = 0.02,
-        max_angle: float = np.radians(15.0),
+        max_tilt: float = np.radians(15.0),
     ):
         super().__init__()
         self._cup = int(cup_body_index)
@@ -85,24 +103,42 @@ class SuctionCupDriver(LeafSystem):
         self._X_CupTip = X_CupTip
         self._X_PartG = X_PartG
         self._max_distance = max_distance
-        self._max_angle = max_angle
+        self._max_tilt = max_tilt
         self._command_port = self.DeclareVectorInputPort("command", 1)
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()])
         )
         self._engaged = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("vacuum", self._engaged)
+        self.DeclareForcedDiscreteUpdateEvent(self._update)  # for unit tests
+        self.DeclareVectorOutputPort(
+            "vacuum",
+            1,
+            self._calc_vacuum,
+            prerequisites_of_calc={self.discrete_state_ticket(self._engaged)},
+        )
+
+    def variant(self, context) -> int | None:
+        """The sealed roll variant, or None when not sealed."""
+        k = int(round(context.get_discrete_state(self._engaged).get_value()[0]))
+        return k - 1 if k > 0 else None
+
+    def _calc_vacuum(self, context, output) -> None:
+        output.SetAtIndex(0, 0.0 if self.variant(context) is None else 1.0)
 
     def _update(self, context, discrete_state) -> None:
         on = self._command_port.Eval(context)[0] > 0.5
-        engaged = context.get_discrete_state(self._engaged).get_value()[0] > 0.5
-        if on and not engaged:
+        k = self.variant(context)
+        if not on:
+            k = None
+        elif k is None:
             poses = self._poses_port.Eval(context)
-            engaged = within_tolerance(
+            X_WPart = poses[self._part]
+            k = seal_variant(
                 poses[self._cup] @ self._X_CupTip,
-                poses[self._part] @ self._X_PartG,
+                [X_WPart @ X for X in self._X_PartG],
                 self._max_distance,
-                self._max_angle,
+                self._max_tilt,
             )
-        discrete_state.get_mutable_vector(self._engaged).SetAtIndex(0, float(on and engaged))
+        value = 0.0 if k is None else k + 1.0
+        discrete_state.get_mutable_vector(self._engaged).SetAtIndex(0, value)

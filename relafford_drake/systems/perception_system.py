@@ -46,7 +46,9 @@ class PerceptionSystem(LeafSystem):
         self._segmenter = segmenter
         self._max_attempts = max_attempts
         self._latency = latency or LatencyLog()
-        self._color = self.DeclareAbstractInputPort("color_image", AbstractValue.Make(ImageRgba8U()))
+        self._color = self.DeclareAbstractInputPort(
+            "color_image", AbstractValue.Make(ImageRgba8U())
+        )
         self._depth = self.DeclareAbstractInputPort(
             "depth_image_32f", AbstractValue.Make(ImageDepth32F())
         )
@@ -58,6 +60,7 @@ class PerceptionSystem(LeafSystem):
         )
         self._state = self.DeclareAbstractState(AbstractValue.Make(PerceptionState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         self.DeclareStateOutputPort("perception", self._state)
 
     def _update(self, context, state) -> None:
@@ -88,5 +91,6 @@ class PerceptionSystem(LeafSystem):
 def _placeholder_topology() -> Topology:
     from relafford_drake.graph import Action, AxisRule, Direction, JointType
 
-    return Topology("", "", "", Action.PULL, JointType.PRISMATIC, AxisRule.FRONT_NORMAL,
-                    Direction.OPEN, 0.0)
+    return Topology(
+        "", "", "", Action.PULL, JointType.PRISMATIC, AxisRule.FRONT_NORMAL, Direction.OPEN, 0.0
+    )

@@ -73,6 +73,7 @@ class PoseTracker(LeafSystem):
         self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         self.DeclareStateOutputPort("tracked_poses", self._state)
 
     def _trackers(self, graph: RelationalGraph) -> tuple[TemplateTracker, TemplateTracker]:
@@ -80,7 +81,10 @@ class PoseTracker(LeafSystem):
         key = id(graph)
         if key not in self._templates:
             self._templates = {
-                key: (TemplateTracker(graph.primary.points_W), TemplateTracker(graph.anchor.points_W))
+                key: (
+                    TemplateTracker(graph.primary.points_W),
+                    TemplateTracker(graph.anchor.points_W),
+                )
             }
         return self._templates[key]
 
@@ -104,9 +108,7 @@ class PoseTracker(LeafSystem):
         X_WE: RigidTransform = self._X_WE.Eval(context)
 
         # Anchor: motion of its template since the first frame.
-        T_A_prev = (
-            prev.poses.X_WA @ graph.anchor.X_WP.inverse() if prev.poses else RigidTransform()
-        )
+        T_A_prev = prev.poses.X_WA @ graph.anchor.X_WP.inverse() if prev.poses else RigidTransform()
         pts = part_points(self._segmenter, graph.topology.anchor, None, depth, label, self._K, X_WC)
         anchor_visible, rmse = False, float("inf")
         T_A = T_A_prev

@@ -58,6 +58,7 @@ class Replanner(LeafSystem):
         )
         self._state = self.DeclareAbstractState(AbstractValue.Make(ReplannerState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         self.DeclareStateOutputPort("manifold_plan", self._state)
 
     def _update(self, context, state) -> None:
@@ -75,8 +76,10 @@ class Replanner(LeafSystem):
             new = ReplannerState(
                 plan=initial_plan(X_WA, graph.axis, X_WE, graph.topology.q_target, t), replans=0
             )
-        elif tracked.poses and tracked.poses.anchor_visible and anchor_moved(
-            current.plan, X_WA, self._max_translation, self._max_rotation
+        elif (
+            tracked.poses
+            and tracked.poses.anchor_visible
+            and anchor_moved(current.plan, X_WA, self._max_translation, self._max_rotation)
         ):
             with self._latency.time("replan"):
                 plan = replan(current.plan, X_WA, X_WE, graph.topology.q_target, t)

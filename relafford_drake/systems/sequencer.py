@@ -25,8 +25,8 @@ from relafford_drake.graph import (
     SequencerStatus,
     TrackerState,
 )
-from relafford_drake.kinematics.manifolds import min_jerk
-from relafford_drake.planning.grasp_ik import solve_pose_ik
+from relafford_drake.kinematics.manifolds import manifold_pose, min_jerk
+from relafford_drake.planning.grasp_ik import plan_grasp_configuration
 from relafford_drake.systems.latency import LatencyLog
 
 
@@ -45,7 +45,7 @@ class SequencerMemory:
     """The sequencer's abstract state."""
 
     status: SequencerStatus = SequencerStatus()
-    X_WE_command: RigidTransform | None = None
+    X_WE_command: RigidTransform = RigidTransform()
     suction_on: bool = False
     # Reach: joint-space transit q0 → q_pre over [t0, t0 + T], then approach over T_approach.
     q_start: np.ndarray | None = None
@@ -83,13 +83,14 @@ class Sequencer(LeafSystem):
         robot: MultibodyPlant,
         ee_frame,
         period: float,
+        X_WE_initial: RigidTransform,
         pregrasp_distance: float = 0.1,
         approach_time: float = 1.2,
         grasp_timeout: float = 1.5,
         settle_time: float = 0.3,
         release_distance: float = 0.08,
         release_time: float = 1.0,
-        transit_speed: float = 0.6,
+        transit_speed: float = 1.2,
         latency: LatencyLog | None = None,
     ):
         super().__init__()
@@ -124,14 +125,28 @@ class Sequencer(LeafSystem):
             "manifold_X_WE_desired", AbstractValue.Make(RigidTransform())
         )
         self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
-        self._memory = self.DeclareAbstractState(AbstractValue.Make(SequencerMemory()))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        self.DeclareAbstractOutputPort(
-            "X_WE_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
+        self._memory = self.DeclareAbstractState(
+            AbstractValue.Make(SequencerMemory(X_WE_command=X_WE_initial))
         )
-        self.DeclareVectorOutputPort("suction_command", 1, self._calc_suction)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
+        # Outputs depend on the state only (no feedthrough), which breaks the loops through
+        # the station (command → vacuum → sequencer).
+        state_only = {self.abstract_state_ticket(self._memory)}
         self.DeclareAbstractOutputPort(
-            "status", lambda: AbstractValue.Make(SequencerStatus()), self._calc_status
+            "X_WE_desired",
+            lambda: AbstractValue.Make(RigidTransform()),
+            self._calc_pose,
+            prerequisites_of_calc=state_only,
+        )
+        self.DeclareVectorOutputPort(
+            "suction_command", 1, self._calc_suction, prerequisites_of_calc=state_only
+        )
+        self.DeclareAbstractOutputPort(
+            "status",
+            lambda: AbstractValue.Make(SequencerStatus()),
+            self._calc_status,
+            prerequisites_of_calc=state_only,
         )
 
     # -- outputs --------------------------------------------------------------------------
@@ -140,7 +155,7 @@ class Sequencer(LeafSystem):
 
     def _calc_pose(self, context, output) -> None:
         m = self._memory_of(context)
-        output.set_value(m.X_WE_command if m.X_WE_command is not None else self._X_WE.Eval(context))
+        output.set_value(m.X_WE_command)
 
     def _calc_suction(self, context, output: BasicVector) -> None:
         output.SetAtIndex(0, 1.0 if self._memory_of(context).suction_on else 0.0)
@@ -168,7 +183,7 @@ class Sequencer(LeafSystem):
         t = context.get_time()
         phase = m.status.phase
         if not m.status.log:
-            m = self._enter(m, Phase.PERCEIVE, t, X_WE_command=self._X_WE.Eval(context))
+            m = self._enter(m, Phase.PERCEIVE, t)
         if phase == Phase.PERCEIVE:
             return self._perceive(context, m, t)
         if phase == Phase.REACH:
@@ -191,14 +206,25 @@ class Sequencer(LeafSystem):
         q = self._robot_state.Eval(context)[: self._n]
         X_WG = graph.X_WG
         X_WPre = X_WG @ RigidTransform([0.0, 0.0, -self._pregrasp])
+        # The manifold as perceived, for choosing an arm configuration that can follow it.
+        q_target = graph.topology.q_target
+        path = [
+            manifold_pose(graph.anchor.X_WP, graph.axis, X_WG, q_target * s)
+            for s in np.linspace(0.125, 1.0, 8)
+        ]
         try:
-            q_pre = solve_pose_ik(self._robot, self._frame, X_WPre, q, what="pre-grasp pose")
-            solve_pose_ik(self._robot, self._frame, X_WG, q_pre, what="grasp pose")
+            with self._latency.time("grasp_planning"):
+                q_pre, _ = plan_grasp_configuration(self._robot, self._frame, X_WG, X_WPre, path, q)
         except UnreachablePoseError as e:
             return self._enter(m, Phase.FAILED, t, failure=f"unreachable: {e}")
         T = max(1.5, 1.875 * float(np.max(np.abs(q_pre - q))) / self._transit_speed)
         return self._enter(
-            m, Phase.REACH, t, q_start=q, q_pre=q_pre, T_transit=T,
+            m,
+            Phase.REACH,
+            t,
+            q_start=q,
+            q_pre=q_pre,
+            T_transit=T,
             X_PG=graph.primary.X_WP.inverse() @ X_WG,
         )
 
@@ -227,15 +253,23 @@ class Sequencer(LeafSystem):
             return self._enter(m, Phase.EXECUTE, t)
         if t - m.status.t_phase > self._grasp_timeout:
             return self._enter(
-                m, Phase.FAILED, t, suction_on=False,
+                m,
+                Phase.FAILED,
+                t,
+                suction_on=False,
                 failure="grasp_failed: the suction cup did not seal on the primary part",
             )
         return m
 
     def _execute(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
         if self._vacuum.Eval(context)[0] < 0.5:
-            return self._enter(m, Phase.FAILED, t, suction_on=False,
-                               failure="grasp_lost: vacuum dropped during execution")
+            return self._enter(
+                m,
+                Phase.FAILED,
+                t,
+                suction_on=False,
+                failure="grasp_lost: vacuum dropped during execution",
+            )
         tracked: TrackerState = self._tracked.Eval(context)
         if tracked.lost:
             return self._enter(m, Phase.FAILED, t, failure="tracking_lost: anchor not seen")
@@ -246,8 +280,12 @@ class Sequencer(LeafSystem):
             t_done = m.t_done if m.t_done is not None else t
             if t - t_done >= self._settle:
                 return self._enter(
-                    m, Phase.RELEASE, t, suction_on=False,
-                    X_WE_release=self._X_WE.Eval(context), t_done=t_done,
+                    m,
+                    Phase.RELEASE,
+                    t,
+                    suction_on=False,
+                    X_WE_release=self._X_WE.Eval(context),
+                    t_done=t_done,
                 )
             return replace(m, t_done=t_done)
         return replace(m, t_done=None)
@@ -256,7 +294,10 @@ class Sequencer(LeafSystem):
         tau = t - m.status.t_phase
         X_back = m.X_WE_release @ RigidTransform([0.0, 0.0, -self._release_distance])
         m = replace(
-            m, X_WE_command=interpolate_pose(m.X_WE_release, X_back, min_jerk(tau / self._release_time))
+            m,
+            X_WE_command=interpolate_pose(
+                m.X_WE_release, X_back, min_jerk(tau / self._release_time)
+            ),
         )
         if tau >= self._release_time:
             return self._enter(m, Phase.DONE, t)

@@ -21,7 +21,9 @@ class TopologySource(LeafSystem):
         - topology
     """
 
-    def __init__(self, instruction: str, reasoner: str | None = None, topology: Topology | None = None):
+    def __init__(
+        self, instruction: str, reasoner: str | None = None, topology: Topology | None = None
+    ):
         super().__init__()
         if topology is None:
             from relafford_drake.knowledge import resolve_topology

@@ -21,12 +21,13 @@ _HANDLE_COLOURS = [(0.8, 0.8, 0.82, 1), (0.1, 0.1, 0.1, 1), (0.6, 0.45, 0.3, 1)]
 
 @register("microwave")
 def make_microwave(rng: np.random.Generator) -> GeneratedObject:
-    """Dimensions of common countertop microwaves (44–54 cm wide, 26–32 cm tall).
+    """Dimensions of common countertop microwaves (42–50 cm wide, 26–32 cm tall).
 
-    Frame O: origin at the footprint centre on the table (the body stands on four feet), +x out of the front, +z up. The door
+    Frame O: origin at the footprint centre on the table (the body stands on four feet),
+    +x out of the front, +z up. The door
     hangs on a vertical hinge at the left or right front edge and opens outward to ≈115°.
     """
-    W = rng.uniform(0.44, 0.54)
+    W = rng.uniform(0.42, 0.50)
     D = rng.uniform(0.34, 0.40)
     H = rng.uniform(0.26, 0.32)
     t = 0.015
@@ -51,12 +52,24 @@ def make_microwave(rng: np.random.Generator) -> GeneratedObject:
             Shape("bottom", "box", (D, W, t), (0, 0, f + t / 2), rgba=body_rgba),
             Shape("top", "box", (D, W, t), (0, 0, f + H - t / 2), rgba=body_rgba),
             Shape("left", "box", (D, t, H - 2 * t), (0, W / 2 - t / 2, f + H / 2), rgba=body_rgba),
-            Shape("right", "box", (D, t, H - 2 * t), (0, -W / 2 + t / 2, f + H / 2),
-                  rgba=body_rgba),
-            Shape("back", "box", (t, W - 2 * t, H - 2 * t), (-D / 2 + t / 2, 0, f + H / 2),
-                  rgba=body_rgba),
-            Shape("plate", "cylinder", (0.12, 0.006), (0.0, 0.0, f + t + 0.003),
-                  rgba=(0.85, 0.9, 0.9, 1), collision=False),
+            Shape(
+                "right", "box", (D, t, H - 2 * t), (0, -W / 2 + t / 2, f + H / 2), rgba=body_rgba
+            ),
+            Shape(
+                "back",
+                "box",
+                (t, W - 2 * t, H - 2 * t),
+                (-D / 2 + t / 2, 0, f + H / 2),
+                rgba=body_rgba,
+            ),
+            Shape(
+                "plate",
+                "cylinder",
+                (0.12, 0.006),
+                (0.0, 0.0, f + t + 0.003),
+                rgba=(0.85, 0.9, 0.9, 1),
+                collision=False,
+            ),
             *feet(D, W, radius=f / 2),
         ],
     )
@@ -78,8 +91,13 @@ def make_microwave(rng: np.random.Generator) -> GeneratedObject:
         shapes=[
             Shape("bar", "box", (0.02, 0.022, bar_len), rgba=handle_rgba),
             *[
-                Shape(f"standoff{i}", "box", (standoff + 0.002, 0.015, 0.015),
-                      (-0.01 - standoff / 2, 0, s * (bar_len / 2 - 0.02)), rgba=handle_rgba)
+                Shape(
+                    f"standoff{i}",
+                    "box",
+                    (standoff + 0.002, 0.015, 0.015),
+                    (-0.01 - standoff / 2, 0, s * (bar_len / 2 - 0.02)),
+                    rgba=handle_rgba,
+                )
                 for i, s in enumerate((-1.0, 1.0))
             ],
         ],
@@ -87,8 +105,17 @@ def make_microwave(rng: np.random.Generator) -> GeneratedObject:
     upper = 2.0
     damping = float(rng.uniform(0.05, 0.2))
     joints = [
-        Joint("door_hinge", "revolute", "body", "door", axis=(0, 0, side), lower=0.0,
-              upper=upper, damping=damping, effort=0.0),
+        Joint(
+            "door_hinge",
+            "revolute",
+            "body",
+            "door",
+            axis=(0, 0, side),
+            lower=0.0,
+            upper=upper,
+            damping=damping,
+            effort=0.0,
+        ),
         Joint("handle_weld", "fixed", "door", "handle"),
     ]
     name = "microwave"

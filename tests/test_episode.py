@@ -1,0 +1,69 @@
+"""Full rendered, simulated episodes."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from relafford_drake.episode import run_episode
+from relafford_drake.scenes.scenario import load_scenario
+
+
+def test_open_the_microwave_door_end_to_end():
+    result = run_episode(load_scenario("microwave", seed=1, instruction="open the microwave door"))
+    assert result.success, result.failure_reason
+    assert result.joint_delta >= 0.1
+    assert [p["phase"] for p in result.phases] == [
+        "perceive",
+        "reach",
+        "grasp",
+        "execute",
+        "release",
+        "done",
+    ]
+    assert result.topology["primary"] == "door handle"
+    assert result.axis_error_deg < 2.0 and result.axis_distance_cm < 2.0
+    assert result.latency_ms["perception"] is not None and result.failure_reason is None
+
+
+def _cli(*args):
+    return subprocess.run(
+        [sys.executable, "-m", "relafford_drake.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+@pytest.mark.parametrize("instruction", ["", "   ", "make me coffee"])
+def test_cli_rejects_bad_instructions_with_exit_code_2(instruction):
+    proc = _cli("run", instruction, "--json")
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("relafford: error:") and len(proc.stderr.splitlines()) == 1
+    assert proc.stdout == ""
+
+
+def test_cli_rejects_unknown_object():
+    proc = _cli("run", "open the microwave door", "--object", "spaceship")
+    assert proc.returncode == 2 and "unknown object" in proc.stderr
+
+
+@pytest.mark.slow
+def test_cli_json_and_determinism():
+    outs = [_cli("run", "open the microwave door", "--seed", "1", "--json") for _ in range(2)]
+    results = [json.loads(o.stdout) for o in outs]
+    for key in (
+        "success",
+        "joint_type",
+        "joint_delta",
+        "q_target",
+        "topology",
+        "phases",
+        "replans",
+        "latency_ms",
+        "failure_reason",
+    ):
+        assert key in results[0]
+    for key in ("success", "joint_delta", "phases", "replans"):
+        assert results[0][key] == results[1][key]

@@ -1,0 +1,154 @@
+"""Perception on synthetic data (nothing rendered)."""
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+
+from relafford_drake.errors import PerceptionError
+from relafford_drake.graph import AxisRule, JointType
+from relafford_drake.kinematics.axis_rules import estimate_axis
+from relafford_drake.perception.parts import (
+    grasp_pose,
+    gravity_aligned_box,
+    min_area_rectangle,
+    observe_anchor,
+    observe_part,
+    principal_axis,
+)
+from relafford_drake.perception.pointcloud import depth_to_points
+from relafford_drake.perception.segmentation import LabelImageSegmenter
+from relafford_drake.perception.tracking import TemplateTracker
+
+rng = np.random.default_rng(3)
+
+
+def box_surface(size, X_WB, n=4000, faces=(0, 1, 2, 3, 4, 5)):
+    """Points on the chosen faces (+x,-x,+y,-y,+z,-z) of a box."""
+    pts = []
+    half = np.asarray(size) / 2
+    for f in faces:
+        k, s = f // 2, 1 - 2 * (f % 2)
+        p = rng.uniform(-half, half, (n // len(faces), 3))
+        p[:, k] = s * half[k]
+        pts.append(p)
+    P = np.vstack(pts)
+    return P @ X_WB.rotation().matrix().T + X_WB.translation()
+
+
+def test_depth_back_projection_of_a_plane():
+    K = np.array([[500.0, 0, 32], [0, 500.0, 24], [0, 0, 1]])
+    depth = np.full((48, 64), 2.0, np.float32)
+    depth[0, 0] = np.inf  # nothing hit: dropped
+    pts = depth_to_points(depth, K, RigidTransform([0, 0, 1.0]))
+    assert len(pts) == 48 * 64 - 1
+    assert np.allclose(pts[:, 2], 3.0)
+    # Pixel (u, v) = (cx, cy) lies on the optical axis.
+    mask = np.zeros_like(depth, bool)
+    mask[24, 32] = True
+    assert np.allclose(depth_to_points(depth, K, RigidTransform(), mask), [[0, 0, 2.0]])
+
+
+def test_min_area_rectangle_recovers_rotated_footprint():
+    yaw = 0.4
+    box = box_surface((0.4, 0.2, 0.3), RigidTransform(RollPitchYaw(0, 0, yaw), [1, 2, 0.15]))
+    centre, ext, found = min_area_rectangle(box[:, :2])
+    assert np.allclose(centre, [1, 2], atol=2e-3)
+    assert np.allclose(sorted(ext), [0.2, 0.4], atol=4e-3)
+    assert abs(np.sin(2 * (found - yaw))) < 0.02  # axes agree up to a quarter turn
+
+
+def test_segmenter_matches_names_and_words():
+    seg = LabelImageSegmenter({"door handle": (5,), "microwave body": (3, 4)})
+    label = np.array([[3, 4], [5, 9]])
+    assert seg.mask("microwave body", None, label).tolist() == [[True, True], [False, False]]
+    assert seg.resolve("handle") == "door handle"
+    assert not seg.mask("wheel", None, label).any()
+
+
+def test_observe_part_needs_points():
+    with pytest.raises(PerceptionError, match="not found"):
+        observe_part("door handle", np.zeros((3, 3)))
+
+
+def microwave_like(hinge_side: float):
+    """Anchor body facing -x (towards a robot at the origin) and a vertical handle bar."""
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi + 0.1), [0.8, 0.05, 0.0])
+    body = box_surface((0.36, 0.48, 0.28), X_WO @ RigidTransform([0, 0, 0.14]), faces=(0, 2, 3, 4))
+    handle_centre = X_WO @ np.array([0.18 + 0.05, -hinge_side * 0.2, 0.14])
+    handle = box_surface(
+        (0.02, 0.02, 0.16), RigidTransform(X_WO.rotation(), handle_centre), 600, faces=(0, 2, 3)
+    )
+    hinge_point = X_WO @ np.array([0.18, hinge_side * 0.24, 0.14])
+    return X_WO, body, handle, hinge_point
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_far_edge_rule_finds_the_hinge(side):
+    X_WO, body, handle, hinge_point = microwave_like(side)
+    primary = observe_part("door handle", handle)
+    anchor = observe_anchor("microwave body", body, primary)
+    axis = estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    u_W = anchor.X_WP.rotation() @ axis.u_A
+    p_W = anchor.X_WP @ axis.p_A
+    # The hinge line is vertical, on the far edge of the front face, signed so +q opens.
+    assert abs(abs(u_W[2]) - 1.0) < 1e-6
+    assert np.linalg.norm(np.cross(p_W - hinge_point, u_W)) < 0.01
+    front_normal_W = X_WO.rotation().matrix()[:, 0]
+    c = primary.X_WP.translation()
+    assert np.cross(u_W, c - p_W) @ front_normal_W > 0
+    # The grasp approaches along the front normal, onto the handle's outer face.
+    X_WG = grasp_pose(primary, anchor.X_WP.rotation().matrix()[:, 0])
+    assert X_WG.rotation().matrix()[:, 2] @ front_normal_W < -0.99
+    assert abs((X_WG.translation() - handle_centre_of(handle)) @ front_normal_W - 0.01) < 3e-3
+
+
+def handle_centre_of(points):
+    return 0.5 * (points.min(axis=0) + points.max(axis=0))
+
+
+def test_front_normal_rule_is_prismatic_pull_direction():
+    X_WO, body, handle, _ = microwave_like(1.0)
+    primary = observe_part("drawer handle", handle)
+    anchor = observe_anchor("cabinet body", body, primary)
+    axis = estimate_axis(AxisRule.FRONT_NORMAL, primary, anchor, JointType.PRISMATIC)
+    u_W = anchor.X_WP.rotation() @ axis.u_A
+    assert u_W @ X_WO.rotation().matrix()[:, 0] > 0.999
+
+
+def test_shared_edge_rule_for_a_lid():
+    base_pose = RigidTransform([0.6, 0.0, 0.05])
+    base = box_surface((0.3, 0.4, 0.1), base_pose, faces=(0, 1, 2, 3, 4))
+    # A lid standing up along the base's -x edge (an open laptop screen).
+    lid = box_surface((0.01, 0.4, 0.25), RigidTransform([0.45, 0.0, 0.225]), 1500)
+    primary = observe_part("screen", lid)
+    anchor = observe_anchor("base", base, primary)
+    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    u_W = anchor.X_WP.rotation() @ axis.u_A
+    p_W = anchor.X_WP @ axis.p_A
+    assert abs(abs(u_W[1]) - 1.0) < 1e-6
+    assert abs(p_W[0] - 0.45) < 0.01 and abs(p_W[2] - 0.1) < 0.01
+
+
+def test_principal_axis_sign_convention():
+    bar = np.column_stack([np.zeros(50), np.zeros(50), np.linspace(0, 1, 50)])
+    assert principal_axis(bar)[2] > 0.99
+    level = np.column_stack([np.zeros(50), -np.linspace(0, 1, 50), np.zeros(50)])
+    assert principal_axis(level)[1] > 0.99
+
+
+def test_gravity_box_extends_to_floor():
+    pts = box_surface((0.2, 0.2, 0.2), RigidTransform([0, 0, 0.3]), faces=(4,))
+    box = gravity_aligned_box(pts, floor_z=0.0)
+    assert abs(box.extents[2] - 0.4) < 1e-9
+
+
+def test_icp_tracker_recovers_a_small_motion():
+    body = box_surface((0.36, 0.48, 0.28), RigidTransform([0.8, 0.0, 0.14]), 6000, (0, 2, 4))
+    tracker = TemplateTracker(body)
+    T_true = RigidTransform(RotationMatrix.MakeZRotation(0.05), [0.03, -0.02, 0.0])
+    moved = body @ T_true.rotation().matrix().T + T_true.translation()
+    reg = tracker.register(moved, RigidTransform())
+    assert np.linalg.norm(reg.T.translation() - T_true.translation()) < 3e-3
+    angle = (reg.T.rotation().inverse() @ T_true.rotation()).ToAngleAxis().angle()
+    assert abs(angle) < np.radians(0.5)
+    assert reg.rmse < 5e-3

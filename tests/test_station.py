@@ -1,0 +1,84 @@
+"""The station: builds from a scenario, exports its ports, holds still when left alone."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from relafford_drake.errors import UnknownObjectError
+from relafford_drake.scenes.objects import describe_categories, generate
+from relafford_drake.scenes.scenario import load_scenario
+from relafford_drake.scenes.station import make_station
+
+SCENARIO_TEXT = """
+test:
+  random_seed: 4
+  object: microwave
+  renderer: vtk
+  plant_config:
+    time_step: 0.002
+    discrete_contact_approximation: sap
+"""
+
+
+def test_scenario_from_yaml_text_and_overrides(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text(SCENARIO_TEXT)
+    s = load_scenario("test", path, seed=11, instruction="open it")
+    assert s.random_seed == 11 and s.instruction == "open it"
+    assert s.plant_config.discrete_contact_approximation == "sap"
+    with pytest.raises(UnknownObjectError):
+        load_scenario("nope", path)
+    with pytest.raises(UnknownObjectError):
+        load_scenario("test", tmp_path / "missing.yaml")
+
+
+def test_unknown_object_is_a_named_error():
+    with pytest.raises(UnknownObjectError, match="known categories"):
+        generate("spaceship", 0)
+
+
+def test_same_seed_same_object():
+    a, b = generate("microwave", 5), generate("microwave", 5)
+    assert a.sdf == b.sdf and np.allclose(a.X_WO.GetAsMatrix4(), b.X_WO.GetAsMatrix4())
+    assert generate("microwave", 6).sdf != a.sdf
+    assert describe_categories()[0]["category"] == "microwave"
+
+
+def test_station_ports_and_stability():
+    scenario = load_scenario("microwave", seed=4)
+    obj = generate(scenario.object, scenario.random_seed)
+    station = make_station(scenario, obj)
+    d = station.diagram
+    for port in (
+        "robot.state_estimated",
+        "suction.vacuum",
+        "static_camera.label_image",
+        "wrist_camera.depth_image_32f",
+        "body_poses",
+    ):
+        assert d.HasOutputPort(port)
+    assert d.HasSubsystemNamed("plant") and d.HasSubsystemNamed("suction_driver")
+    assert set(station.part_labels) == {"microwave body", "door", "door handle"}
+
+    builder = DiagramBuilder()
+    st = builder.AddSystem(d)
+    q = np.array(station.robot.spec.q_home)
+    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
+    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
+    off = builder.AddSystem(ConstantVectorSource([0.0]))
+    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
+    sim = Simulator(builder.Build())
+    root = sim.get_mutable_context()
+    station.set_default_context(root)
+    X0 = station.object_root_pose(root)
+    sim.AdvanceTo(1.0)
+    X1 = station.object_root_pose(root)
+    assert np.linalg.norm(X1.translation() - X0.translation()) < 2e-3
+    assert abs(station.object_joint_position(root)) < 0.01
+    state = st.GetOutputPort("robot.state_estimated").Eval(st.GetMyContextFromRoot(root))
+    assert np.allclose(state[: len(q)], q, atol=0.01)  # PD + gravity compensation hold home
+    label = st.GetOutputPort("static_camera.label_image").Eval(st.GetMyContextFromRoot(root))
+    seen = set(np.unique(label.data))
+    assert all(set(v) <= seen for v in station.part_labels.values())  # every part is in view

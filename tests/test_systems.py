@@ -1,0 +1,217 @@
+"""Each LeafSystem alone: create it, fix its inputs, evaluate its outputs."""
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from relafford_drake.graph import (
+    Action,
+    AxisRule,
+    Direction,
+    JointType,
+    ManifoldPlan,
+    PerceptionState,
+    Phase,
+    ReplannerState,
+    ScrewAxis,
+    SequencerStatus,
+    Topology,
+    TrackedPoses,
+    TrackerState,
+)
+from relafford_drake.scenes.robots import PANDA, make_robot_plant
+from relafford_drake.systems.end_effector import EndEffectorPose
+from relafford_drake.systems.hardware import GravityCompensation, SuctionCupDriver, seal_variant
+from relafford_drake.systems.manifold_trajectory_source import ManifoldTrajectorySource
+from relafford_drake.systems.replanner import Replanner
+from relafford_drake.systems.sequencer import Sequencer, interpolate_pose
+from relafford_drake.systems.topology_source import TopologySource
+
+TOPOLOGY = Topology(
+    "microwave",
+    "door handle",
+    "microwave body",
+    Action.ROTATE,
+    JointType.REVOLUTE,
+    AxisRule.FAR_EDGE_OF_FRONT,
+    Direction.OPEN,
+    1.0,
+)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return make_robot_plant(PANDA)
+
+
+def test_topology_source_publishes_given_topology():
+    system = TopologySource("", topology=TOPOLOGY)
+    context = system.CreateDefaultContext()
+    assert system.GetOutputPort("topology").Eval(context) == TOPOLOGY
+
+
+def test_topology_source_reasons_about_the_instruction():
+    system = TopologySource("open the microwave door")
+    t = system.GetOutputPort("topology").Eval(system.CreateDefaultContext())
+    assert (t.category, t.primary, t.anchor, t.joint) == (
+        "microwave",
+        "door handle",
+        "microwave body",
+        JointType.REVOLUTE,
+    )
+
+
+def test_end_effector_pose_is_forward_kinematics(robot):
+    plant, handles = robot
+    system = EndEffectorPose(plant, handles.ee_frame(plant))
+    context = system.CreateDefaultContext()
+    q = np.array(PANDA.q_home)
+    system.GetInputPort("robot_state").FixValue(context, np.r_[q, np.zeros(9)])
+    X = system.GetOutputPort("X_WE_measured").Eval(context)
+    # Home: the cup points straight down in front of the robot.
+    assert X.rotation().matrix()[:, 2] @ [0, 0, -1] > 0.999
+    assert 0.3 < X.translation()[0] < 0.5
+
+
+def test_gravity_compensation_cancels_gravity(robot):
+    plant, _ = robot
+    system = GravityCompensation(plant)
+    context = system.CreateDefaultContext()
+    system.get_input_port().FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
+    tau = system.get_output_port().Eval(context)
+    pc = plant.CreateDefaultContext()
+    plant.SetPositions(pc, PANDA.q_home)
+    assert np.allclose(tau, -plant.CalcGravityGeneralizedForces(pc))
+    assert np.abs(tau[1]) > 1.0  # the shoulder carries the arm
+
+
+def test_suction_seals_only_within_tolerance(robot):
+    plant, _ = robot
+    target = RigidTransform([0.5, 0.0, 0.2])
+    frames = [
+        RigidTransform(RotationMatrix.MakeZRotation(a)) for a in np.linspace(0, 2 * np.pi, 4, False)
+    ]
+    X_WTargets = [target @ X for X in frames]
+    assert seal_variant(target @ RigidTransform([0, 0, -0.01]), X_WTargets, 0.02, 0.3) == 0
+    rolled = target @ RigidTransform(RotationMatrix.MakeZRotation(1.5))
+    assert seal_variant(rolled, X_WTargets, 0.02, 0.3) == 1
+    assert seal_variant(target @ RigidTransform([0.05, 0, 0]), X_WTargets, 0.02, 0.3) is None
+    tilted = target @ RigidTransform(RotationMatrix.MakeXRotation(0.5))
+    assert seal_variant(tilted, X_WTargets, 0.02, 0.3) is None
+
+    driver = SuctionCupDriver(plant, 1, RigidTransform(), 2, frames, period=0.01)
+    context = driver.CreateDefaultContext()
+    poses = [RigidTransform()] * 3
+    poses[1] = target
+    poses[2] = RigidTransform()
+    driver.GetInputPort("body_poses").FixValue(context, poses)
+    driver.GetInputPort("command").FixValue(context, [1.0])
+    state = context.get_mutable_discrete_state()
+    driver.CalcForcedDiscreteVariableUpdate(context, state)
+    assert driver.GetOutputPort("vacuum").Eval(context)[0] == 0.0  # 0.54 m away: no seal
+    poses[2] = target
+    driver.GetInputPort("body_poses").FixValue(context, poses)
+    driver.CalcForcedDiscreteVariableUpdate(context, context.get_mutable_discrete_state())
+    assert driver.GetOutputPort("vacuum").Eval(context)[0] == 1.0
+    driver.GetInputPort("command").FixValue(context, [0.0])
+    driver.CalcForcedDiscreteVariableUpdate(context, context.get_mutable_discrete_state())
+    assert driver.GetOutputPort("vacuum").Eval(context)[0] == 0.0
+
+
+def _plan(t_start=0.0, q_goal=1.0):
+    axis = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.array([0, 0.3, 0]))
+    return ManifoldPlan(
+        RigidTransform([1, 0, 0]), axis, RigidTransform([0.7, 0.0, 0.2]), q_goal, 0.0, t_start, 0
+    )
+
+
+def test_manifold_trajectory_source_follows_min_jerk():
+    system = ManifoldTrajectorySource(revolute_rate=0.5, prismatic_rate=0.1)
+    context = system.CreateDefaultContext()
+    plan = _plan()
+    system.GetInputPort("manifold_plan").FixValue(context, ReplannerState(plan=plan))
+    T = system.duration(plan)
+    assert abs(T - 1.875 * 1.0 / 0.5) < 1e-12
+    context.SetTime(0.0)
+    assert np.allclose(
+        system.GetOutputPort("X_WE_desired").Eval(context).translation(), [0.7, 0, 0.2]
+    )
+    context.SetTime(T + 1.0)
+    q, fraction = system.GetOutputPort("progress").Eval(context)
+    assert q == pytest.approx(1.0) and fraction == 1.0
+    X_end = system.GetOutputPort("X_WE_desired").Eval(context)
+    # Radius about the axis at (1, 0.3) is preserved.
+    r0 = np.hypot(0.7 - 1.0, 0.0 - 0.3)
+    assert np.hypot(X_end.translation()[0] - 1.0, X_end.translation()[1] - 0.3) == pytest.approx(r0)
+
+
+def _graph_state():
+    from relafford_drake.graph import OrientedBox, PartObservation, RelationalGraph
+
+    box = OrientedBox(RigidTransform([1, 0, 0]), np.array([0.4, 0.5, 0.3]))
+    part = PartObservation("p", RigidTransform([0.7, 0, 0.2]), box, np.zeros((0, 3)))
+    anchor = PartObservation("a", RigidTransform([1, 0, 0]), box, np.zeros((0, 3)))
+    graph = RelationalGraph(TOPOLOGY, part, anchor, _plan().axis, RigidTransform([0.7, 0, 0.2]))
+    return PerceptionState(graph=graph)
+
+
+def test_replanner_plans_at_execute_and_replans_when_anchor_moves():
+    system = Replanner(period=0.1, max_translation=0.05)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("perception").FixValue(context, _graph_state())
+    poses = TrackedPoses(0.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+    system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.7, 0, 0.2]))
+    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.REACH))
+
+    def step():
+        state = context.get_mutable_state()
+        system.CalcForcedUnrestrictedUpdate(context, state)
+        return system.GetOutputPort("manifold_plan").Eval(context)
+
+    assert step().plan is None  # nothing before execution
+    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
+    first = step()
+    assert first.plan.version == 0 and first.replans == 0
+    assert step().plan.version == 0  # anchor still: no replan
+    moved = TrackedPoses(
+        0.5, RigidTransform([0.7, 0.08, 0.2]), RigidTransform([1, 0.08, 0]), True, True
+    )
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=moved))
+    system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.7, 0.08, 0.2]))
+    context.SetTime(0.5)
+    second = step()
+    assert second.replans == 1 and second.plan.version == 1
+    assert second.plan.X_WA.translation()[1] == pytest.approx(0.08)
+    assert second.plan.q_goal == pytest.approx(TOPOLOGY.q_target)  # nothing achieved yet
+
+
+def test_sequencer_fails_with_perception_reason(robot):
+    plant, handles = robot
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01, X_WE_initial=RigidTransform())
+    context = system.CreateDefaultContext()
+    system.GetInputPort("perception").FixValue(
+        context, PerceptionState(failure="perception_failed: part 'door handle' not found")
+    )
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState())
+    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
+    system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform())
+    system.GetInputPort("vacuum").FixValue(context, [0.0])
+    system.GetInputPort("manifold_plan").FixValue(context, ReplannerState())
+    system.GetInputPort("manifold_X_WE_desired").FixValue(context, RigidTransform())
+    system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.0])
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    status = system.GetOutputPort("status").Eval(context)
+    assert status.phase == Phase.FAILED
+    assert status.failure.startswith("perception_failed")
+    assert [p["phase"] for p in status.log] == ["perceive", "failed"]
+    assert system.GetOutputPort("suction_command").Eval(context)[0] == 0.0
+
+
+def test_interpolate_pose_endpoints():
+    X0 = RigidTransform([0, 0, 0])
+    X1 = RigidTransform(RotationMatrix.MakeZRotation(1.0), [1, 0, 0])
+    mid = interpolate_pose(X0, X1, 0.5)
+    assert np.allclose(mid.translation(), [0.5, 0, 0])
+    assert mid.rotation().ToAngleAxis().angle() == pytest.approx(0.5)
+    assert np.allclose(interpolate_pose(X0, X1, 1.0).GetAsMatrix4(), X1.GetAsMatrix4())
