@@ -76,7 +76,8 @@ _SCALE_WORDS = [
 # Direction cues. Strong cues decide; weak ones only when no strong cue is present.
 _OPEN_STRONG = re.compile(
     r"\b(open(s|ed|ing)?|unscrew(s|ed|ing)?|loosen(s|ed|ing)?|unfold(s|ed|ing)?|"
-    r"uncap|uncover|unlock|unlatch|extend(s|ed|ing)?|(turn|switch)(s|es|ed|ing)? (it |the \w+ |the \w+ \w+ )?on|"
+    r"uncap|uncover|unlock|unlatch|extend(s|ed|ing)?|"
+    r"(turn|switch)(s|es|ed|ing)? (it |the \w+ |the \w+ \w+ )?on|"
     r"on position|start|activate|power on|pop(ped)? (it |the \w+ )?open|ajar|"
     r"counter ?clockwise|anti ?clockwise|unwind|take (\w+ ){0,3}off|remove|pull out|pull(ed)? open|"
     r"draw out|slide out|bring out|flip open|swing open|crack open|wide|spread|apart)\b"

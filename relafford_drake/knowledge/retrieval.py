@@ -114,12 +114,24 @@ class Retriever:
         self.embeddings = emb.astype(np.float32)
 
     def _encode(self, texts: list[str]) -> np.ndarray:
-        return np.asarray(
-            self.model.encode(
-                texts, batch_size=128, normalize_embeddings=True, convert_to_numpy=True
-            ),
-            dtype=np.float32,
-        )
+        # One intra-op thread: MiniLM on a short query takes ≈8 ms that way, while torch's
+        # default pool (one thread per core) measured 300-400 ms per query whenever another
+        # process kept a core busy (thread oversubscription). The setting is restored after.
+        import torch
+
+        n = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            emb = self.model.encode(
+                texts,
+                batch_size=128,
+                normalize_embeddings=True,
+                convert_to_numpy=True,
+                show_progress_bar=False,
+            )
+        finally:
+            torch.set_num_threads(n)
+        return np.asarray(emb, dtype=np.float32)
 
     def scores(self, query: str) -> np.ndarray:
         """Per-relation similarity (max over its descriptions), in K's entry order."""
