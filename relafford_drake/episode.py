@@ -32,6 +32,7 @@ from relafford_drake.scenes.objects import GeneratedObject, generate
 from relafford_drake.scenes.robots import make_robot_plant
 from relafford_drake.scenes.scenario import Disturbance, Scenario
 from relafford_drake.scenes.station import Station, make_station, quiet_drake_parser_warnings
+from relafford_drake.systems.command_mux import JointCommandMux
 from relafford_drake.systems.end_effector import EndEffectorPose
 from relafford_drake.systems.latency import LatencyLog
 from relafford_drake.systems.manifold_trajectory_source import ManifoldTrajectorySource
@@ -145,6 +146,7 @@ def build_episode(
             ee,
             period=dt,
             X_WE_initial=_home_pose(robot, ee, station),
+            q_initial=np.array(station.robot.spec.q_home, float),
             pregrasp_distance=scenario.pregrasp_distance,
             latency=latency,
         ),
@@ -181,7 +183,13 @@ def build_episode(
     c(trajectory.GetOutputPort("X_WE_desired"), sequencer.GetInputPort("manifold_X_WE_desired"))
     c(trajectory.GetOutputPort("progress"), sequencer.GetInputPort("manifold_progress"))
     c(sequencer.GetOutputPort("X_WE_desired"), diff_ik.GetInputPort("X_WE_desired"))
-    c(diff_ik.GetOutputPort("joint_positions"), interpolator.get_input_port())
+    mux = builder.AddNamedSystem("joint_command_mux", JointCommandMux(robot.num_positions()))
+    c(st.GetOutputPort("robot.state_estimated"), diff_ik.GetInputPort("robot_state"))
+    c(sequencer.GetOutputPort("use_robot_state"), diff_ik.GetInputPort("use_robot_state"))
+    c(diff_ik.GetOutputPort("joint_positions"), mux.GetInputPort("q_diff_ik"))
+    c(sequencer.GetOutputPort("q_desired"), mux.GetInputPort("q_joint"))
+    c(sequencer.GetOutputPort("use_joint_command"), mux.GetInputPort("select"))
+    c(mux.GetOutputPort("q_desired"), interpolator.get_input_port())
     c(interpolator.get_output_port(), st.GetInputPort("robot.desired_state"))
     c(sequencer.GetOutputPort("suction_command"), st.GetInputPort("suction.command"))
 

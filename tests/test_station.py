@@ -43,7 +43,7 @@ def test_same_seed_same_object():
     a, b = generate("microwave", 5), generate("microwave", 5)
     assert a.sdf == b.sdf and np.allclose(a.X_WO.GetAsMatrix4(), b.X_WO.GetAsMatrix4())
     assert generate("microwave", 6).sdf != a.sdf
-    assert describe_categories()[0]["category"] == "microwave"
+    assert "microwave" in {row["category"] for row in describe_categories()}
 
 
 def test_station_ports_and_stability():

@@ -188,7 +188,13 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves():
 
 def test_sequencer_fails_with_perception_reason(robot):
     plant, handles = robot
-    system = Sequencer(plant, handles.ee_frame(plant), period=0.01, X_WE_initial=RigidTransform())
+    system = Sequencer(
+        plant,
+        handles.ee_frame(plant),
+        period=0.01,
+        X_WE_initial=RigidTransform(),
+        q_initial=np.array(PANDA.q_home),
+    )
     context = system.CreateDefaultContext()
     system.GetInputPort("perception").FixValue(
         context, PerceptionState(failure="perception_failed: part 'door handle' not found")

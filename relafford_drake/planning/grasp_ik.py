@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.solvers import Solve
@@ -22,13 +22,16 @@ def solve_pose_ik(
     extra_seeds: tuple[np.ndarray, ...] = (),
     random_restarts: int = 8,
     limit_margin: float = 0.2,
+    free_roll: bool = False,
 ) -> np.ndarray:
     """Joint positions placing ``ee_frame`` at ``X_WE``, nearest ``q_seed``.
 
     Multi-start: the solver is tried from ``q_seed``, then ``extra_seeds``, then (fixed-seed)
     random configurations; of the solutions found, the one closest to ``q_seed`` wins. Joint
     limits are tightened by ``limit_margin`` (rad or m, capped at a quarter of the range) so
-    that the arm can still move along the manifold from the solution.
+    that the arm can still move along the manifold from the solution. With ``free_roll`` only
+    the tool axis (z) must align with the target's; the roll about it is left to the solver
+    (a suction cup is axisymmetric).
     Raises UnreachablePoseError (naming ``what`` and the pose) when none is found.
     """
     ik = InverseKinematics(robot, with_joint_limits=False)
@@ -45,13 +48,15 @@ def solve_pose_ik(
         p - position_tolerance,
         p + position_tolerance,
     )
-    ik.AddOrientationConstraint(
-        ee_frame,
-        RigidTransform().rotation(),
-        robot.world_frame(),
-        X_WE.rotation(),
-        angle_tolerance,
-    )
+    if free_roll:
+        z_W = X_WE.rotation().matrix()[:, 2].copy()
+        ik.AddAngleBetweenVectorsConstraint(
+            robot.world_frame(), z_W, ee_frame, np.array([0.0, 0.0, 1.0]), 0.0, angle_tolerance
+        )
+    else:
+        ik.AddOrientationConstraint(
+            ee_frame, RotationMatrix(), robot.world_frame(), X_WE.rotation(), angle_tolerance
+        )
     prog = ik.prog()
     prog.AddQuadraticErrorCost(np.eye(len(q_seed)), q_seed, q)
     rng = np.random.default_rng(0)
@@ -74,38 +79,54 @@ def solve_pose_ik(
     return best[1]
 
 
+def rolled_to(X_WG: RigidTransform, X_WE: RigidTransform) -> RigidTransform:
+    """``X_WG`` turned about its own z axis to the roll of the end-effector pose ``X_WE``."""
+    x = (X_WG.rotation().inverse() @ X_WE.rotation()).matrix()[:, 0]
+    return X_WG @ RigidTransform(RotationMatrix.MakeZRotation(float(np.arctan2(x[1], x[0]))))
+
+
 def plan_grasp_configuration(
     robot: MultibodyPlant,
     ee_frame,
     X_WG: RigidTransform,
-    X_WPre: RigidTransform,
-    path: list[RigidTransform],
+    pregrasp_distance: float,
+    path_for,
     q_current: np.ndarray,
     candidates: int = 12,
     max_step: float = 0.5,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Pre-grasp and grasp configurations from which the whole manifold ``path`` is reachable.
+) -> tuple[np.ndarray, np.ndarray, RigidTransform]:
+    """Pre-grasp and grasp configurations from which the whole manifold is reachable.
 
-    A grasp pose has many IK solutions and only some of them can follow the constraint
-    manifold without running into joint limits. Candidates (from the current configuration
-    and fixed-seed random restarts) are chained through ``path`` (each waypoint's IK seeded by
-    the previous one); the first candidate whose chain never jumps more than ``max_step`` rad
-    in a joint wins. When no candidate follows the whole path, the candidate that follows it
-    furthest is returned (differential IK then does what it can, and the episode measures
-    it). Raises UnreachablePoseError only when the grasp itself has no solution.
+    A grasp pose has many IK solutions (and, for a suction cup, any roll about the approach
+    axis); only some can follow the constraint manifold without running into joint limits.
+    Each candidate (from the current configuration, then fixed-seed random restarts) fixes a
+    roll; ``path_for(X_WG_rolled)`` gives the manifold waypoints for that grasp, and the
+    candidate is chained through them (each waypoint's IK seeded by the previous one). The
+    first candidate whose chain never jumps more than ``max_step`` rad in a joint wins; when
+    none follows the whole path, the one that follows it furthest is returned (differential
+    IK then does what it can and the episode measures it). Returns (q_pre, q_grasp, rolled
+    grasp pose); raises UnreachablePoseError only when the grasp itself has no solution.
     """
     rng = np.random.default_rng(1)
     lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
     seeds = [np.asarray(q_current, float)] + [rng.uniform(lower, upper) for _ in range(candidates)]
-    best = None  # (waypoints followed, q_pre, q_grasp)
+    context = robot.CreateDefaultContext()
+    best = None  # (waypoints followed, q_pre, q_grasp, rolled grasp pose)
     for seed in seeds:
         try:
-            q_grasp = solve_pose_ik(robot, ee_frame, X_WG, seed, random_restarts=0, what="grasp")
+            q_grasp = solve_pose_ik(
+                robot, ee_frame, X_WG, seed, random_restarts=0, what="grasp", free_roll=True
+            )
+            robot.SetPositions(context, q_grasp)
+            X_WGr = rolled_to(X_WG, ee_frame.CalcPoseInWorld(context))
+            q_grasp = solve_pose_ik(robot, ee_frame, X_WGr, q_grasp, random_restarts=0)
+            X_WPre = X_WGr @ RigidTransform([0.0, 0.0, -pregrasp_distance])
             q_pre = solve_pose_ik(
                 robot, ee_frame, X_WPre, q_grasp, random_restarts=0, what="pre-grasp"
             )
         except UnreachablePoseError:
             continue
+        path = path_for(X_WGr)
         followed, q = 0, q_grasp
         for X in path:
             try:
@@ -116,7 +137,7 @@ def plan_grasp_configuration(
                 break
             followed, q = followed + 1, q_next
         if best is None or followed > best[0]:
-            best = (followed, q_pre, q_grasp)
+            best = (followed, q_pre, q_grasp, X_WGr)
         if followed == len(path):
             break
     if best is None:
@@ -124,4 +145,4 @@ def plan_grasp_configuration(
             f"no IK solution for the grasp at {np.round(X_WG.translation(), 3).tolist()} "
             f"and its pre-grasp ({len(seeds)} starts)"
         )
-    return best[1], best[2]
+    return best[1], best[2], best[3]

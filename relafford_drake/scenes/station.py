@@ -124,6 +124,7 @@ def make_station(
         plant.GetFrameByName("table"),
         RigidTransform(np.array(TABLE_CENTRE)),
     )
+    _add_counter(plant, parser, obj)
     robot = add_robot(plant, parser, robot_spec(scenario.robot))
     try:
         (obj_instance,) = parser.AddModelsFromString(obj.sdf, "sdf")
@@ -211,6 +212,21 @@ def make_station(
         calibrations=calibrations,
         part_labels=part_labels,
     )
+
+
+def _add_counter(plant: MultibodyPlant, parser: Parser, obj: GeneratedObject) -> None:
+    """A block on the table under an object that stands above it (a kitchen counter)."""
+    height = float(obj.X_WO.translation()[2])
+    if height < 0.005:
+        return
+    length, width = obj.footprint
+    size = (length + 0.1, width + 0.1, height)
+    top = Shape("top", "box", size, rgba=(0.82, 0.8, 0.76, 1.0), mu=0.8)
+    (instance,) = parser.AddModelsFromString(
+        model_text("counter", [Link("counter", 30.0, size, shapes=[top])], []), "sdf"
+    )
+    X_WC = RigidTransform(obj.X_WO.rotation(), obj.X_WO.translation() - [0, 0, height / 2])
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("counter", instance), X_WC)
 
 
 def _add_renderer(scene_graph: SceneGraph, renderer: str) -> None:

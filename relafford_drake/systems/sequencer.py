@@ -1,7 +1,8 @@
 """Sequencer: perceive → reach → grasp → execute → release → done (or failed), with a log.
 
 It owns the phase and the end-effector command: during the reach a joint-space min-jerk
-transit to the IK pre-grasp followed by a straight approach to the (live) grasp pose; during
+transit to the IK pre-grasp, then the joint-space approach to the IK grasp (as end-effector
+poses, corrected by the tracked part's motion since perception); during
 execution it passes the manifold trajectory through; on release it backs off along the
 approach axis. Every phase change and the failure reason are recorded.
 """
@@ -46,10 +47,13 @@ class SequencerMemory:
 
     status: SequencerStatus = SequencerStatus()
     X_WE_command: RigidTransform = RigidTransform()
+    # Joint-space command while reaching (None: the end-effector command is in charge).
+    q_command: np.ndarray | None = None
     suction_on: bool = False
     # Reach: joint-space transit q0 → q_pre over [t0, t0 + T], then approach over T_approach.
     q_start: np.ndarray | None = None
     q_pre: np.ndarray | None = None
+    q_grasp: np.ndarray | None = None
     T_transit: float = 0.0
     X_PG: RigidTransform | None = None  # grasp frame in the primary part's frame
     X_WG_final: RigidTransform | None = None
@@ -84,6 +88,7 @@ class Sequencer(LeafSystem):
         ee_frame,
         period: float,
         X_WE_initial: RigidTransform,
+        q_initial: np.ndarray,
         pregrasp_distance: float = 0.1,
         approach_time: float = 1.2,
         grasp_timeout: float = 1.5,
@@ -91,6 +96,7 @@ class Sequencer(LeafSystem):
         release_distance: float = 0.08,
         release_time: float = 1.0,
         transit_speed: float = 1.2,
+        regrasp_distance: float = 0.02,
         latency: LatencyLog | None = None,
     ):
         super().__init__()
@@ -105,6 +111,7 @@ class Sequencer(LeafSystem):
         self._release_distance = release_distance
         self._release_time = release_time
         self._transit_speed = transit_speed
+        self._regrasp = regrasp_distance
         self._latency = latency or LatencyLog()
 
         self._perception = self.DeclareAbstractInputPort(
@@ -148,6 +155,19 @@ class Sequencer(LeafSystem):
             self._calc_status,
             prerequisites_of_calc=state_only,
         )
+        self._q_initial = np.asarray(q_initial, float)
+        self.DeclareVectorOutputPort(
+            "q_desired", self._n, self._calc_q, prerequisites_of_calc=state_only
+        )
+        self.DeclareVectorOutputPort(
+            "use_joint_command", 1, self._calc_use_joint, prerequisites_of_calc=state_only
+        )
+        self.DeclareAbstractOutputPort(
+            "use_robot_state",
+            lambda: AbstractValue.Make(False),
+            self._calc_use_robot_state,
+            prerequisites_of_calc=state_only,
+        )
 
     # -- outputs --------------------------------------------------------------------------
     def _memory_of(self, context) -> SequencerMemory:
@@ -162,6 +182,21 @@ class Sequencer(LeafSystem):
 
     def _calc_status(self, context, output) -> None:
         output.set_value(self._memory_of(context).status)
+
+    def _calc_q(self, context, output: BasicVector) -> None:
+        q = self._memory_of(context).q_command
+        output.SetFromVector(self._q_initial if q is None else q)
+
+    def _joint_mode(self, context) -> bool:
+        m = self._memory_of(context)
+        return m.q_command is not None or m.status.phase == Phase.PERCEIVE
+
+    def _calc_use_joint(self, context, output: BasicVector) -> None:
+        output.SetAtIndex(0, 1.0 if self._joint_mode(context) else 0.0)
+
+    def _calc_use_robot_state(self, context, output) -> None:
+        # Differential IK restarts from the measured joints until it takes over.
+        output.set_value(self._joint_mode(context))
 
     # -- the state machine ----------------------------------------------------------------
     def _fk(self, q: np.ndarray) -> RigidTransform:
@@ -203,29 +238,42 @@ class Sequencer(LeafSystem):
         graph = perception.graph
         if graph is None:
             return m
+        return self._plan_reach(context, m, t, graph.X_WG, Phase.REACH)
+
+    def _plan_reach(
+        self, context, m: SequencerMemory, t: float, X_WG: RigidTransform, phase: Phase
+    ) -> SequencerMemory:
+        """IK for a grasp configuration that can follow the perceived manifold, then reach."""
+        graph = self._perception.Eval(context).graph
         q = self._robot_state.Eval(context)[: self._n]
-        X_WG = graph.X_WG
-        X_WPre = X_WG @ RigidTransform([0.0, 0.0, -self._pregrasp])
-        # The manifold as perceived, for choosing an arm configuration that can follow it.
         q_target = graph.topology.q_target
-        path = [
-            manifold_pose(graph.anchor.X_WP, graph.axis, X_WG, q_target * s)
-            for s in np.linspace(0.125, 1.0, 8)
-        ]
+        X_WP = graph.primary.X_WP if m.X_PG is None else X_WG @ m.X_PG.inverse()
+        tracked: TrackerState = self._tracked.Eval(context)
+        X_WA = tracked.poses.X_WA if tracked.poses else graph.anchor.X_WP
+
+        def path_for(X_WG_rolled):
+            return [
+                manifold_pose(X_WA, graph.axis, X_WG_rolled, q_target * s)
+                for s in np.linspace(0.125, 1.0, 8)
+            ]
+
         try:
             with self._latency.time("grasp_planning"):
-                q_pre, _ = plan_grasp_configuration(self._robot, self._frame, X_WG, X_WPre, path, q)
+                q_pre, q_grasp, X_WG = plan_grasp_configuration(
+                    self._robot, self._frame, X_WG, self._pregrasp, path_for, q
+                )
         except UnreachablePoseError as e:
             return self._enter(m, Phase.FAILED, t, failure=f"unreachable: {e}")
         T = max(1.5, 1.875 * float(np.max(np.abs(q_pre - q))) / self._transit_speed)
         return self._enter(
             m,
-            Phase.REACH,
+            phase,
             t,
             q_start=q,
             q_pre=q_pre,
+            q_grasp=q_grasp,
             T_transit=T,
-            X_PG=graph.primary.X_WP.inverse() @ X_WG,
+            X_PG=X_WP.inverse() @ X_WG,
         )
 
     def _live_grasp(self, context, m: SequencerMemory) -> RigidTransform:
@@ -237,20 +285,25 @@ class Sequencer(LeafSystem):
     def _reach(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
         tau = t - m.status.t_phase
         if tau <= m.T_transit:
-            s = min_jerk(tau / m.T_transit)
-            return replace(m, X_WE_command=self._fk(m.q_start + s * (m.q_pre - m.q_start)))
-        X_WG = self._live_grasp(context, m)
-        X_WPre = X_WG @ RigidTransform([0.0, 0.0, -self._pregrasp])
-        s = min_jerk((tau - m.T_transit) / self._approach_time)
-        m = replace(m, X_WE_command=interpolate_pose(X_WPre, X_WG, s))
+            q = m.q_start + min_jerk(tau / m.T_transit) * (m.q_pre - m.q_start)
+        else:
+            # The object moved since perception (it was knocked): plan the reach again.
+            X_WG_planned = self._fk(m.q_grasp)
+            X_WG = self._live_grasp(context, m)
+            if np.linalg.norm(X_WG.translation() - X_WG_planned.translation()) > self._regrasp:
+                return self._plan_reach(context, m, t, X_WG, Phase.REACH)
+            s = min_jerk((tau - m.T_transit) / self._approach_time)
+            q = m.q_pre + s * (m.q_grasp - m.q_pre)
+        m = replace(m, q_command=q, X_WE_command=self._fk(q))
         if tau >= m.T_transit + self._approach_time:
-            return self._enter(m, Phase.GRASP, t, X_WG_final=X_WG, suction_on=True)
+            return self._enter(m, Phase.GRASP, t, X_WG_final=m.X_WE_command, suction_on=True)
         return m
 
     def _grasp(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
         m = replace(m, X_WE_command=m.X_WG_final, suction_on=True)
         if self._vacuum.Eval(context)[0] > 0.5 and t - m.status.t_phase >= 0.2:
-            return self._enter(m, Phase.EXECUTE, t)
+            # Hand over to differential IK, from the measured joints.
+            return self._enter(m, Phase.EXECUTE, t, q_command=None)
         if t - m.status.t_phase > self._grasp_timeout:
             return self._enter(
                 m,

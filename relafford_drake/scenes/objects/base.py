@@ -56,6 +56,9 @@ class GeneratedObject:
     q0: float = 0.0
     # Weld the root link to the world instead of letting it rest on the table.
     fixed_base: bool = False
+    # Footprint (length along O's x, width along O's y) in metres; with X_WO above the table
+    # (z > 0) the station builds a counter block of this footprint under the object.
+    footprint: tuple[float, float] = (0.0, 0.0)
     params: dict = field(default_factory=dict)
 
 

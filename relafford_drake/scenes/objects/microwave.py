@@ -14,6 +14,10 @@ from relafford_drake.scenes.objects.base import (
 )
 from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
 
+# Microwaves stand on a counter above the robot's base, where a Panda holding a 24 cm tool
+# level can follow the door's arc without running into its joint limits.
+COUNTER_HEIGHT = 0.30
+
 _BODY_COLOURS = [(0.92, 0.92, 0.9, 1), (0.18, 0.18, 0.2, 1), (0.75, 0.76, 0.78, 1)]
 _DOOR_COLOURS = [(0.08, 0.09, 0.1, 1), (0.25, 0.27, 0.3, 1), (0.85, 0.85, 0.83, 1)]
 _HANDLE_COLOURS = [(0.8, 0.8, 0.82, 1), (0.1, 0.1, 0.1, 1), (0.6, 0.45, 0.3, 1)]
@@ -140,7 +144,8 @@ def make_microwave(rng: np.random.Generator) -> GeneratedObject:
             upper=upper,
             damping=damping,
         ),
-        X_WO=place_facing_robot(rng, depth=D),
+        X_WO=place_facing_robot(rng, depth=D, z=COUNTER_HEIGHT),
+        footprint=(D, W),
         grasp_link="handle",
         X_LG=X_LG,
         params={"width": W, "depth": D, "height": H, "hinge_side": side},
