@@ -1,6 +1,19 @@
 """Articulated objects the station can build, by category (procedural, seedable)."""
 
-from relafford_drake.scenes.objects import microwave  # noqa: F401  (registers itself)
+from relafford_drake.scenes.objects import (  # noqa: F401  (each module registers itself)
+    box,
+    cabinet,
+    dishwasher,
+    faucet,
+    laptop,
+    microwave,
+    oven,
+    refrigerator,
+    safe,
+    table,
+    toilet,
+    window,
+)
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
     JointGroundTruth,

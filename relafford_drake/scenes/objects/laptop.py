@@ -1,0 +1,100 @@
+"""A procedural laptop: a thin base with a keyboard and a screen lid hinged along its back edge."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from relafford_drake.graph import JointType
+from relafford_drake.scenes.objects._common import GAP, PLASTICS, pick, top_face_grasp
+from relafford_drake.scenes.objects.base import (
+    GeneratedObject,
+    JointGroundTruth,
+    place_facing_robot,
+    register,
+)
+from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
+
+# Laptops sit on a desk riser so the Panda's suction tool meets the closed lid from above.
+COUNTER_HEIGHT = 0.15
+
+
+@register("laptop")
+def make_laptop(rng: np.random.Generator) -> GeneratedObject:
+    """13–16 inch laptops: base 30–38 × 21–26 cm, 1.5–2 cm thick; the lid is 0.6–0.8 cm.
+
+    The lid is hinged along the base's back edge and starts closed; it is 0.5–1.2 cm shorter
+    than the base at the front (the finger lip of real laptops). Opening lifts its front edge,
+    to 135°, beyond vertical, where gravity rests it on its limit (the open state).
+    """
+    W = rng.uniform(0.30, 0.38)
+    D = rng.uniform(0.21, 0.26)
+    hb = rng.uniform(0.015, 0.02)
+    hs = rng.uniform(0.006, 0.008)
+    lip = rng.uniform(0.005, 0.012)
+    f = 0.004
+    shell_rgba = pick(rng, PLASTICS)
+    damping = float(rng.uniform(0.05, 0.15))
+
+    base = Link(
+        "base",
+        mass=1.2,
+        inertia_size=(D, W, hb),
+        com=(0, 0, f + hb / 2),
+        shapes=[
+            Shape("chassis", "box", (D, W, hb), (0, 0, f + hb / 2), rgba=shell_rgba),
+            Shape(
+                "keyboard",
+                "box",
+                (0.45 * D, 0.85 * W, 0.001),
+                (0.08 * D, 0, f + hb + 0.0002),
+                rgba=(0.05, 0.05, 0.05, 1),
+                collision=False,
+            ),
+            *feet(D, W, radius=f / 2, inset=0.02),
+        ],
+    )
+    Ds = D - lip
+    hinge = np.array([-D / 2, 0.0, f + hb + GAP + hs / 2])
+    screen = Link(
+        "screen",
+        mass=0.5,
+        inertia_size=(Ds, W, hs),
+        xyz=tuple(hinge),
+        com=(Ds / 2, 0, 0),
+        shapes=[
+            Shape("lid", "box", (Ds, W, hs), (Ds / 2, 0, 0), rgba=shell_rgba),
+            Shape(
+                "display",
+                "box",
+                (Ds - 0.02, W - 0.02, 0.001),
+                (Ds / 2, 0, -hs / 2 - 0.0002),
+                rgba=(0.02, 0.02, 0.05, 1),
+                collision=False,
+            ),
+        ],
+    )
+    upper = 2.35
+    joints = [Joint("screen_hinge", "revolute", "base", "screen", (0, -1, 0), 0.0, upper, damping)]
+    return GeneratedObject(
+        category="laptop",
+        model_name="laptop",
+        sdf=model_text("laptop", [base, screen], joints),
+        root_link="base",
+        parts={"base": ("base",), "screen": ("screen",)},
+        primary="screen",
+        anchor="base",
+        joint=JointGroundTruth(
+            "screen_hinge",
+            JointType.REVOLUTE,
+            np.array([0.0, -1.0, 0.0]),
+            hinge.copy(),
+            0.0,
+            upper,
+            damping,
+        ),
+        X_WO=place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT),
+        footprint=(D, W),
+        grasp_link="screen",
+        X_LG=top_face_grasp([Ds / 2, 0.0, hs / 2], long_axis="y"),
+        params={"width": W, "depth": D, "q_open": upper},
+    )
