@@ -4,6 +4,11 @@ The Franka Panda comes from the ``pybullet`` wheel (``pybullet_data/franka_panda
 its URDF declares no transmissions, so Drake creates no actuators and we add one per joint with
 the Panda's effort limits. A suction cup (a rod with a tip frame, visual only) is welded to the
 hand; its tip frame is the end-effector frame E of the controller.
+
+The Realman RM75-B is the project's own model (``scenes/rm75.py``, ``models/rm75/rm75.urdf``),
+written from its DH table; the suction cup sits on its flange. Any other arm comes from a file:
+``robot_spec("path/to/arm.urdf#tool_frame")`` reads its joints, limits and efforts, and the cup
+mounts on the named frame.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, ModelInstanceIndex, PdControllerGains
 
 from relafford_drake.errors import ModelLoadError, UnknownObjectError
+from relafford_drake.scenes import rm75
 from relafford_drake.scenes.sdf import Link, Shape, model_text
 
 # Distance from the hand frame to the suction cup's tip along the hand's z axis (m). The closed
@@ -29,13 +35,17 @@ SUCTION_TIP_Z = 0.13
 class RobotSpec:
     """How to load one arm and drive it."""
 
+    # The model instance name the file declares (the wrist camera mounts on "{name}::{hand}").
     name: str
-    # Model URL inside a registered package.
+    # Model URL inside a registered package, or a path to a URDF/SDF file.
     url: str
     base_link: str
+    # The frame the suction cup mounts on (hand, flange or tool frame).
     hand_link: str
     arm_joints: tuple[str, ...]
+    # Gripper finger joints, actuated but held still by the controller; () for none.
     finger_joints: tuple[str, ...]
+    # Per actuated joint (arm, then fingers): effort limit, PD gains, home, speed limit.
     efforts: tuple[float, ...]
     kp: tuple[float, ...]
     kd: tuple[float, ...]
@@ -73,20 +83,104 @@ PANDA = RobotSpec(
     velocity_limits=(2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61, 0.2, 0.2),
 )
 
-_ROBOTS = {"panda": PANDA}
+# Cup tip at (0.38, 0, 0.40) m, pointing forward and 17° down; the arm in its x–z plane.
+RM75_HOME = (0.0, -0.3698, 0.0, 1.944, 0.0, 0.287, 0.0)
+
+RM75 = RobotSpec(
+    name="rm75",
+    url=rm75.URL,
+    base_link="rm75_base_link",
+    hand_link="rm75_link7",
+    arm_joints=tuple(f"rm75_joint{i}" for i in range(1, 8)),
+    finger_joints=(),
+    efforts=rm75.EFFORTS,
+    kp=(400.0, 400.0, 250.0, 250.0, 80.0, 80.0, 40.0),
+    kd=(40.0, 40.0, 30.0, 30.0, 12.0, 12.0, 6.0),
+    q_home=RM75_HOME,
+    velocity_limits=(rm75.VELOCITY,) * 7,
+)
+
+_ROBOTS = {"panda": PANDA, "rm75": RM75}
 
 
 def robot_spec(name: str) -> RobotSpec:
+    """A known robot by name, or ``"path/to/arm.urdf#hand_frame"`` for a user's arm."""
+    if "#" in name or name.endswith((".urdf", ".sdf")):
+        path, _, frame = name.partition("#")
+        return robot_spec_from_file(path, frame)
     key = name.strip().lower()
     if key not in _ROBOTS:
-        raise UnknownObjectError(f"unknown robot {name!r}; known: {', '.join(sorted(_ROBOTS))}")
+        raise UnknownObjectError(
+            f"unknown robot {name!r}; known: {', '.join(sorted(_ROBOTS))}, "
+            "or PATH.urdf#HAND_FRAME for your own arm"
+        )
     return _ROBOTS[key]
 
 
+def robot_spec_from_file(path: str, hand_frame: str, q_home=None) -> RobotSpec:
+    """A RobotSpec for any fixed-base arm in a URDF/SDF file, the cup on ``hand_frame``.
+
+    Every revolute/prismatic joint is an arm joint (in the file's joint order); effort and
+    speed limits come from the file (50 N·m and 2 rad/s where it gives none); PD gains scale
+    with the effort limit; home is the middle of each joint's range unless given.
+    """
+    file = Path(path).expanduser()
+    if not file.exists():
+        raise UnknownObjectError(f"robot model {str(file)!r} does not exist")
+    plant = MultibodyPlant(0.0)
+    try:
+        (instance,) = Parser(plant).AddModels(str(file))
+    except Exception as e:
+        raise ModelLoadError(f"cannot parse the robot model {str(file)!r}: {e}") from e
+    if not hand_frame or not plant.HasFrameNamed(hand_frame, instance):
+        frames = sorted(
+            plant.get_frame(i).name()
+            for i in plant.GetFrameIndices(instance)
+            if plant.get_frame(i).name()
+        )
+        raise UnknownObjectError(
+            f"give the end-effector frame as PATH#FRAME; {str(file)!r} has: {', '.join(frames)}"
+        )
+    joints = [
+        plant.get_joint(j)
+        for j in plant.GetJointIndices(instance)
+        if plant.get_joint(j).num_positions() == 1
+        and plant.get_joint(j).type_name() in ("revolute", "prismatic")
+    ]
+    if not joints:
+        raise ModelLoadError(f"{str(file)!r} has no revolute or prismatic joints")
+    efforts, speeds, home = [], [], []
+    for j in joints:
+        effort = float(j.effort_limits()[0]) if np.isfinite(j.effort_limits()[0]) else 0.0
+        efforts.append(effort if effort > 0 else 50.0)
+        speed = float(j.velocity_upper_limits()[0])
+        speeds.append(speed if np.isfinite(speed) and speed > 0 else 2.0)
+        lo, hi = j.position_lower_limits()[0], j.position_upper_limits()[0]
+        home.append(0.0 if not (np.isfinite(lo) and np.isfinite(hi)) else (lo + hi) / 2.0)
+    base = plant.get_body(plant.GetBodyIndices(instance)[0]).name()
+    kp = tuple(float(np.clip(8.0 * e, 20.0, 600.0)) for e in efforts)
+    return RobotSpec(
+        name=plant.GetModelInstanceName(instance),
+        url=str(file.resolve()),
+        base_link=base,
+        hand_link=hand_frame,
+        arm_joints=tuple(j.name() for j in joints),
+        finger_joints=(),
+        efforts=tuple(efforts),
+        kp=kp,
+        kd=tuple(2.0 * np.sqrt(k) for k in kp),
+        q_home=tuple(float(x) for x in (home if q_home is None else q_home)),
+        velocity_limits=tuple(speeds),
+    )
+
+
 def register_robot_packages(parser: Parser) -> None:
-    """Make ``package://franka_panda`` and the URDF's ``package://meshes`` resolvable."""
-    franka = _pybullet_franka_dir()
+    """Make ``package://relafford_drake``, ``package://franka_panda`` and the Panda URDF's
+    ``package://meshes`` resolvable."""
     pm = parser.package_map()
+    if not pm.Contains("relafford_drake"):
+        pm.Add("relafford_drake", str(Path(__file__).resolve().parents[1]))
+    franka = _pybullet_franka_dir()
     if not pm.Contains("franka_panda"):
         pm.Add("franka_panda", str(franka))
     if not pm.Contains("meshes"):
@@ -133,7 +227,10 @@ def add_robot(
 ) -> RobotHandles:
     """Add the arm, its suction cup and (when ``actuate``) PD-controlled actuators to ``plant``."""
     register_robot_packages(parser)
-    (instance,) = parser.AddModels(url=spec.url)
+    if "://" in spec.url:
+        (instance,) = parser.AddModels(url=spec.url)
+    else:
+        (instance,) = parser.AddModels(spec.url)
     plant.WeldFrames(
         plant.world_frame(),
         plant.GetFrameByName(spec.base_link, instance),
