@@ -149,9 +149,10 @@ def robot_spec_from_file(path: str, hand_frame: str, q_home=None) -> RobotSpec:
     ]
     if not joints:
         raise ModelLoadError(f"{str(file)!r} has no revolute or prismatic joints")
+    file_efforts = effort_limits_in_file(file)
     efforts, speeds, home = [], [], []
     for j in joints:
-        effort = float(j.effort_limits()[0]) if np.isfinite(j.effort_limits()[0]) else 0.0
+        effort = file_efforts.get(j.name(), 0.0)
         efforts.append(effort if effort > 0 else 50.0)
         speed = float(j.velocity_upper_limits()[0])
         speeds.append(speed if np.isfinite(speed) and speed > 0 else 2.0)
@@ -172,6 +173,25 @@ def robot_spec_from_file(path: str, hand_frame: str, q_home=None) -> RobotSpec:
         q_home=tuple(float(x) for x in (home if q_home is None else q_home)),
         velocity_limits=tuple(speeds),
     )
+
+
+def effort_limits_in_file(path: Path) -> dict[str, float]:
+    """Joint name → effort limit as written in a URDF (``<limit effort>``) or SDF
+    (``<limit><effort>``) file; Drake keeps effort limits only on actuators, which a URDF
+    without transmissions does not get."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for joint in ET.parse(path).getroot().iter("joint"):
+        limit = joint.find("limit")
+        if limit is None:
+            limit = joint.find("axis/limit")
+        if limit is None:
+            continue
+        text = limit.get("effort") or limit.findtext("effort")
+        if text is not None and joint.get("name"):
+            out[joint.get("name")] = float(text)
+    return out
 
 
 def register_robot_packages(parser: Parser) -> None:

@@ -26,7 +26,7 @@ def make_toilet(rng: np.random.Generator) -> GeneratedObject:
     Seat and lid hinge on a common line at the back deck; both start closed (the seat on the
     rim, the lid on the seat, 3 mm apart, held by their limits). The lid opens upward to 105°,
     past vertical, where it rests on its limit. The toilet stands close to the robot, so the
-    lid's centre is ≈ 0.6 m away.
+    lid's centre is ≈ 0.7 m away, clear of the arm at home.
     """
     W = rng.uniform(0.36, 0.40)
     D = rng.uniform(0.50, 0.58)
@@ -175,7 +175,7 @@ def make_toilet(rng: np.random.Generator) -> GeneratedObject:
             upper,
             damping,
         ),
-        X_WO=place_facing_robot(rng, depth=D, distance=(0.32, 0.38)),
+        X_WO=place_facing_robot(rng, depth=D, distance=(0.40, 0.46)),
         footprint=(D, W),
         grasp_link="lid",
         X_LG=top_face_grasp([lid_d / 2, 0.0, tl / 2], long_axis="x"),
