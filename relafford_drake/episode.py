@@ -174,6 +174,7 @@ def build_episode(
     c(ee_pose.GetOutputPort("X_WE_measured"), replanner.GetInputPort("X_WE_measured"))
     c(sequencer.GetOutputPort("status"), replanner.GetInputPort("sequencer_status"))
     c(replanner.GetOutputPort("manifold_plan"), trajectory.GetInputPort("manifold_plan"))
+    c(trajectory.GetOutputPort("progress"), replanner.GetInputPort("manifold_progress"))
     c(perception.GetOutputPort("perception"), sequencer.GetInputPort("perception"))
     c(tracker.GetOutputPort("tracked_poses"), sequencer.GetInputPort("tracked_poses"))
     c(st.GetOutputPort("robot.state_estimated"), sequencer.GetInputPort("robot_state"))
@@ -279,6 +280,27 @@ def _axis_errors(ep: EpisodeDiagram, root_context, X_WO0: RigidTransform):
     return angle, float(100.0 * d)
 
 
+def _estimated_delta(ep: EpisodeDiagram, root_context, planner_state) -> float | None:
+    """The pipeline's own estimate of the achieved joint change (tracked anchor, hand FK)."""
+    from relafford_drake.planning.replanning import achieved_coordinate
+
+    plan = planner_state.plan
+    tracked = ep.tracker.GetOutputPort("tracked_poses").Eval(
+        ep.tracker.GetMyContextFromRoot(root_context)
+    )
+    if plan is None or tracked.poses is None:
+        return None
+    ee = ep.diagram.GetSubsystemByName("end_effector_pose")
+    X_WE = ee.GetOutputPort("X_WE_measured").Eval(ee.GetMyContextFromRoot(root_context))
+    if ep.sequencer.GetOutputPort("status").Eval(
+        ep.sequencer.GetMyContextFromRoot(root_context)
+    ).phase in (Phase.RELEASE, Phase.DONE):
+        X_WE = ep.sequencer._memory_of(ep.sequencer.GetMyContextFromRoot(root_context)).X_WE_release
+    if X_WE is None:
+        return None
+    return round(float(achieved_coordinate(plan, tracked.poses.X_WA, X_WE)), 4)
+
+
 def run_episode(
     scenario: Scenario,
     meshcat: bool | Meshcat = False,
@@ -354,11 +376,11 @@ def run_episode(
     if failure is None and not success:
         failure = f"joint moved {delta:+.3f}, short of the 0.1 success threshold"
     angle, dist = _axis_errors(ep, root, X_WO0)
-    replans = (
-        ep.replanner.GetOutputPort("manifold_plan")
-        .Eval(ep.replanner.GetMyContextFromRoot(root))
-        .replans
+    planner_state = ep.replanner.GetOutputPort("manifold_plan").Eval(
+        ep.replanner.GetMyContextFromRoot(root)
     )
+    replans = planner_state.replans
+    q_estimated = _estimated_delta(ep, root, planner_state)
     summary = latency.summary()
     result = EpisodeResult(
         instruction=scenario.instruction,
@@ -394,6 +416,9 @@ def run_episode(
         failure_reason=None if success else failure,
         axis_error_deg=None if angle is None else round(angle, 3),
         axis_distance_cm=None if dist is None else round(dist, 3),
+        sequencer_failure=status.failure,
+        joint_delta_estimated=q_estimated,
+        completion_replans=int(planner_state.completions),
         sim_time_s=round(t, 3),
         wall_time_s=round(time.perf_counter() - wall0, 3),
     )

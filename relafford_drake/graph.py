@@ -218,6 +218,12 @@ class EpisodeResult:
     axis_distance_cm: float | None = None
     sim_time_s: float = 0.0
     wall_time_s: float = 0.0
+    # Why the sequencer stopped early even when the joint moved enough (else None).
+    sequencer_failure: str | None = None
+    # The joint change the pipeline itself estimated (from tracked poses), for comparison.
+    joint_delta_estimated: float | None = None
+    # Replans because a traversal ended short of the target.
+    completion_replans: int = 0
 
     def to_dict(self) -> dict:
         return {
@@ -239,6 +245,9 @@ class EpisodeResult:
             "sim_time_s": self.sim_time_s,
             "wall_time_s": self.wall_time_s,
             "failure_reason": self.failure_reason,
+            "sequencer_failure": self.sequencer_failure,
+            "joint_delta_estimated": self.joint_delta_estimated,
+            "completion_replans": self.completion_replans,
         }
 
 
@@ -268,7 +277,10 @@ class ReplannerState:
     """Output of the Replanner: the current manifold plan and how many replans happened."""
 
     plan: ManifoldPlan | None = None
+    # Replans because the anchor moved.
     replans: int = 0
+    # Replans because a traversal ended short of the target.
+    completions: int = 0
 
 
 @dataclass(frozen=True)

@@ -163,6 +163,7 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves():
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
     system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.7, 0, 0.2]))
     system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.REACH))
+    system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.5])
 
     def step():
         state = context.get_mutable_state()
@@ -184,6 +185,12 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves():
     assert second.replans == 1 and second.plan.version == 1
     assert second.plan.X_WA.translation()[1] == pytest.approx(0.08)
     assert second.plan.q_goal == pytest.approx(TOPOLOGY.q_target)  # nothing achieved yet
+    # The traversal ends with the hand where it started: plan the remainder again, twice at most.
+    system.GetInputPort("manifold_progress").FixValue(context, [1.0, 1.0])
+    third = step()
+    assert third.completions == 1 and third.plan.version == 2 and third.replans == 1
+    assert step().completions == 2
+    assert step().completions == 2  # no more
 
 
 def test_sequencer_fails_with_perception_reason(robot):

@@ -44,7 +44,7 @@ TABLE_SIZE = (1.3, 1.5, 0.05)
 TABLE_CENTRE = (0.45, 0.0, -0.025)
 
 
-SUCTION_ROLLS = 12
+SUCTION_ROLLS = 36
 
 
 def suction_grasp_frames(X_LG: RigidTransform, n: int = SUCTION_ROLLS) -> list[RigidTransform]:
@@ -127,7 +127,7 @@ def make_station(
     _add_counter(plant, parser, obj)
     robot = add_robot(plant, parser, robot_spec(scenario.robot))
     try:
-        (obj_instance,) = parser.AddModelsFromString(obj.sdf, "sdf")
+        (obj_instance,) = parser.AddModelsFromString(obj.sdf, obj.model_format)
     except Exception as e:  # Drake raises RuntimeError/ValueError with the parser's message
         raise ModelLoadError(f"cannot parse the model of {obj.category!r}: {e}") from e
     root = plant.GetBodyByName(obj.root_link, obj_instance)

@@ -2,24 +2,34 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.graph import (
+    JointType,
     PerceptionState,
     Phase,
     ReplannerState,
     SequencerStatus,
     TrackerState,
 )
-from relafford_drake.planning.replanning import anchor_moved, initial_plan, replan
+from relafford_drake.planning.replanning import (
+    achieved_coordinate,
+    anchor_moved,
+    initial_plan,
+    replan,
+)
 from relafford_drake.systems.latency import LatencyLog
 
 
 class Replanner(LeafSystem):
-    """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R.
+    """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R, and
+    (at most ``max_completions`` times) when a traversal ends with the joint short of its
+    target by more than the tolerance.
 
     .. pydrake_system::
 
@@ -29,6 +39,7 @@ class Replanner(LeafSystem):
         - tracked_poses
         - X_WE_measured
         - sequencer_status
+        - manifold_progress
         output_ports:
         - manifold_plan
     """
@@ -39,8 +50,13 @@ class Replanner(LeafSystem):
         max_translation: float = 0.05,
         max_rotation: float = np.radians(10.0),
         latency: LatencyLog | None = None,
+        revolute_tolerance: float = np.radians(2.0),
+        prismatic_tolerance: float = 0.01,
+        max_completions: int = 2,
     ):
         super().__init__()
+        self._tolerance = (revolute_tolerance, prismatic_tolerance)
+        self._max_completions = max_completions
         self._max_translation = max_translation
         self._max_rotation = max_rotation
         self._latency = latency or LatencyLog()
@@ -56,6 +72,7 @@ class Replanner(LeafSystem):
         self._status = self.DeclareAbstractInputPort(
             "sequencer_status", AbstractValue.Make(SequencerStatus())
         )
+        self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
         self._state = self.DeclareAbstractState(AbstractValue.Make(ReplannerState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -83,6 +100,15 @@ class Replanner(LeafSystem):
         ):
             with self._latency.time("replan"):
                 plan = replan(current.plan, X_WA, X_WE, graph.topology.q_target, t)
-            new = ReplannerState(plan=plan, replans=current.replans + 1)
+            new = replace(current, plan=plan, replans=current.replans + 1)
+        elif self._progress.Eval(context)[1] >= 1.0 and current.completions < self._max_completions:
+            # The traversal is over; if the joint lags the target (measured from the hand's
+            # motion relative to the anchor), plan the remainder from where it is.
+            q_target = graph.topology.q_target
+            q_done = achieved_coordinate(current.plan, X_WA, X_WE)
+            tol = self._tolerance[current.plan.axis.joint == JointType.PRISMATIC]
+            if abs(q_target - q_done) > tol:
+                plan = replan(current.plan, X_WA, X_WE, q_target, t)
+                new = replace(current, plan=plan, completions=current.completions + 1)
         if new is not current:
             state.get_mutable_abstract_state(self._state).set_value(new)
