@@ -58,7 +58,7 @@ def object_plant(obj):
         plant.world_frame(), plant.GetFrameByName("table"), RigidTransform(np.array(TABLE_CENTRE))
     )
     _add_counter(plant, parser, obj)
-    (instance,) = parser.AddModelsFromString(obj.sdf, "sdf")
+    (instance,) = parser.AddModelsFromString(obj.sdf, obj.model_format)
     root = plant.GetBodyByName(obj.root_link, instance)
     if obj.fixed_base:
         plant.WeldFrames(plant.world_frame(), root.body_frame(), obj.X_WO)

@@ -60,6 +60,8 @@ class GeneratedObject:
     # (z > 0) the station builds a counter block of this footprint under the object.
     footprint: tuple[float, float] = (0.0, 0.0)
     params: dict = field(default_factory=dict)
+    # Format of the ``sdf`` text: "sdf", or "urdf" for loaded PartNet-Mobility objects.
+    model_format: str = "sdf"
 
 
 Generator = Callable[[np.random.Generator], GeneratedObject]

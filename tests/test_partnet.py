@@ -1,0 +1,99 @@
+"""The PartNet-Mobility loader on small PartNet-format fixtures (tests/fixtures/partnet)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from test_objects import _object_pairs_in_contact, object_plant
+
+from relafford_drake.episode import load_object
+from relafford_drake.errors import UnknownObjectError
+from relafford_drake.graph import JointType
+from relafford_drake.scenes.partnet import load_partnet
+from relafford_drake.scenes.scenario import Scenario
+from relafford_drake.scenes.station import make_station
+
+FIXTURES = Path(__file__).parent / "fixtures" / "partnet"
+DOOR, DRAWER = FIXTURES / "cabinet_door", FIXTURES / "cabinet_drawer"
+
+
+def test_door_fixture_restores_the_hinge_and_names_parts():
+    obj = load_partnet(DOOR, np.random.default_rng(0))
+    # link_0 is the second raw mobility_v2 entry (the first is junk): its hinge, turned into a
+    # fixed joint in the URDF, comes back as a revolute joint with the 100° limit.
+    assert obj.joint.joint == JointType.REVOLUTE
+    assert obj.joint.upper == pytest.approx(np.radians(100.0))
+    assert obj.category == "cabinet" and obj.fixed_base and obj.model_format == "urdf"
+    assert (obj.primary, obj.anchor) == ("door handle", "cabinet body")
+    assert obj.parts["door handle"] == ("link_0_handle",)  # the handle sub-part, on its own
+    assert obj.parts["door"] == ("link_0",)
+    assert obj.grasp_link == "link_0_handle"
+    # Vertical hinge; the root frame O stands on the table with +x the front.
+    assert abs(obj.joint.axis_O[2]) == pytest.approx(1.0)
+    assert obj.X_WO.translation()[2] == pytest.approx(0.0)
+    # Scaled so the largest extent (its height, 1.0 in mesh units) is 0.6 m for StorageFurniture.
+    assert obj.params["scale"] == pytest.approx(0.6)
+    assert np.allclose(sorted(obj.footprint), [0.48, 0.483], atol=1e-3)
+
+
+def test_drawer_fixture_filters_start_overlaps():
+    obj = load_partnet(DRAWER, np.random.default_rng(0))
+    assert obj.joint.joint == JointType.PRISMATIC and obj.primary == "drawer handle"
+    assert obj.joint.axis_O[0] == pytest.approx(1.0)  # pulls out towards the robot
+    assert "start_overlap" in obj.sdf  # handle hull vs the single-hull body
+    diagram, plant, scene_graph, instance, *_ = object_plant(obj)
+    assert _object_pairs_in_contact(plant, scene_graph, diagram, instance) == []
+
+
+@pytest.mark.parametrize("folder", [DOOR, DRAWER])
+def test_fixture_is_stable_for_twenty_seeds(folder):
+    for seed in range(20):
+        obj = load_partnet(folder, np.random.default_rng(seed))
+        diagram, plant, _, instance, root, joint = object_plant(obj)
+        for b in plant.GetBodyIndices(instance):
+            body = plant.get_body(b)
+            assert body.default_mass() > 0 or body.name() == obj.root_link
+        sim = Simulator(diagram)
+        context = plant.GetMyContextFromRoot(sim.get_mutable_context())
+        sim.AdvanceTo(2.0)
+        assert abs(joint.GetOnePosition(context) - obj.q0) < 0.01, seed
+
+
+@pytest.mark.parametrize("folder", [DOOR, DRAWER])
+def test_fixture_moves_along_its_ground_truth_and_renders(folder):
+    obj = load_partnet(folder, np.random.default_rng(1))
+    diagram, plant, _, instance, root, joint = object_plant(obj)
+    context = plant.CreateDefaultContext()
+    link = plant.GetBodyByName(obj.grasp_link, instance)
+
+    def p_OG(q):
+        positions = plant.GetPositions(context)
+        positions[joint.position_start()] = q
+        plant.SetPositions(context, positions)
+        X_WO = plant.EvalBodyPoseInWorld(context, root)
+        return (X_WO.inverse() @ plant.EvalBodyPoseInWorld(context, link) @ obj.X_LG).translation()
+
+    gt, dq = obj.joint, 0.05
+    a, b = p_OG(gt.lower), p_OG(gt.lower + dq * gt.sign)
+    if gt.joint == JointType.PRISMATIC:
+        assert np.allclose(b - a, dq * gt.axis_O, atol=1e-6)
+    else:
+        r = a - gt.point_O
+        assert np.allclose(b - a, dq * np.cross(gt.axis_O, r), atol=2e-3 * np.linalg.norm(r))
+    assert (b - a)[0] > 0  # opening moves the grasp point towards the robot
+
+    scenario = Scenario(object=str(folder), random_seed=1)
+    obj = load_object(scenario)
+    station = make_station(scenario, obj)
+    ctx = station.diagram.CreateDefaultContext()
+    station.set_default_context(ctx)
+    label = station.diagram.GetOutputPort("static_camera.label_image").Eval(ctx).data
+    assert np.isin(label, station.part_labels[obj.primary]).sum() >= 50
+
+
+def test_missing_folder_is_a_named_error(tmp_path):
+    with pytest.raises(UnknownObjectError):
+        load_partnet(tmp_path / "nope", np.random.default_rng(0))
+    with pytest.raises(UnknownObjectError, match="mobility.urdf"):
+        load_partnet(tmp_path, np.random.default_rng(0))
