@@ -251,7 +251,14 @@ def _make_diff_ik(
 
 
 def load_object(scenario: Scenario) -> GeneratedObject:
-    """A procedural category by name (PartNet-Mobility folders: see scenes.partnet)."""
+    """A procedural category by name, or a PartNet-Mobility folder (see scenes.partnet)."""
+    from pathlib import Path
+
+    folder = Path(scenario.object).expanduser()
+    if folder.is_dir():
+        from relafford_drake.scenes.partnet import load_partnet
+
+        return load_partnet(folder, np.random.default_rng(scenario.random_seed))
     return generate(scenario.object, scenario.random_seed)
 
 
