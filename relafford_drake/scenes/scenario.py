@@ -61,8 +61,10 @@ class Scenario:
     instruction: str = "open the microwave door"
     # Object category (see `relafford objects`), or a PartNet-Mobility folder path.
     object: str = "microwave"
-    # Robot: "panda" or "rm75".
+    # Robot: "panda", "rm75", or "PATH.urdf#HAND_FRAME" for another arm.
     robot: str = "panda"
+    # Number of random boxes, cylinders and mugs scattered on the table around the object.
+    distractors: int = 0
     # Topology reasoner ("rules", "smollm", "openai"); empty picks the default.
     reasoner: str = ""
     # Drake plant settings: discrete SAP plant at 2 ms.

@@ -34,6 +34,7 @@ from pydrake.systems.sensors import ApplyCameraConfig
 
 from relafford_drake.errors import ModelLoadError
 from relafford_drake.scenes.cameras import CameraCalibration, camera_config
+from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.objects import GeneratedObject
 from relafford_drake.scenes.robots import RobotHandles, add_robot, make_robot_plant, robot_spec
 from relafford_drake.scenes.scenario import Scenario
@@ -137,6 +138,7 @@ def make_station(
         plant.SetDefaultFloatingBaseBodyPose(root, obj.X_WO)
     joint = plant.GetJointByName(obj.joint.name, obj_instance)
     joint.set_default_positions([obj.q0])
+    add_distractors(plant, parser, scenario.distractors, scenario.random_seed, obj)
 
     cup_body = plant.GetBodyByName("cup", robot.cup_instance)
     X_CupTip = robot.ee_frame(plant).GetFixedPoseInBodyFrame()

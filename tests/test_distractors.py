@@ -1,0 +1,73 @@
+"""Distractors: never on the target, its front sweep, the robot or each other; they stand still."""
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from relafford_drake.scenes.distractors import (
+    MARGIN,
+    ROBOT_KEEPOUT,
+    _inside_keepout,
+    sample_distractors,
+)
+from relafford_drake.scenes.objects import generate
+from relafford_drake.scenes.scenario import Scenario
+from relafford_drake.scenes.station import make_station
+
+
+@pytest.mark.parametrize("name", ["microwave", "cabinet_drawer", "refrigerator", "box"])
+def test_distractors_keep_clear(name):
+    for seed in range(30):
+        target = generate(name, seed)
+        ds = sample_distractors(np.random.default_rng(seed), 8, target)
+        assert len(ds) >= 4
+        for i, d in enumerate(ds):
+            p = d.X_WD.translation()[:2]
+            assert np.linalg.norm(p) >= ROBOT_KEEPOUT + d.radius
+            assert not _inside_keepout(p, d.radius, target)
+            # The footprint rectangle itself (in O) is never touched.
+            p_O = target.X_WO.inverse() @ np.array([*p, target.X_WO.translation()[2]])
+            half = np.array(target.footprint) / 2 + d.radius
+            assert not (abs(p_O[0]) < half[0] and abs(p_O[1]) < half[1])
+            for e in ds[:i]:
+                gap = np.linalg.norm(p - e.X_WD.translation()[:2]) - d.radius - e.radius
+                assert gap >= MARGIN - 1e-9
+
+
+def test_keepout_rejects_points_on_the_target():
+    target = generate("microwave", 0)
+    centre = target.X_WO.translation()[:2]
+    assert _inside_keepout(centre, 0.03, target)
+    assert not _inside_keepout(np.array([0.3, -0.6]), 0.03, target)
+
+
+def test_station_with_distractors_stands_still():
+    scenario = Scenario(distractors=5, random_seed=3)
+    station = make_station(scenario, generate("microwave", 3))
+    plant = station.plant
+    bodies = [
+        b
+        for b in (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
+        if b.name().startswith("distractor_")
+    ]
+    assert len(bodies) == 5
+    builder = DiagramBuilder()
+    st = builder.AddSystem(station.diagram)
+    q = np.array(station.robot.spec.q_home)
+    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
+    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
+    off = builder.AddSystem(ConstantVectorSource([0.0]))
+    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
+    sim = Simulator(builder.Build())
+    root = sim.get_mutable_context()
+    station.set_default_context(root)
+    ctx = plant.GetMyContextFromRoot(root)
+    p0 = [plant.EvalBodyPoseInWorld(ctx, b).translation() for b in bodies]
+    sim.AdvanceTo(1.0)
+    p1 = [plant.EvalBodyPoseInWorld(ctx, b).translation() for b in bodies]
+    assert max(np.linalg.norm(a - b) for a, b in zip(p0, p1, strict=True)) < 5e-3
+    # A different number of distractors leaves the target of the seed unchanged.
+    assert generate("microwave", 3).sdf == station.object.sdf
