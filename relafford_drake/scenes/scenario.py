@@ -24,9 +24,9 @@ class CameraMount:
     """A camera looking from ``position`` at ``target`` (world frame, metres)."""
 
     # Camera centre in the world (or, for a wrist camera, in the parent frame).
-    position: list[float] = field(default_factory=lambda: [0.15, -0.75, 1.0])
+    position: list[float] = field(default_factory=lambda: [0.05, -0.7, 1.15])
     # Point the optical axis passes through.
-    target: list[float] = field(default_factory=lambda: [0.7, 0.0, 0.4])
+    target: list[float] = field(default_factory=lambda: [0.65, 0.0, 0.4])
     width: int = 640
     height: int = 480
     # Vertical field of view, degrees.
