@@ -29,10 +29,13 @@ def describe_categories() -> list[dict]:
         obj = generate(name, seed=0)
         rows.append(
             {
+                # The --object name; several generators may share a knowledge-base category.
                 "category": name,
+                "kb_category": obj.category,
                 "primary": obj.primary,
                 "anchor": obj.anchor,
                 "joint": obj.joint.joint.value,
+                "range": [round(obj.joint.lower, 3), round(obj.joint.upper, 3)],
                 "parts": sorted(obj.parts),
             }
         )
