@@ -130,8 +130,11 @@ def build_episode(
         "replanner",
         Replanner(
             period=scenario.tracker_period,
-            max_translation=scenario.replan_translation,
-            max_rotation=np.radians(scenario.replan_rotation_deg),
+            max_translation=scenario.replan_translation if scenario.replanning else np.inf,
+            max_rotation=np.radians(scenario.replan_rotation_deg)
+            if scenario.replanning
+            else np.inf,
+            max_completions=2 if scenario.replanning else 0,
             latency=latency,
         ),
     )
@@ -357,7 +360,6 @@ def run_episode(
     while True:
         t += dt
         simulator.AdvanceTo(t)
-        st.sync_suction(root)
         status: SequencerStatus = status_port.Eval(seq_context)
         if status.phase in (Phase.DONE, Phase.FAILED):
             t_end = t_end or t + 0.5  # let the object settle before measuring
@@ -426,6 +428,9 @@ def run_episode(
         sequencer_failure=status.failure,
         joint_delta_estimated=q_estimated,
         completion_replans=int(planner_state.completions),
+        object_displacement_m=round(
+            float(np.linalg.norm(st.object_root_pose(root).translation() - X_WO0.translation())), 4
+        ),
         sim_time_s=round(t, 3),
         wall_time_s=round(time.perf_counter() - wall0, 3),
     )

@@ -224,6 +224,8 @@ class EpisodeResult:
     joint_delta_estimated: float | None = None
     # Replans because a traversal ended short of the target.
     completion_replans: int = 0
+    # How far the object's root moved during the episode (m; ground truth, evaluation only).
+    object_displacement_m: float = 0.0
 
     def to_dict(self) -> dict:
         return {
@@ -248,6 +250,7 @@ class EpisodeResult:
             "sequencer_failure": self.sequencer_failure,
             "joint_delta_estimated": self.joint_delta_estimated,
             "completion_replans": self.completion_replans,
+            "object_displacement_m": self.object_displacement_m,
         }
 
 

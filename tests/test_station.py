@@ -59,7 +59,7 @@ def test_station_ports_and_stability():
         "body_poses",
     ):
         assert d.HasOutputPort(port)
-    assert d.HasSubsystemNamed("plant") and d.HasSubsystemNamed("suction_driver")
+    assert d.HasSubsystemNamed("plant") and d.HasSubsystemNamed("suction_cup")
     assert set(station.part_labels) == {"microwave body", "door", "door handle"}
 
     builder = DiagramBuilder()

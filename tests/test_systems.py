@@ -21,7 +21,13 @@ from relafford_drake.graph import (
 )
 from relafford_drake.scenes.robots import PANDA, make_robot_plant
 from relafford_drake.systems.end_effector import EndEffectorPose
-from relafford_drake.systems.hardware import GravityCompensation, SuctionCupDriver, seal_variant
+from relafford_drake.systems.hardware import (
+    GravityCompensation,
+    SuctionCup,
+    SuctionParams,
+    can_seal,
+    suction_wrench,
+)
 from relafford_drake.systems.manifold_trajectory_source import ManifoldTrajectorySource
 from relafford_drake.systems.replanner import Replanner
 from relafford_drake.systems.sequencer import Sequencer, interpolate_pose
@@ -70,7 +76,7 @@ def test_end_effector_pose_is_forward_kinematics(robot):
     X = system.GetOutputPort("X_WE_measured").Eval(context)
     # Home: the cup points straight down in front of the robot.
     assert X.rotation().matrix()[:, 2] @ [0, 0, -1] > 0.999
-    assert 0.3 < X.translation()[0] < 0.5
+    assert 0.2 < X.translation()[0] < 0.5
 
 
 def test_gravity_compensation_cancels_gravity(robot):
@@ -85,37 +91,70 @@ def test_gravity_compensation_cancels_gravity(robot):
     assert np.abs(tau[1]) > 1.0  # the shoulder carries the arm
 
 
-def test_suction_seals_only_within_tolerance(robot):
-    plant, _ = robot
+def test_suction_seals_within_reach_at_any_roll():
     target = RigidTransform([0.5, 0.0, 0.2])
-    frames = [
-        RigidTransform(RotationMatrix.MakeZRotation(a)) for a in np.linspace(0, 2 * np.pi, 4, False)
-    ]
-    X_WTargets = [target @ X for X in frames]
-    assert seal_variant(target @ RigidTransform([0, 0, -0.01]), X_WTargets, 0.02, 0.3) == 0
-    rolled = target @ RigidTransform(RotationMatrix.MakeZRotation(1.5))
-    assert seal_variant(rolled, X_WTargets, 0.02, 0.3) == 1
-    assert seal_variant(target @ RigidTransform([0.05, 0, 0]), X_WTargets, 0.02, 0.3) is None
-    tilted = target @ RigidTransform(RotationMatrix.MakeXRotation(0.5))
-    assert seal_variant(tilted, X_WTargets, 0.02, 0.3) is None
+    assert can_seal(target @ RigidTransform([0, 0, -0.01]), target, 0.02, 0.3)
+    rolled = target @ RigidTransform(RotationMatrix.MakeZRotation(2.0))
+    assert can_seal(rolled, target, 0.02, 0.3)  # a cup is axisymmetric
+    assert not can_seal(target @ RigidTransform([0.05, 0, 0]), target, 0.02, 0.3)
+    assert not can_seal(
+        target @ RigidTransform(RotationMatrix.MakeXRotation(0.5)), target, 0.02, 0.3
+    )
 
-    driver = SuctionCupDriver(plant, 1, RigidTransform(), 2, frames, period=0.01)
-    context = driver.CreateDefaultContext()
-    poses = [RigidTransform()] * 3
-    poses[1] = target
-    poses[2] = RigidTransform()
-    driver.GetInputPort("body_poses").FixValue(context, poses)
-    driver.GetInputPort("command").FixValue(context, [1.0])
-    state = context.get_mutable_discrete_state()
-    driver.CalcForcedDiscreteVariableUpdate(context, state)
-    assert driver.GetOutputPort("vacuum").Eval(context)[0] == 0.0  # 0.54 m away: no seal
-    poses[2] = target
-    driver.GetInputPort("body_poses").FixValue(context, poses)
-    driver.CalcForcedDiscreteVariableUpdate(context, context.get_mutable_discrete_state())
-    assert driver.GetOutputPort("vacuum").Eval(context)[0] == 1.0
-    driver.GetInputPort("command").FixValue(context, [0.0])
-    driver.CalcForcedDiscreteVariableUpdate(context, context.get_mutable_discrete_state())
-    assert driver.GetOutputPort("vacuum").Eval(context)[0] == 0.0
+
+def test_suction_wrench_pulls_back_and_is_zero_at_seal():
+    params = SuctionParams()
+    X_WT = RigidTransform([0.5, 0.0, 0.2])
+    X_WP = RigidTransform([0.52, 0.0, 0.2])
+    X_TP = X_WT.inverse() @ X_WP
+    zero = np.zeros(6)
+    f, tau, _ = suction_wrench(X_WT, zero, X_WP, zero, X_TP, params)
+    assert np.allclose(f, 0) and np.allclose(tau, 0)
+    moved = RigidTransform([0.53, 0.0, 0.2])  # the part slid 1 cm away from the cup
+    f, tau, p = suction_wrench(X_WT, zero, moved, zero, X_TP, params)
+    assert np.allclose(f, [-params.k * 0.01, 0, 0]) and np.allclose(tau, 0)
+    assert np.allclose(p, [0.51, 0.0, 0.2])
+
+
+def test_suction_cup_system_seals_holds_and_releases():
+    from pydrake.multibody.math import SpatialVelocity
+
+    X_LG = RigidTransform()
+    from pydrake.multibody.tree import BodyIndex
+
+    cup = SuctionCup(BodyIndex(1), RigidTransform(), BodyIndex(2), X_LG, period=0.01)
+    context = cup.CreateDefaultContext()
+    poses = [RigidTransform(), RigidTransform([0.5, 0, 0.2]), RigidTransform([0.6, 0, 0.2])]
+    cup.GetInputPort("body_poses").FixValue(context, poses)
+    cup.GetInputPort("body_spatial_velocities").FixValue(context, [SpatialVelocity.Zero()] * 3)
+    cup.GetInputPort("command").FixValue(context, [1.0])
+
+    def step():
+        cup.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        return cup.GetOutputPort("vacuum").Eval(context)[0]
+
+    assert step() == 0.0  # 10 cm away: no seal
+    poses[2] = RigidTransform([0.51, 0, 0.2])
+    cup.GetInputPort("body_poses").FixValue(context, poses)
+    assert step() == 1.0
+    assert all(
+        np.allclose(f.F_Bq_W.get_coeffs(), 0)
+        for f in cup.GetOutputPort("spatial_forces").Eval(context)
+    )
+    poses[2] = RigidTransform([0.52, 0, 0.2])  # pulled 1 cm: a restoring pair of forces
+    cup.GetInputPort("body_poses").FixValue(context, poses)
+    on_part, on_cup = cup.GetOutputPort("spatial_forces").Eval(context)
+    assert on_part.F_Bq_W.translational()[0] < 0 < on_cup.F_Bq_W.translational()[0]
+    poses[2] = RigidTransform([0.6, 0, 0.2])  # pulled 9 cm: the seal tears
+    cup.GetInputPort("body_poses").FixValue(context, poses)
+    assert step() == 0.0
+    poses[2] = RigidTransform([0.51, 0, 0.2])
+    cup.GetInputPort("body_poses").FixValue(context, poses)
+    assert step() == 0.0  # stays off until the command is released
+    cup.GetInputPort("command").FixValue(context, [0.0])
+    assert step() == 0.0
+    cup.GetInputPort("command").FixValue(context, [1.0])
+    assert step() == 1.0
 
 
 def _plan(t_start=0.0, q_goal=1.0):

@@ -2,8 +2,10 @@
 
 The first frame's points of a part are its template (in world). Each new frame, the part's
 current points are registered to the template with Open3D's point-to-plane ICP, initialised at
-the previous estimate; the rigid motion T that carries the template onto the current points
-moves the part's first pose: X_WP(t) = T · X_WP(0).
+the previous estimate, with a Tukey robust kernel: surfaces the template never saw (the inside
+of a cabinet once its door opens) are outliers rather than pulling the fit. The rigid motion T
+that carries the template onto the current points moves the part's first pose:
+X_WP(t) = T · X_WP(0).
 """
 
 from __future__ import annotations
@@ -28,12 +30,19 @@ class Registration:
 class TemplateTracker:
     """ICP of current points onto a fixed template (downsampled, with normals)."""
 
-    def __init__(self, template_W: np.ndarray, voxel: float = 0.008, max_distance: float = 0.04):
+    def __init__(
+        self,
+        template_W: np.ndarray,
+        voxel: float = 0.008,
+        max_distance: float = 0.03,
+        robust_scale: float = 0.01,
+    ):
         import open3d as o3d
 
         self._o3d = o3d
         self._voxel = voxel
         self._max_distance = max_distance
+        self._robust_scale = robust_scale
         target = to_open3d(voxel_downsample(template_W, voxel))
         target.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30))
         self._target = target
@@ -48,7 +57,9 @@ class TemplateTracker:
             self._target,
             self._max_distance,
             init,
-            o3d.pipelines.registration.TransformationEstimationPointToPlane(),
+            o3d.pipelines.registration.TransformationEstimationPointToPlane(
+                o3d.pipelines.registration.TukeyLoss(k=self._robust_scale)
+            ),
             o3d.pipelines.registration.ICPConvergenceCriteria(max_iteration=30),
         )
         T_inv = RigidTransform(np.asarray(result.transformation))

@@ -91,6 +91,9 @@ class Scenario:
     control_period: float = 0.01
     # Tracker period (s); 0.1 s is 10 Hz.
     tracker_period: float = 0.1
+    # Replan the manifold from live poses (when the anchor moves, or a traversal ends short);
+    # false: the "no replanning" ablation, which executes the first plan open loop.
+    replanning: bool = True
     # Replan when the anchor has moved this far (m) or turned this much (deg) since the plan.
     replan_translation: float = 0.05
     replan_rotation_deg: float = 10.0

@@ -22,3 +22,14 @@ microwave_disturbed:
     distance: 0.08
     direction: [0.0, 1.0, 0.0]
     duration: 0.25
+
+microwave_disturbed_no_replanning:
+  <<: *base
+  instruction: open the microwave door
+  object: microwave
+  replanning: false
+  disturbance:
+    delay: 1.0
+    distance: 0.08
+    direction: [0.0, 1.0, 0.0]
+    duration: 0.25

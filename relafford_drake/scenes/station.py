@@ -1,9 +1,9 @@
 """The simulated station: table, arm with suction cup, an articulated object, two RGB-D cameras.
 
 Built in a fixed order, after ``manipulation.station.MakeHardwareStation``: DiagramBuilder →
-MultibodyPlant (discrete, SAP) → Parser with our packages → models → weld constraint of the
-suction cup → actuators → Finalize → hardware systems (gravity compensation, suction driver) →
-cameras → visualization → exported ports named ``{thing}.{port}``.
+MultibodyPlant (discrete, SAP) → Parser with our packages → models → actuators → Finalize →
+hardware systems (gravity compensation, the compliant suction cup and the applied-force
+concatenator) → cameras → visualization → exported ports named ``{thing}.{port}``.
 
 Exported ports (what the robot's software may use):
   inputs:  ``robot.desired_state``, ``suction.command``, ``object.applied_spatial_force``
@@ -39,20 +39,14 @@ from relafford_drake.scenes.objects import GeneratedObject
 from relafford_drake.scenes.robots import RobotHandles, add_robot, make_robot_plant, robot_spec
 from relafford_drake.scenes.scenario import Scenario
 from relafford_drake.scenes.sdf import Link, Shape, model_text
-from relafford_drake.systems.hardware import GravityCompensation, SuctionCupDriver
+from relafford_drake.systems.hardware import (
+    GravityCompensation,
+    SpatialForceConcatenator,
+    SuctionCup,
+)
 
 TABLE_SIZE = (1.3, 1.5, 0.05)
 TABLE_CENTRE = (0.45, 0.0, -0.025)
-
-
-SUCTION_ROLLS = 36
-
-
-def suction_grasp_frames(X_LG: RigidTransform, n: int = SUCTION_ROLLS) -> list[RigidTransform]:
-    """The grasp frame at ``n`` rolls about its z axis (the cup is axisymmetric)."""
-    return [
-        X_LG @ RigidTransform(RotationMatrix.MakeZRotation(2 * np.pi * k / n)) for k in range(n)
-    ]
 
 
 def table_sdf() -> str:
@@ -70,32 +64,17 @@ class Station:
     robot: RobotHandles
     object: GeneratedObject
     object_instance: object
-    # One weld per roll variant of the grasp frame (see SuctionCupDriver).
-    suction_constraints: list
-    suction_driver: SuctionCupDriver
+    suction: SuctionCup
     calibrations: dict[str, CameraCalibration]
     # Part name -> render labels: the vocabulary of the simulated segmentation model.
     part_labels: dict[str, tuple[int, ...]]
 
     def set_default_context(self, root_context) -> None:
-        """Robot at home, object as generated, suction off."""
+        """Robot at home, object as generated (the suction cup starts off)."""
         plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
         self.plant.SetPositions(
             plant_context, self.robot.instance, np.array(self.robot.spec.q_home, float)
         )
-        for constraint in self.suction_constraints:
-            self.plant.SetConstraintActiveStatus(plant_context, constraint, False)
-
-    def sync_suction(self, root_context) -> None:
-        """Make the plant's weld constraints follow the suction driver's seal state."""
-        variant = self.suction_driver.variant(
-            self.suction_driver.GetMyContextFromRoot(root_context)
-        )
-        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
-        for k, constraint in enumerate(self.suction_constraints):
-            active = k == variant
-            if self.plant.GetConstraintActiveStatus(plant_context, constraint) != active:
-                self.plant.SetConstraintActiveStatus(plant_context, constraint, active)
 
     # -- ground truth, for evaluation only ---------------------------------------------------
     def object_joint_position(self, root_context) -> float:
@@ -143,10 +122,6 @@ def make_station(
     cup_body = plant.GetBodyByName("cup", robot.cup_instance)
     X_CupTip = robot.ee_frame(plant).GetFixedPoseInBodyFrame()
     part_body = plant.GetBodyByName(obj.grasp_link, obj_instance)
-    suction = [
-        plant.AddWeldConstraint(cup_body, X_CupTip, part_body, X_LG)
-        for X_LG in suction_grasp_frames(obj.X_LG)
-    ]
     plant.Finalize()
 
     control_plant, _ = make_robot_plant(robot.spec)
@@ -155,18 +130,21 @@ def make_station(
     builder.Connect(plant.get_state_output_port(robot.instance), gravity.get_input_port())
     builder.Connect(gravity.get_output_port(), plant.get_actuation_input_port(robot.instance))
 
-    driver = builder.AddSystem(
-        SuctionCupDriver(
-            plant,
-            cup_body.index(),
-            X_CupTip,
-            part_body.index(),
-            suction_grasp_frames(obj.X_LG),
-            period=scenario.control_period,
+    suction = builder.AddSystem(
+        SuctionCup(
+            cup_body.index(), X_CupTip, part_body.index(), obj.X_LG, period=scenario.control_period
         )
     )
-    driver.set_name("suction_driver")
-    builder.Connect(plant.get_body_poses_output_port(), driver.GetInputPort("body_poses"))
+    suction.set_name("suction_cup")
+    builder.Connect(plant.get_body_poses_output_port(), suction.GetInputPort("body_poses"))
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        suction.GetInputPort("body_spatial_velocities"),
+    )
+    forces = builder.AddSystem(SpatialForceConcatenator(2))
+    forces.set_name("applied_forces")
+    builder.Connect(suction.GetOutputPort("spatial_forces"), forces.GetInputPort("forces_0"))
+    builder.Connect(forces.get_output_port(), plant.get_applied_spatial_force_input_port())
 
     _add_renderer(scene_graph, scenario.renderer)
     calibrations = {}
@@ -187,12 +165,10 @@ def make_station(
         )
 
     builder.ExportInput(plant.get_desired_state_input_port(robot.instance), "robot.desired_state")
-    builder.ExportInput(driver.GetInputPort("command"), "suction.command")
-    builder.ExportInput(
-        plant.get_applied_spatial_force_input_port(), "object.applied_spatial_force"
-    )
+    builder.ExportInput(suction.GetInputPort("command"), "suction.command")
+    builder.ExportInput(forces.GetInputPort("forces_1"), "object.applied_spatial_force")
     builder.ExportOutput(plant.get_state_output_port(robot.instance), "robot.state_estimated")
-    builder.ExportOutput(driver.GetOutputPort("vacuum"), "suction.vacuum")
+    builder.ExportOutput(suction.GetOutputPort("vacuum"), "suction.vacuum")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     diagram = builder.Build()
@@ -209,8 +185,7 @@ def make_station(
         robot=robot,
         object=obj,
         object_instance=obj_instance,
-        suction_constraints=suction,
-        suction_driver=driver,
+        suction=suction,
         calibrations=calibrations,
         part_labels=part_labels,
     )

@@ -8,9 +8,12 @@ sees its vacuum sensor.
 from __future__ import annotations
 
 import numpy as np
+from dataclasses import dataclass
+
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
@@ -42,103 +45,211 @@ class GravityCompensation(LeafSystem):
         output.SetFromVector(-tau_g[: output.size()])
 
 
-def seal_variant(
-    X_WTip: RigidTransform,
-    X_WTargets: list[RigidTransform],
-    max_distance: float,
-    max_tilt: float,
-) -> int | None:
-    """Index of the roll variant of the grasp frame the cup seals to, or None.
+@dataclass(frozen=True)
+class SuctionState:
+    """The cup's seal: the part's pose in the tip frame T captured when it sealed."""
 
-    A suction cup is symmetric about its axis, so the part offers the same grasp frame at
-    several rolls about z; the cup seals when its tip is within ``max_distance`` of the
-    target point and its axis within ``max_tilt`` of the target's z, to the nearest roll.
+    sealed: bool = False
+    X_TP: RigidTransform | None = None
+    # Set when the seal tore off under load; cleared when the command goes off.
+    detached: bool = False
+
+
+@dataclass(frozen=True)
+class SuctionParams:
+    """A compliant suction cup: 6-DoF spring-damper between cup tip and the sealed part."""
+
+    # Seal when the tip is this close to the part's grasp face and this well aligned (rad).
+    max_distance: float = 0.02
+    max_tilt: float = np.radians(15.0)
+    # Translational and rotational stiffness and damping of the cup's bellows.
+    k: float = 4000.0
+    d: float = 40.0
+    k_rot: float = 40.0
+    d_rot: float = 0.6
+    # The seal tears off above this pull (N), as a real cup's vacuum does.
+    max_force: float = 150.0
+
+
+def can_seal(
+    X_WT: RigidTransform, X_WG: RigidTransform, max_distance: float, max_tilt: float
+) -> bool:
+    """Whether the cup tip T is within reach of the grasp frame G (position and axis; the roll
+    about the cup axis is free, as a cup is axisymmetric)."""
+    if np.linalg.norm(X_WT.translation() - X_WG.translation()) > max_distance:
+        return False
+    z_T = X_WT.rotation().matrix()[:, 2]
+    z_G = X_WG.rotation().matrix()[:, 2]
+    return bool(np.arccos(np.clip(z_T @ z_G, -1.0, 1.0)) <= max_tilt)
+
+
+def suction_wrench(
+    X_WT: RigidTransform,
+    V_WT: np.ndarray,
+    X_WP: RigidTransform,
+    V_WP: np.ndarray,
+    X_TP: RigidTransform,
+    params: SuctionParams,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Force and torque (world) on the part at the tip point, and that point in W.
+
+    The spring pulls the part's material point that sealed at the tip back to the tip and its
+    orientation back to the sealed one; ``V_W*`` are spatial velocities (ω, v) of the cup tip
+    frame's body and the part, at their body origins, and are shifted to the tip point.
     """
-    p_tip = X_WTip.translation()
-    z_tip = X_WTip.rotation().matrix()[:, 2]
-    best, best_angle = None, np.inf
-    for k, X in enumerate(X_WTargets):
-        if np.linalg.norm(p_tip - X.translation()) > max_distance:
-            return None
-        if np.arccos(np.clip(z_tip @ X.rotation().matrix()[:, 2], -1, 1)) > max_tilt:
-            return None
-        angle = abs((X_WTip.rotation().inverse() @ X.rotation()).ToAngleAxis().angle())
-        if angle < best_angle:
-            best, best_angle = k, angle
-    return best
+    from relafford_drake.kinematics.se3 import so3_log
+
+    p_Q = X_WT.translation()  # the tip point, on the cup
+    p_PQ = X_TP.inverse().translation()  # the sealed material point, in the part frame
+    p_Qpart = X_WP @ p_PQ
+    w_T, v_T = V_WT[:3], V_WT[3:]
+    w_P, v_P = V_WP[:3], V_WP[3:]
+    v_Qcup = v_T  # V_WT is already the tip frame's velocity
+    v_Qpart = v_P + np.cross(w_P, p_Qpart - X_WP.translation())
+    f = params.k * (p_Q - p_Qpart) + params.d * (v_Qcup - v_Qpart)
+    R_des = X_WT.rotation().matrix() @ X_TP.rotation().matrix()
+    r = so3_log(R_des @ X_WP.rotation().matrix().T)
+    tau = params.k_rot * r + params.d_rot * (w_T - w_P)
+    return f, tau, p_Qpart
 
 
-class SuctionCupDriver(LeafSystem):
-    """The suction cup: seals when commanded on within tolerance of the part, releases when off.
+class SuctionCup(LeafSystem):
+    """The simulated suction cup and its vacuum switch.
 
-    The seal itself is one of several weld constraints of the plant (the grasp frame at
-    ``len(X_PartG)`` rolls about the cup axis); the episode loop activates the one in
-    ``engaged`` (a LeafSystem cannot change another system's context). State: 0 when off,
-    k + 1 when sealed with roll variant k. ``vacuum`` is the cup's pressure switch.
+    Seals when commanded on within reach of the part's grasp face (any roll), capturing the
+    part's pose in the tip frame at that instant; then a stiff spring-damper (the cup's
+    bellows) holds the part there, with equal and opposite wrenches on cup and part, until the
+    command goes off or the pull exceeds ``max_force`` (the seal tears: vacuum drops).
+    Modelling the seal as a compliant wrench rather than a weld constraint means no snap
+    when the cup seals a few millimetres off the nominal grasp point.
+
+    This is hardware simulation: it reads the bodies' true poses and velocities. The pipeline
+    sees only ``vacuum``.
 
     .. pydrake_system::
 
-        name: SuctionCupDriver
+        name: SuctionCup
         input_ports:
         - command
         - body_poses
+        - body_spatial_velocities
         output_ports:
         - vacuum
+        - spatial_forces
     """
 
     def __init__(
         self,
-        plant: MultibodyPlant,
         cup_body_index,
         X_CupTip: RigidTransform,
         part_body_index,
-        X_PartG: list[RigidTransform],
+        X_PartG: RigidTransform,
         period: float,
-        max_distance: float = 0.02,
-        max_tilt: float = np.radians(15.0),
+        params: SuctionParams | None = None,
     ):
         super().__init__()
-        self._cup = int(cup_body_index)
-        self._part = int(part_body_index)
+        self._cup = cup_body_index
+        self._part = part_body_index
         self._X_CupTip = X_CupTip
         self._X_PartG = X_PartG
-        self._max_distance = max_distance
-        self._max_tilt = max_tilt
-        self._command_port = self.DeclareVectorInputPort("command", 1)
-        self._poses_port = self.DeclareAbstractInputPort(
+        self._params = params or SuctionParams()
+        self._command = self.DeclareVectorInputPort("command", 1)
+        self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()])
         )
-        self._engaged = self.DeclareDiscreteState(1)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareForcedDiscreteUpdateEvent(self._update)  # for unit tests
+        self._velocities = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()])
+        )
+        self._state = self.DeclareAbstractState(AbstractValue.Make(SuctionState()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
+        state_only = {self.abstract_state_ticket(self._state)}
         self.DeclareVectorOutputPort(
-            "vacuum",
-            1,
-            self._calc_vacuum,
-            prerequisites_of_calc={self.discrete_state_ticket(self._engaged)},
+            "vacuum", 1, self._calc_vacuum, prerequisites_of_calc=state_only
+        )
+        self.DeclareAbstractOutputPort(
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_forces,
         )
 
-    def variant(self, context) -> int | None:
-        """The sealed roll variant, or None when not sealed."""
-        k = int(round(context.get_discrete_state(self._engaged).get_value()[0]))
-        return k - 1 if k > 0 else None
+    def state(self, context) -> SuctionState:
+        return context.get_abstract_state(self._state).get_value()
+
+    def _tip_and_part(self, context):
+        poses = self._poses.Eval(context)
+        velocities = self._velocities.Eval(context)
+        X_WCup = poses[int(self._cup)]
+        X_WT = X_WCup @ self._X_CupTip
+        V_Cup = velocities[int(self._cup)]
+        # Shift the cup's spatial velocity from its origin to the tip point.
+        w = V_Cup.rotational()
+        v_T = V_Cup.translational() + np.cross(w, X_WT.translation() - X_WCup.translation())
+        V_P = velocities[int(self._part)]
+        return (
+            X_WT,
+            np.concatenate([w, v_T]),
+            poses[int(self._part)],
+            np.concatenate([V_P.rotational(), V_P.translational()]),
+        )
+
+    def _update(self, context, state) -> None:
+        current = self.state(context)
+        on = self._command.Eval(context)[0] > 0.5
+        new = current
+        if not on:
+            new = SuctionState()
+        elif current.sealed:
+            f, _, _ = suction_wrench(*self._tip_and_part(context), current.X_TP, self._params)
+            if np.linalg.norm(f) > self._params.max_force:
+                new = SuctionState(detached=True)
+        elif not current.detached:
+            X_WT, _, X_WP, _ = self._tip_and_part(context)
+            if can_seal(
+                X_WT, X_WP @ self._X_PartG, self._params.max_distance, self._params.max_tilt
+            ):
+                new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WP)
+        if new is not current:
+            state.get_mutable_abstract_state(self._state).set_value(new)
 
     def _calc_vacuum(self, context, output) -> None:
-        output.SetAtIndex(0, 0.0 if self.variant(context) is None else 1.0)
+        output.SetAtIndex(0, 1.0 if self.state(context).sealed else 0.0)
 
-    def _update(self, context, discrete_state) -> None:
-        on = self._command_port.Eval(context)[0] > 0.5
-        k = self.variant(context)
-        if not on:
-            k = None
-        elif k is None:
-            poses = self._poses_port.Eval(context)
-            X_WPart = poses[self._part]
-            k = seal_variant(
-                poses[self._cup] @ self._X_CupTip,
-                [X_WPart @ X for X in self._X_PartG],
-                self._max_distance,
-                self._max_tilt,
-            )
-        value = 0.0 if k is None else k + 1.0
-        discrete_state.get_mutable_vector(self._engaged).SetAtIndex(0, value)
+    def _calc_forces(self, context, output) -> None:
+        s = self.state(context)
+        if not s.sealed:
+            output.set_value([])
+            return
+        X_WT, V_T, X_WP, V_P = self._tip_and_part(context)
+        f, tau, p_WQ = suction_wrench(X_WT, V_T, X_WP, V_P, s.X_TP, self._params)
+        poses = self._poses.Eval(context)
+        on_part = ExternallyAppliedSpatialForce()
+        on_part.body_index = self._part
+        on_part.p_BoBq_B = X_WP.inverse() @ p_WQ
+        on_part.F_Bq_W = SpatialForce(tau, f)
+        on_cup = ExternallyAppliedSpatialForce()
+        on_cup.body_index = self._cup
+        on_cup.p_BoBq_B = poses[int(self._cup)].inverse() @ p_WQ
+        on_cup.F_Bq_W = SpatialForce(-tau, -f)
+        output.set_value([on_part, on_cup])
+
+
+class SpatialForceConcatenator(LeafSystem):
+    """Concatenates lists of ExternallyAppliedSpatialForce; an unconnected input adds none."""
+
+    def __init__(self, num_inputs: int):
+        super().__init__()
+        model = AbstractValue.Make([ExternallyAppliedSpatialForce()])
+        self._inputs = [
+            self.DeclareAbstractInputPort(f"forces_{i}", model) for i in range(num_inputs)
+        ]
+        self.DeclareAbstractOutputPort(
+            "forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc
+        )
+
+    def _calc(self, context, output) -> None:
+        out = []
+        for port in self._inputs:
+            if port.HasValue(context):
+                out.extend(port.Eval(context))
+        output.set_value(out)
