@@ -17,7 +17,6 @@ from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 from pydrake.multibody.inverse_kinematics import (
-    DifferentialInverseKinematicsIntegrator,
     DifferentialInverseKinematicsParameters,
 )
 from pydrake.multibody.math import SpatialForce
@@ -33,6 +32,7 @@ from relafford_drake.scenes.robots import make_robot_plant
 from relafford_drake.scenes.scenario import Disturbance, Scenario
 from relafford_drake.scenes.station import Station, make_station, quiet_drake_parser_warnings
 from relafford_drake.systems.command_mux import JointCommandMux
+from relafford_drake.systems.differential_ik import GuidedDifferentialIK
 from relafford_drake.systems.end_effector import EndEffectorPose
 from relafford_drake.systems.latency import LatencyLog
 from relafford_drake.systems.manifold_trajectory_source import ManifoldTrajectorySource
@@ -54,7 +54,7 @@ class EpisodeDiagram:
     tracker: PoseTracker
     replanner: Replanner
     sequencer: Sequencer
-    diff_ik: DifferentialInverseKinematicsIntegrator
+    diff_ik: GuidedDifferentialIK
     interpolator: StateInterpolatorWithDiscreteDerivative
     pusher: LeafSystem | None
     latency: LatencyLog
@@ -136,11 +136,17 @@ def build_episode(
             else np.inf,
             max_completions=2 if scenario.replanning else 0,
             latency=latency,
+            robot=robot,
+            ee_frame=ee,
         ),
     )
     trajectory = builder.AddNamedSystem(
         "manifold_trajectory_source",
-        ManifoldTrajectorySource(scenario.revolute_rate, scenario.prismatic_rate),
+        ManifoldTrajectorySource(
+            scenario.revolute_rate,
+            scenario.prismatic_rate,
+            q_rest=np.array(station.robot.spec.q_home, float),
+        ),
     )
     sequencer = builder.AddNamedSystem(
         "sequencer",
@@ -178,6 +184,8 @@ def build_episode(
     c(sequencer.GetOutputPort("status"), replanner.GetInputPort("sequencer_status"))
     c(replanner.GetOutputPort("manifold_plan"), trajectory.GetInputPort("manifold_plan"))
     c(trajectory.GetOutputPort("progress"), replanner.GetInputPort("manifold_progress"))
+    c(st.GetOutputPort("robot.state_estimated"), replanner.GetInputPort("robot_state"))
+    c(trajectory.GetOutputPort("q_nominal"), diff_ik.GetInputPort("q_nominal"))
     c(perception.GetOutputPort("perception"), sequencer.GetInputPort("perception"))
     c(tracker.GetOutputPort("tracked_poses"), sequencer.GetInputPort("tracked_poses"))
     c(st.GetOutputPort("robot.state_estimated"), sequencer.GetInputPort("robot_state"))
@@ -231,9 +239,7 @@ def _home_pose(robot, ee, station: Station) -> RigidTransform:
     return ee.CalcPoseInWorld(context)
 
 
-def _make_diff_ik(
-    robot, ee, station: Station, dt: float
-) -> DifferentialInverseKinematicsIntegrator:
+def _make_diff_ik(robot, ee, station: Station, dt: float) -> GuidedDifferentialIK:
     spec = station.robot.spec
     n = robot.num_positions()
     params = DifferentialInverseKinematicsParameters(n, n)
@@ -249,8 +255,9 @@ def _make_diff_ik(
     )
     params.set_end_effector_angular_speed_limit(2.0)
     params.set_end_effector_translational_velocity_limits(-0.6 * np.ones(3), 0.6 * np.ones(3))
-    params.set_joint_centering_gain(0.05 * np.eye(n))
-    return DifferentialInverseKinematicsIntegrator(robot, robot.world_frame(), ee, dt, params)
+    # Null-space pull towards the planned joint path (GuidedDifferentialIK's q_nominal).
+    params.set_joint_centering_gain(1.0 * np.eye(n))
+    return GuidedDifferentialIK(robot, ee, dt, params)
 
 
 def load_object(scenario: Scenario) -> GeneratedObject:
@@ -342,7 +349,6 @@ def run_episode(
     root = simulator.get_mutable_context()
     st.set_default_context(root)
     q_home = np.array(st.robot.spec.q_home, float)
-    ep.diff_ik.SetPositions(ep.diff_ik.GetMyMutableContextFromRoot(root), q_home)
     ep.interpolator.set_initial_position(ep.interpolator.GetMyMutableContextFromRoot(root), q_home)
     simulator.Initialize()
     latency.record("init", (time.perf_counter() - wall0) * 1e3)

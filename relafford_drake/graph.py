@@ -182,6 +182,9 @@ class ManifoldPlan:
     q_offset: float
     t_start: float
     version: int
+    # Joint configurations along the plan at equally spaced q in [0, q_goal] (IK chained
+    # from the measured arm), the null-space guide of differential IK; None if not planned.
+    q_path: tuple | None = None
 
 
 class Phase(str, enum.Enum):

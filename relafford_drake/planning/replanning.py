@@ -60,3 +60,37 @@ def replan(
         t_start=t,
         version=plan.version + 1,
     )
+
+
+def joint_path(
+    robot, ee_frame, plan: ManifoldPlan, q_start: np.ndarray, n: int = 12
+) -> tuple[np.ndarray, ...]:
+    """IK chained along the plan's waypoints from ``q_start`` (each seeded by the previous).
+
+    Where a waypoint has no solution the previous configuration is repeated: differential IK
+    still tracks the manifold pose, only without guidance past that point.
+    """
+    from relafford_drake.errors import UnreachablePoseError
+    from relafford_drake.kinematics.manifolds import waypoints
+    from relafford_drake.planning.grasp_ik import solve_pose_ik
+
+    q = np.asarray(q_start, float)
+    path = [q]
+    for X in waypoints(plan, n)[1:]:
+        try:
+            q = solve_pose_ik(robot, ee_frame, X, q, random_restarts=0, limit_margin=0.1)
+        except UnreachablePoseError:
+            pass
+        path.append(q)
+    return tuple(path)
+
+
+def path_posture(plan: ManifoldPlan, fraction: float) -> np.ndarray | None:
+    """The planned joint configuration at ``fraction`` ∈ [0, 1] of the plan (linear between
+    waypoints), or None when the plan has no joint path."""
+    if not plan.q_path:
+        return None
+    path = np.asarray(plan.q_path)
+    x = min(max(fraction, 0.0), 1.0) * (len(path) - 1)
+    k = min(int(x), len(path) - 2)
+    return path[k] + (x - k) * (path[k + 1] - path[k])

@@ -26,7 +26,7 @@ class CameraMount:
     # Camera centre in the world (or, for a wrist camera, in the parent frame).
     position: list[float] = field(default_factory=lambda: [0.05, -0.7, 1.15])
     # Point the optical axis passes through.
-    target: list[float] = field(default_factory=lambda: [0.65, 0.0, 0.4])
+    target: list[float] = field(default_factory=lambda: [0.7, 0.0, 0.5])
     width: int = 640
     height: int = 480
     # Vertical field of view, degrees.

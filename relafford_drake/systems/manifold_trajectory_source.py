@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from relafford_drake.graph import JointType, ReplannerState
 from relafford_drake.kinematics.manifolds import manifold_pose, plan_coordinate, plan_duration
+from relafford_drake.planning.replanning import path_posture
 
 
 class ManifoldTrajectorySource(LeafSystem):
@@ -21,10 +23,19 @@ class ManifoldTrajectorySource(LeafSystem):
         output_ports:
         - X_WE_desired
         - progress
+        - q_nominal (with ``q_rest``)
     """
 
-    def __init__(self, revolute_rate: float, prismatic_rate: float, min_duration: float = 1.0):
+    def __init__(
+        self,
+        revolute_rate: float,
+        prismatic_rate: float,
+        min_duration: float = 1.0,
+        q_rest: np.ndarray | None = None,
+    ):
         super().__init__()
+        # Null-space posture while no plan has a joint path (the arm's rest posture).
+        self._q_rest = None if q_rest is None else np.asarray(q_rest, float)
         self._rates = {
             JointType.REVOLUTE: revolute_rate,
             JointType.HELICAL: revolute_rate,
@@ -38,6 +49,8 @@ class ManifoldTrajectorySource(LeafSystem):
             "X_WE_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
         )
         self.DeclareVectorOutputPort("progress", 2, self._calc_progress)
+        if self._q_rest is not None:
+            self.DeclareVectorOutputPort("q_nominal", len(self._q_rest), self._calc_q_nominal)
 
     def duration(self, plan) -> float:
         return plan_duration(
@@ -63,3 +76,10 @@ class ManifoldTrajectorySource(LeafSystem):
     def _calc_progress(self, context, output: BasicVector) -> None:
         plan, q, fraction = self._q(context)
         output.SetFromVector([q + (plan.q_offset if plan else 0.0), fraction])
+
+    def _calc_q_nominal(self, context, output: BasicVector) -> None:
+        plan, q, _ = self._q(context)
+        posture = None
+        if plan is not None and plan.q_goal != 0.0:
+            posture = path_posture(plan, q / plan.q_goal)
+        output.SetFromVector(self._q_rest if posture is None else posture)

@@ -21,6 +21,7 @@ from relafford_drake.planning.replanning import (
     achieved_coordinate,
     anchor_moved,
     initial_plan,
+    joint_path,
     replan,
 )
 from relafford_drake.systems.latency import LatencyLog
@@ -40,6 +41,7 @@ class Replanner(LeafSystem):
         - X_WE_measured
         - sequencer_status
         - manifold_progress
+        - robot_state (only with a robot model)
         output_ports:
         - manifold_plan
     """
@@ -53,8 +55,13 @@ class Replanner(LeafSystem):
         revolute_tolerance: float = np.radians(2.0),
         prismatic_tolerance: float = 0.01,
         max_completions: int = 2,
+        robot=None,
+        ee_frame=None,
     ):
         super().__init__()
+        # The arm's own model, to chain IK along each plan (null-space guide); optional.
+        self._robot = robot
+        self._frame = ee_frame
         self._tolerance = (revolute_tolerance, prismatic_tolerance)
         self._max_completions = max_completions
         self._max_translation = max_translation
@@ -73,6 +80,8 @@ class Replanner(LeafSystem):
             "sequencer_status", AbstractValue.Make(SequencerStatus())
         )
         self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
+        n = robot.num_positions() if robot is not None else 0
+        self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * n) if n else None
         self._state = self.DeclareAbstractState(AbstractValue.Make(ReplannerState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -111,4 +120,9 @@ class Replanner(LeafSystem):
                 plan = replan(current.plan, X_WA, X_WE, q_target, t)
                 new = replace(current, plan=plan, completions=current.completions + 1)
         if new is not current:
+            if self._robot is not None and new.plan is not current.plan:
+                q = self._robot_state.Eval(context)[: self._robot.num_positions()]
+                with self._latency.time("replan_ik"):
+                    q_path = joint_path(self._robot, self._frame, new.plan, q)
+                new = replace(new, plan=replace(new.plan, q_path=q_path))
             state.get_mutable_abstract_state(self._state).set_value(new)

@@ -16,7 +16,7 @@ from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
 
 # Microwaves stand on a counter above the robot's base, where a Panda holding a 24 cm tool
 # level can follow the door's arc without running into its joint limits.
-COUNTER_HEIGHT = 0.30
+COUNTER_HEIGHT = 0.40
 
 _BODY_COLOURS = [(0.92, 0.92, 0.9, 1), (0.18, 0.18, 0.2, 1), (0.75, 0.76, 0.78, 1)]
 _DOOR_COLOURS = [(0.08, 0.09, 0.1, 1), (0.25, 0.27, 0.3, 1), (0.85, 0.85, 0.83, 1)]
@@ -144,7 +144,7 @@ def make_microwave(rng: np.random.Generator) -> GeneratedObject:
             upper=upper,
             damping=damping,
         ),
-        X_WO=place_facing_robot(rng, depth=D, z=COUNTER_HEIGHT),
+        X_WO=place_facing_robot(rng, depth=D, distance=(0.62, 0.70), z=COUNTER_HEIGHT),
         footprint=(D, W),
         grasp_link="handle",
         X_LG=X_LG,

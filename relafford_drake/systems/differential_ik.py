@@ -1,0 +1,88 @@
+"""Differential IK whose null-space posture target is an input (on DoDifferentialInverseKinematics).
+
+Drake's ``DifferentialInverseKinematicsIntegrator`` pulls the redundant arm's null space towards
+one fixed nominal posture. Along a long constraint manifold the Panda must stay on the branch
+of joint space that IK planned for it (else it drifts into its joint limits half-way), so here
+the nominal posture is an input: the planned joint path at the current manifold coordinate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.inverse_kinematics import (
+    DifferentialInverseKinematicsParameters,
+    DifferentialInverseKinematicsStatus,
+    DoDifferentialInverseKinematics,
+)
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import LeafSystem
+
+
+class GuidedDifferentialIK(LeafSystem):
+    """Integrates differential IK towards ``X_WE_desired``, null space towards ``q_nominal``.
+
+    While ``use_robot_state`` is true the integration restarts from the measured joints each
+    step (so a hand-over from another controller is seamless).
+
+    .. pydrake_system::
+
+        name: GuidedDifferentialIK
+        input_ports:
+        - X_WE_desired
+        - q_nominal
+        - robot_state
+        - use_robot_state
+        output_ports:
+        - joint_positions
+    """
+
+    def __init__(
+        self,
+        robot: MultibodyPlant,
+        ee_frame,
+        time_step: float,
+        parameters: DifferentialInverseKinematicsParameters,
+    ):
+        super().__init__()
+        self._robot = robot
+        self._frame = ee_frame
+        self._dt = time_step
+        # Owned by this system (the caller hands it over); only the nominal posture changes.
+        self._params = parameters
+        self._params.set_time_step(time_step)
+        self._robot_context = robot.CreateDefaultContext()
+        n = robot.num_positions()
+        self._n = n
+        self._X_WE = self.DeclareAbstractInputPort(
+            "X_WE_desired", AbstractValue.Make(RigidTransform())
+        )
+        self._q_nominal = self.DeclareVectorInputPort("q_nominal", n)
+        self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * n)
+        self._use_robot_state = self.DeclareAbstractInputPort(
+            "use_robot_state", AbstractValue.Make(False)
+        )
+        self._q = self.DeclareDiscreteState(n)
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._integrate)
+        self.DeclareForcedDiscreteUpdateEvent(self._integrate)  # for unit tests
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclareStateOutputPort("joint_positions", self._q)
+
+    def _initialize(self, context, discrete_state) -> None:
+        discrete_state.set_value(0, self._robot_state.Eval(context)[: self._n])
+
+    def _integrate(self, context, discrete_state) -> None:
+        if self._use_robot_state.Eval(context):
+            q = self._robot_state.Eval(context)[: self._n]
+        else:
+            q = context.get_discrete_state(self._q).get_value()
+        self._robot.SetPositions(self._robot_context, q)
+        self._params.set_nominal_joint_position(self._q_nominal.Eval(context))
+        result = DoDifferentialInverseKinematics(
+            self._robot, self._robot_context, self._X_WE.Eval(context), self._frame, self._params
+        )
+        if result.status == DifferentialInverseKinematicsStatus.kNoSolutionFound:
+            discrete_state.set_value(0, q)
+        else:
+            discrete_state.set_value(0, q + self._dt * np.asarray(result.joint_velocities))
