@@ -267,3 +267,63 @@ def test_interpolate_pose_endpoints():
     assert np.allclose(mid.translation(), [0.5, 0, 0])
     assert mid.rotation().ToAngleAxis().angle() == pytest.approx(0.5)
     assert np.allclose(interpolate_pose(X0, X1, 1.0).GetAsMatrix4(), X1.GetAsMatrix4())
+
+
+def test_guided_differential_ik_moves_towards_target_and_follows_robot_state(robot):
+    from pydrake.multibody.inverse_kinematics import DifferentialInverseKinematicsParameters
+
+    from relafford_drake.systems.differential_ik import GuidedDifferentialIK
+
+    plant, handles = robot
+    ee = handles.ee_frame(plant)
+    n = plant.num_positions()
+    params = DifferentialInverseKinematicsParameters(n, n)
+    params.set_joint_centering_gain(np.eye(n))
+    system = GuidedDifferentialIK(plant, ee, 0.01, params)
+    context = system.CreateDefaultContext()
+    q0 = np.array(PANDA.q_home)
+    pc = plant.CreateDefaultContext()
+    plant.SetPositions(pc, q0)
+    X0 = ee.CalcPoseInWorld(pc)
+    target = RigidTransform(X0.rotation(), X0.translation() + [0.0, 0.0, 0.05])
+    system.GetInputPort("X_WE_desired").FixValue(context, target)
+    system.GetInputPort("q_nominal").FixValue(context, q0)
+    system.GetInputPort("robot_state").FixValue(context, np.r_[q0, np.zeros(n)])
+    system.GetInputPort("use_robot_state").FixValue(context, True)
+    system.CalcForcedDiscreteVariableUpdate(context, context.get_mutable_discrete_state())
+    q1 = system.GetOutputPort("joint_positions").Eval(context)
+    plant.SetPositions(pc, q1)
+    dz = ee.CalcPoseInWorld(pc).translation()[2] - X0.translation()[2]
+    assert 0.0 < dz <= 0.05 + 1e-9  # one step up towards the target, never past it
+    # Integrating from its own state, it keeps going.
+    system.GetInputPort("use_robot_state").FixValue(context, False)
+    for _ in range(50):
+        system.CalcForcedDiscreteVariableUpdate(context, context.get_mutable_discrete_state())
+    plant.SetPositions(pc, system.GetOutputPort("joint_positions").Eval(context))
+    assert np.linalg.norm(ee.CalcPoseInWorld(pc).translation() - target.translation()) < 1e-3
+
+
+def test_joint_path_follows_the_manifold(robot):
+    from relafford_drake.planning.replanning import initial_plan, joint_path, path_posture
+
+    plant, handles = robot
+    ee = handles.ee_frame(plant)
+    pc = plant.CreateDefaultContext()
+    q0 = np.array(PANDA.q_home)
+    plant.SetPositions(pc, q0)
+    X_WE0 = ee.CalcPoseInWorld(pc)
+    # A drawer-like pull of 10 cm straight back towards the robot.
+    axis = ScrewAxis(JointType.PRISMATIC, np.array([-1.0, 0, 0]), np.zeros(3))
+    plan = initial_plan(RigidTransform(), axis, X_WE0, 0.10, 0.0)
+    path = joint_path(plant, ee, plan, q0, n=4)
+    assert len(path) == 5 and np.allclose(path[0], q0)
+    for k, q in enumerate(path):
+        plant.SetPositions(pc, q)
+        p = ee.CalcPoseInWorld(pc).translation()
+        assert np.allclose(p, X_WE0.translation() + [-0.025 * k, 0, 0], atol=3e-3)
+    from dataclasses import replace
+
+    planned = replace(plan, q_path=path)
+    assert np.allclose(path_posture(planned, 0.5), path[2])
+    assert np.allclose(path_posture(planned, 0.125), 0.5 * (path[0] + path[1]))
+    assert path_posture(plan, 0.5) is None
