@@ -152,3 +152,14 @@ def test_icp_tracker_recovers_a_small_motion():
     angle = (reg.T.rotation().inverse() @ T_true.rotation()).ToAngleAxis().angle()
     assert abs(angle) < np.radians(0.5)
     assert reg.rmse < 5e-3
+
+
+def test_icp_tracker_captures_a_fast_knock():
+    body = box_surface((0.36, 0.48, 0.28), RigidTransform([0.8, 0.0, 0.14]), 6000, (0, 2, 4))
+    tracker = TemplateTracker(body)
+    T_true = RigidTransform(RotationMatrix.MakeZRotation(0.12), [0.02, 0.07, 0.0])
+    moved = body @ T_true.rotation().matrix().T + T_true.translation()
+    reg = tracker.register(moved, RigidTransform())
+    assert np.linalg.norm(reg.T.translation() - T_true.translation()) < 5e-3
+    angle = (reg.T.rotation().inverse() @ T_true.rotation()).ToAngleAxis().angle()
+    assert abs(angle) < np.radians(1.0)

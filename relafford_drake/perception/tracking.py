@@ -36,6 +36,7 @@ class TemplateTracker:
         voxel: float = 0.008,
         max_distance: float = 0.03,
         robust_scale: float = 0.01,
+        coarse_factor: float = 3.0,
     ):
         import open3d as o3d
 
@@ -43,25 +44,39 @@ class TemplateTracker:
         self._voxel = voxel
         self._max_distance = max_distance
         self._robust_scale = robust_scale
+        self._coarse_factor = coarse_factor
         target = to_open3d(voxel_downsample(template_W, voxel))
         target.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30))
         self._target = target
 
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
-        """The motion T (template → now) that best explains ``current_W``, from ``T_init``."""
+        """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
+
+        Coarse to fine: a first pass with a wide correspondence radius (``coarse_factor`` ×)
+        captures fast motions (an object knocked several centimetres between frames), the
+        second, tight and robust, refines.
+        """
         o3d = self._o3d
+        reg = o3d.pipelines.registration
         source = to_open3d(voxel_downsample(current_W, self._voxel))
-        init = T_init.inverse().GetAsMatrix4()  # maps current points back onto the template
-        result = o3d.pipelines.registration.registration_icp(
-            source,
-            self._target,
-            self._max_distance,
-            init,
-            o3d.pipelines.registration.TransformationEstimationPointToPlane(
-                o3d.pipelines.registration.TukeyLoss(k=self._robust_scale)
-            ),
-            o3d.pipelines.registration.ICPConvergenceCriteria(max_iteration=30),
-        )
+        transform = T_init.inverse().GetAsMatrix4()  # maps current points back onto the template
+        result = None
+        for scale in (self._coarse_factor, 1.0):
+            result = reg.registration_icp(
+                source,
+                self._target,
+                self._max_distance * scale,
+                transform,
+                reg.TransformationEstimationPointToPlane(
+                    reg.TukeyLoss(k=self._robust_scale * scale)
+                ),
+                reg.ICPConvergenceCriteria(
+                    relative_fitness=1e-7,
+                    relative_rmse=1e-7,
+                    max_iteration=40 if scale == 1.0 else 20,
+                ),
+            )
+            transform = result.transformation
         T_inv = RigidTransform(np.asarray(result.transformation))
         return Registration(
             T=T_inv.inverse(), rmse=float(result.inlier_rmse), fitness=float(result.fitness)
