@@ -185,6 +185,9 @@ class ManifoldPlan:
     # Joint configurations along the plan at equally spaced q in [0, q_goal] (IK chained
     # from the measured arm), the null-space guide of differential IK; None if not planned.
     q_path: tuple | None = None
+    # The hand's pose in the anchor frame when it grasped (q = 0 of the whole motion); the
+    # achieved coordinate is measured from it, so replans do not accumulate error.
+    X_AE_grasp: RigidTransform | None = None
 
 
 class Phase(str, enum.Enum):

@@ -19,7 +19,14 @@ def initial_plan(
     X_WA: RigidTransform, axis: ScrewAxis, X_WE: RigidTransform, q_target: float, t: float
 ) -> ManifoldPlan:
     return ManifoldPlan(
-        X_WA=X_WA, axis=axis, X_WE0=X_WE, q_goal=q_target, q_offset=0.0, t_start=t, version=0
+        X_WA=X_WA,
+        axis=axis,
+        X_WE0=X_WE,
+        q_goal=q_target,
+        q_offset=0.0,
+        t_start=t,
+        version=0,
+        X_AE_grasp=X_WA.inverse() @ X_WE,
     )
 
 
@@ -35,10 +42,13 @@ def anchor_moved(
 def achieved_coordinate(
     plan: ManifoldPlan, X_WA_live: RigidTransform, X_WE_live: RigidTransform
 ) -> float:
-    """Total joint coordinate achieved: the plan's offset plus the hand's motion about the axis
-    relative to the anchor since the plan began."""
-    X_AE0 = plan.X_WA.inverse() @ plan.X_WE0
+    """Total joint coordinate achieved: the hand's motion about the axis relative to the live
+    anchor since the grasp (or, for a plan without the grasp reference, since the plan began,
+    plus its offset)."""
     X_AE = X_WA_live.inverse() @ X_WE_live
+    if plan.X_AE_grasp is not None:
+        return joint_coordinate(plan.axis, plan.X_AE_grasp, X_AE)
+    X_AE0 = plan.X_WA.inverse() @ plan.X_WE0
     return plan.q_offset + joint_coordinate(plan.axis, X_AE0, X_AE)
 
 
@@ -59,6 +69,7 @@ def replan(
         q_offset=q_done,
         t_start=t,
         version=plan.version + 1,
+        X_AE_grasp=plan.X_AE_grasp,
     )
 
 

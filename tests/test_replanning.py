@@ -1,0 +1,48 @@
+"""Replanning keeps the manifold attached to the anchor and measures progress from the grasp."""
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from relafford_drake.graph import JointType, ScrewAxis
+from relafford_drake.kinematics.manifolds import manifold_pose
+from relafford_drake.planning.replanning import (
+    achieved_coordinate,
+    anchor_moved,
+    initial_plan,
+    replan,
+)
+
+AXIS = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.array([0.2, 0.25, 0.0]))
+X_WA0 = RigidTransform(RotationMatrix.MakeZRotation(np.pi), [0.8, 0.0, 0.4])
+X_WE0 = RigidTransform(RotationMatrix.MakeYRotation(np.pi / 2), [0.55, -0.2, 0.45])
+
+
+def hand_at(X_WA, q):
+    """Where the hand is when the joint is at q and the anchor at X_WA (it moved rigidly)."""
+    motion = X_WA @ X_WA0.inverse()
+    return manifold_pose(X_WA, AXIS, motion @ X_WE0, q)
+
+
+def test_replan_after_a_knock_continues_from_the_achieved_coordinate():
+    plan = initial_plan(X_WA0, AXIS, X_WE0, 1.0, 0.0)
+    knocked = RigidTransform(RotationMatrix.MakeZRotation(np.pi + 0.25), [0.8, 0.15, 0.4])
+    X_WE = hand_at(knocked, 0.3)
+    assert anchor_moved(plan, knocked, 0.05, np.radians(10))
+    assert abs(achieved_coordinate(plan, knocked, X_WE) - 0.3) < 1e-9
+    new = replan(plan, knocked, X_WE, 1.0, 2.0)
+    assert new.version == 1 and abs(new.q_offset - 0.3) < 1e-9 and abs(new.q_goal - 0.7) < 1e-9
+    # The new manifold ends where the door is fully open in the knocked anchor's frame.
+    end = manifold_pose(new.X_WA, new.axis, new.X_WE0, new.q_goal)
+    assert np.allclose(end.GetAsMatrix4(), hand_at(knocked, 1.0).GetAsMatrix4(), atol=1e-9)
+
+
+def test_progress_is_measured_from_the_grasp_not_accumulated():
+    plan = initial_plan(X_WA0, AXIS, X_WE0, 1.0, 0.0)
+    moved = RigidTransform(RotationMatrix.MakeZRotation(np.pi + 0.2), [0.8, 0.12, 0.4])
+    # A replan mid-knock, from an anchor estimate that lags the truth by 5 degrees...
+    lagging = RigidTransform(
+        RotationMatrix.MakeZRotation(np.pi + 0.2 - np.radians(5)), [0.8, 0.1, 0.4]
+    )
+    mid = replan(plan, lagging, hand_at(moved, 0.2), 1.0, 1.0)
+    # ...does not bias the progress measured later from a correct anchor estimate.
+    assert abs(achieved_coordinate(mid, moved, hand_at(moved, 0.6)) - 0.6) < 1e-9
