@@ -38,6 +38,13 @@ def _add_run_parser(sub) -> None:
     p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view")
     p.add_argument("--record", default=None, metavar="FILE.html", help="save a Meshcat recording")
     p.add_argument(
+        "--start",
+        choices=["closed", "open"],
+        default=None,
+        help="the object's start state (open: partly open, for close tasks)",
+    )
+    p.add_argument("--distractors", type=int, default=None, help="scatter N distractor objects")
+    p.add_argument(
         "--disturb",
         type=float,
         default=None,
@@ -59,6 +66,8 @@ def _cmd_run(args) -> int:
         instruction=args.instruction,
         reasoner=args.reasoner,
         disturbance=args.disturb,
+        object_state=args.start,
+        distractors=args.distractors,
     )
     result = run_episode(scenario, meshcat=args.meshcat, record=args.record, verbose=not args.json)
     if args.json:

@@ -9,6 +9,7 @@ result, and by the disturbance that knocks the object.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 
@@ -25,6 +26,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import StateInterpolatorWithDiscreteDerivative
 
+from relafford_drake.errors import UnknownObjectError
 from relafford_drake.graph import Direction, EpisodeResult, JointType, Phase, SequencerStatus
 from relafford_drake.perception.segmentation import LabelImageSegmenter
 from relafford_drake.scenes.objects import GeneratedObject, generate
@@ -268,8 +270,19 @@ def load_object(scenario: Scenario) -> GeneratedObject:
     if folder.is_dir():
         from relafford_drake.scenes.partnet import load_partnet
 
-        return load_partnet(folder, np.random.default_rng(scenario.random_seed))
-    return generate(scenario.object, scenario.random_seed)
+        obj = load_partnet(folder, np.random.default_rng(scenario.random_seed))
+    else:
+        obj = generate(scenario.object, scenario.random_seed)
+    if scenario.object_state == "open":
+        q_open = obj.params.get("q_open")
+        if q_open is None:
+            raise UnknownObjectError(f"object {obj.category!r} has no open start state")
+        obj = dataclasses.replace(obj, q0=float(q_open) * obj.joint.sign)
+    elif scenario.object_state != "closed":
+        raise UnknownObjectError(
+            f"unknown object_state {scenario.object_state!r}; use 'closed' or 'open'"
+        )
+    return obj
 
 
 def _axis_errors(ep: EpisodeDiagram, root_context, X_WO0: RigidTransform):

@@ -61,6 +61,9 @@ class Scenario:
     instruction: str = "open the microwave door"
     # Object category (see `relafford objects`), or a PartNet-Mobility folder path.
     object: str = "microwave"
+    # How the object starts: "closed", or "open" (its generator's partly-open state), e.g. for
+    # "close the door" tasks.
+    object_state: str = "closed"
     # Robot: "panda", "rm75", or "PATH.urdf#HAND_FRAME" for another arm.
     robot: str = "panda"
     # Number of random boxes, cylinders and mugs scattered on the table around the object.
@@ -118,6 +121,8 @@ def load_scenario(
     instruction: str | None = None,
     reasoner: str | None = None,
     disturbance: float | None = None,
+    object_state: str | None = None,
+    distractors: int | None = None,
 ) -> Scenario:
     """The named scenario from ``filename`` (default: the package's scenarios.yaml), overridden."""
     path = Path(filename) if filename else SCENARIOS_FILE
@@ -140,6 +145,10 @@ def load_scenario(
         overrides["instruction"] = instruction
     if reasoner is not None:
         overrides["reasoner"] = reasoner
+    if object_state is not None:
+        overrides["object_state"] = object_state
+    if distractors is not None:
+        overrides["distractors"] = int(distractors)
     if disturbance is not None:
         overrides["disturbance"] = Disturbance(distance=float(disturbance))
     return dataclasses.replace(scenario, **overrides)

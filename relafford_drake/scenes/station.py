@@ -197,7 +197,8 @@ def _add_counter(plant: MultibodyPlant, parser: Parser, obj: GeneratedObject) ->
     if height < 0.005:
         return
     length, width = obj.footprint
-    size = (length + 0.1, width + 0.1, height)
+    # Wide sideways, so an object knocked sideways (the disturbance) stays supported.
+    size = (length + 0.1, width + 0.6, height)
     top = Shape("top", "box", size, rgba=(0.82, 0.8, 0.76, 1.0), mu=0.8)
     (instance,) = parser.AddModelsFromString(
         model_text("counter", [Link("counter", 30.0, size, shapes=[top])], []), "sdf"

@@ -63,10 +63,10 @@ class SuctionParams:
     max_distance: float = 0.02
     max_tilt: float = np.radians(15.0)
     # Translational and rotational stiffness and damping of the cup's bellows.
-    k: float = 4000.0
-    d: float = 40.0
-    k_rot: float = 40.0
-    d_rot: float = 0.6
+    k: float = 15000.0
+    d: float = 150.0
+    k_rot: float = 250.0
+    d_rot: float = 2.5
     # The seal tears off above this pull (N), as a real cup's vacuum does.
     max_force: float = 150.0
 

@@ -148,5 +148,11 @@ def make_microwave(rng: np.random.Generator) -> GeneratedObject:
         footprint=(D, W),
         grasp_link="handle",
         X_LG=X_LG,
-        params={"width": W, "depth": D, "height": H, "hinge_side": side},
+        params={
+            "width": W,
+            "depth": D,
+            "height": H,
+            "hinge_side": side,
+            "q_open": float(rng.uniform(0.7, 1.1)),
+        },
     )
