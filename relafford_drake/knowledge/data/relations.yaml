@@ -130,7 +130,7 @@ categories:
     prior: 42
     synonyms: [dishwasher, dish washer, dishwashing machine]
     relations:
-      - {primary: door handle, anchor: dishwasher body, partnet_label: rotation_door, action: pull, joint: revolute, axis_rule: shared_edge, open: 70, words: [door, door handle, handle, front door], sources: [OBJ], note: "door hinged at the bottom; the tables give 0..90 deg"}
+      - {primary: door handle, anchor: dishwasher body, partnet_label: rotation_door, action: pull, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, handle, front door], sources: [OBJ], note: "door hinged at the bottom (the front edge farthest from the horizontal handle); the tables give 0..90 deg"}
       - {primary: shelf, anchor: dishwasher body, partnet_label: shelf, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.30, words: [shelf, rack, dish rack, basket, tray], sources: [OBJ]}
       - {primary: button, anchor: dishwasher body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, start button, power button], sources: [OBJ]}
       - {primary: knob, anchor: dishwasher body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, program dial], sources: [A3], common_sense: true}
@@ -295,7 +295,7 @@ categories:
     prior: 27
     synonyms: [oven, stove, range, cooker, toaster oven, wall oven]
     relations:
-      - {primary: door handle, anchor: oven body, partnet_label: door, action: pull, joint: revolute, axis_rule: shared_edge, open: 70, words: [door, door handle, handle, oven door], sources: [OBJ], note: "horizontal hinge at the bottom; tables 0..90 deg"}
+      - {primary: door handle, anchor: oven body, partnet_label: door, action: pull, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, handle, oven door], sources: [OBJ], note: "horizontal hinge at the bottom (the front edge farthest from the horizontal handle); tables 0..90 deg"}
       - {primary: tray, anchor: oven body, partnet_label: translation_tray, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.25, words: [tray, rack, baking tray, oven rack, shelf, baking sheet], sources: [OBJ]}
       - {primary: knob, anchor: oven body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, burner knob, temperature knob, stove knob], sources: [RG]}
       - {primary: button, anchor: oven body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, start button, power button], sources: [A3], common_sense: true}
