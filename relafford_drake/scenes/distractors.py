@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from relafford_drake.scenes.objects.base import GeneratedObject
+from relafford_drake.scenes.objects.base import COUNTER_MARGIN_X, COUNTER_MARGIN_Y, GeneratedObject
 from relafford_drake.scenes.sdf import Link, Shape, feet, model_text
 
 # Table region where distractors may stand (world x, y ranges, m).
@@ -68,12 +68,18 @@ def _shape(rng: np.random.Generator, name: str) -> tuple[str, float, float]:
 
 
 def _inside_keepout(p_W: np.ndarray, r: float, target: GeneratedObject) -> bool:
-    """Whether a disc of radius r at p_W touches the target's footprint or its front sweep."""
+    """Whether a disc of radius r at p_W touches the target's footprint (and counter) or its
+    front sweep."""
     p_O = target.X_WO.inverse() @ np.array([p_W[0], p_W[1], target.X_WO.translation()[2]])
     length, width = target.footprint
     # In front (+x of O), a door or drawer sweeps up to the object's width.
     x_lo, x_hi = -length / 2 - MARGIN - r, length / 2 + max(width, length) + MARGIN + r
     y_half = width / 2 + MARGIN + r
+    if target.X_WO.translation()[2] > 0.005:  # raised: keep clear of the counter block too
+        cx = length / 2 + COUNTER_MARGIN_X + MARGIN + r
+        cy = width / 2 + COUNTER_MARGIN_Y + MARGIN + r
+        if abs(p_O[0]) <= cx and abs(p_O[1]) <= cy:
+            return True
     return bool(x_lo <= p_O[0] <= x_hi and abs(p_O[1]) <= y_half)
 
 

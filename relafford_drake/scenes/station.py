@@ -36,6 +36,7 @@ from relafford_drake.errors import ModelLoadError
 from relafford_drake.scenes.cameras import CameraCalibration, camera_config
 from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.objects import GeneratedObject
+from relafford_drake.scenes.objects.base import COUNTER_MARGIN_X, COUNTER_MARGIN_Y
 from relafford_drake.scenes.robots import RobotHandles, add_robot, make_robot_plant, robot_spec
 from relafford_drake.scenes.scenario import Scenario
 from relafford_drake.scenes.sdf import Link, Shape, model_text
@@ -197,8 +198,7 @@ def _add_counter(plant: MultibodyPlant, parser: Parser, obj: GeneratedObject) ->
     if height < 0.005:
         return
     length, width = obj.footprint
-    # Wide sideways, so an object knocked sideways (the disturbance) stays supported.
-    size = (length + 0.1, width + 0.6, height)
+    size = (length + 2 * COUNTER_MARGIN_X, width + 2 * COUNTER_MARGIN_Y, height)
     top = Shape("top", "box", size, rgba=(0.82, 0.8, 0.76, 1.0), mu=0.8)
     (instance,) = parser.AddModelsFromString(
         model_text("counter", [Link("counter", 30.0, size, shapes=[top])], []), "sdf"

@@ -64,6 +64,11 @@ class GeneratedObject:
     model_format: str = "sdf"
 
 
+# How far the counter block under a raised object reaches past its footprint (m): a little
+# front and back, wide to the sides so an object knocked sideways stays supported.
+COUNTER_MARGIN_X = 0.05
+COUNTER_MARGIN_Y = 0.30
+
 Generator = Callable[[np.random.Generator], GeneratedObject]
 _REGISTRY: dict[str, Generator] = {}
 
