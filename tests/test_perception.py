@@ -163,3 +163,19 @@ def test_icp_tracker_captures_a_fast_knock():
     assert np.linalg.norm(reg.T.translation() - T_true.translation()) < 5e-3
     angle = (reg.T.rotation().inverse() @ T_true.rotation()).ToAngleAxis().angle()
     assert abs(angle) < np.radians(1.0)
+
+
+def test_shared_edge_rule_for_a_closed_lid_hinges_at_the_back():
+    # A box in front of the robot (at the origin) with its lid lying closed on top.
+    base = box_surface((0.3, 0.4, 0.2), RigidTransform([0.6, 0.1, 0.1]), faces=(0, 1, 2, 3, 4))
+    lid = box_surface((0.3, 0.4, 0.02), RigidTransform([0.6, 0.1, 0.21]), 1500, faces=(0, 1, 4))
+    primary = observe_part("lid", lid)
+    anchor = observe_anchor("box body", base, primary)
+    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    u_W = anchor.X_WP.rotation() @ axis.u_A
+    p_W = anchor.X_WP @ axis.p_A
+    assert abs(abs(u_W[1]) - 1.0) < 1e-6  # along the back edge
+    assert abs(p_W[0] - 0.75) < 0.01 and abs(p_W[2] - 0.2) < 0.015  # the far top edge
+    # Opening lifts the front of the lid.
+    c = primary.X_WP.translation()
+    assert np.cross(u_W, c - p_W)[2] > 0

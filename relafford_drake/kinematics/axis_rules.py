@@ -67,14 +67,30 @@ def far_edge_of_front(
     return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p)
 
 
-def shared_edge(primary: PartObservation, anchor: PartObservation, joint: JointType) -> ScrewAxis:
-    """Lid or screen: u ∥ the anchor-box edge nearest the primary; p on that edge."""
+def shared_edge(
+    primary: PartObservation,
+    anchor: PartObservation,
+    joint: JointType,
+    robot_W: np.ndarray | None = None,
+) -> ScrewAxis:
+    """Lid or screen: u ∥ the anchor-box edge shared with the primary; p on that edge.
+
+    A primary standing off the anchor (an open screen) shares the anchor edge nearest its
+    points. A primary lying flat on the anchor's top (a closed lid or laptop) is equally near
+    all four top edges; objects face the robot and lids hinge at the back, so the hinge is the top
+    edge farthest from the robot (``robot_W``, the world origin by default: the robot's base).
+    """
     half = 0.5 * np.asarray(anchor.box.extents, float)
     if len(primary.points_W):
         pts_A = transform_points(anchor.X_WP.inverse(), primary.points_W)
     else:
         pts_A = _primary_centre_A(anchor, primary)[None]
     c = pts_A.mean(axis=0)
+    n, _ = nearest_face(anchor, primary.X_WP.translation())
+    ext = np.asarray(primary.box.extents, float)
+    lying_flat = ext[2] < 0.3 * max(ext[0], ext[1])
+    on_top = n[2] > 0.5 and lying_flat and joint != JointType.PRISMATIC
+    robot_A = anchor.X_WP.inverse() @ (np.zeros(3) if robot_W is None else np.asarray(robot_W))
     best = None
     for k in range(3):  # edge direction along axis k
         a, b = [j for j in range(3) if j != k]
@@ -82,13 +98,18 @@ def shared_edge(primary: PartObservation, anchor: PartObservation, joint: JointT
             for sb in (-1.0, 1.0):
                 p = np.zeros(3)
                 p[a], p[b] = sa * half[a], sb * half[b]
-                d = np.hypot(pts_A[:, a] - p[a], pts_A[:, b] - p[b]).mean()
-                if best is None or d < best[0]:
-                    best = (d, k, p)
+                if on_top:
+                    if k == 2 or p[2] < 0:
+                        continue  # only the four top edges
+                    score = -np.hypot(robot_A[a] - p[a], robot_A[b] - p[b])
+                else:
+                    score = np.hypot(pts_A[:, a] - p[a], pts_A[:, b] - p[b]).mean()
+                if best is None or score < best[0]:
+                    best = (score, k, p)
     _, k, p = best
     u = np.zeros(3)
     u[k] = 1.0
-    # Opening moves the primary away from the anchor's centre (the origin of A).
+    # Opening moves the primary away from the anchor's centre (the origin of A): up, for a lid.
     return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
 
 
