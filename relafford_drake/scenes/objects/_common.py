@@ -194,3 +194,53 @@ def bottom_door(
         + (extra or []),
     )
     return door, hinge
+
+
+def hinged_door_object(
+    category: str,
+    body: Link,
+    door: Link,
+    handle: Link,
+    X_LG: RigidTransform,
+    axis_O: tuple,
+    hinge: np.ndarray,
+    upper: float,
+    damping: float,
+    X_WO: RigidTransform,
+    footprint: tuple[float, float],
+    params: dict,
+):
+    """A body with a door on a revolute hinge (``axis_O`` through ``hinge``, opening in
+    [0, ``upper``]) and a bar handle welded to the door: the cabinet, refrigerator, safe, oven
+    and dishwasher all are this, with their own shells, doors and placements."""
+    from relafford_drake.graph import JointType
+    from relafford_drake.scenes.objects.base import GeneratedObject, JointGroundTruth
+    from relafford_drake.scenes.sdf import Joint, model_text
+
+    joints = [
+        Joint("door_hinge", "revolute", "body", "door", axis_O, 0.0, upper, damping),
+        Joint("handle_weld", "fixed", "door", "handle"),
+    ]
+    return GeneratedObject(
+        category=category,
+        model_name=category,
+        sdf=model_text(category, [body, door, handle], joints),
+        root_link="body",
+        parts={f"{category} body": ("body",), "door": ("door",), "door handle": ("handle",)},
+        primary="door handle",
+        anchor=f"{category} body",
+        joint=JointGroundTruth(
+            "door_hinge",
+            JointType.REVOLUTE,
+            np.array(axis_O, float),
+            hinge.copy(),
+            0.0,
+            upper,
+            damping,
+        ),
+        X_WO=X_WO,
+        footprint=footprint,
+        grasp_link="handle",
+        X_LG=X_LG,
+        params=params,
+    )

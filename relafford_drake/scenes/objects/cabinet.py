@@ -16,6 +16,7 @@ from relafford_drake.scenes.objects._common import (
     METALS,
     WOODS,
     bar_handle,
+    hinged_door_object,
     pick,
     shell,
 )
@@ -69,31 +70,18 @@ def make_cabinet_door(rng: np.random.Generator) -> GeneratedObject:
         handle_rgba,
     )
     upper = 1.9
-    joints = [
-        Joint("door_hinge", "revolute", "body", "door", (0, 0, side), 0.0, upper, damping),
-        Joint("handle_weld", "fixed", "door", "handle"),
-    ]
-    return GeneratedObject(
-        category="cabinet",
-        model_name="cabinet",
-        sdf=model_text("cabinet", [body, door, handle], joints),
-        root_link="body",
-        parts={"cabinet body": ("body",), "door": ("door",), "door handle": ("handle",)},
-        primary="door handle",
-        anchor="cabinet body",
-        joint=JointGroundTruth(
-            "door_hinge",
-            JointType.REVOLUTE,
-            np.array([0, 0, side]),
-            hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return hinged_door_object(
+        "cabinet",
+        body,
+        door,
+        handle,
+        X_LG,
+        axis_O=(0, 0, side),
+        hinge=hinge,
+        upper=upper,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.52, 0.62)),
         footprint=(D, W),
-        grasp_link="handle",
-        X_LG=X_LG,
         params={"width": W, "depth": D, "height": H, "hinge_side": side, "q_open": q_open},
     )
 

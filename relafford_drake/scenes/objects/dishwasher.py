@@ -4,22 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
 from relafford_drake.scenes.objects._common import (
     METALS,
     WHITE_GOODS,
     bar_handle,
     bottom_door,
+    hinged_door_object,
     pick,
     shell,
 )
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Shape, model_text
+from relafford_drake.scenes.sdf import Shape
 
 COUNTER_HEIGHT = 0.15
 
@@ -76,30 +75,17 @@ def make_dishwasher(rng: np.random.Generator) -> GeneratedObject:
         mass=0.2,
     )
     upper = 1.48
-    joints = [
-        Joint("door_hinge", "revolute", "body", "door", (0, 1, 0), 0.0, upper, damping),
-        Joint("handle_weld", "fixed", "door", "handle"),
-    ]
-    return GeneratedObject(
-        category="dishwasher",
-        model_name="dishwasher",
-        sdf=model_text("dishwasher", [body, door, handle], joints),
-        root_link="body",
-        parts={"dishwasher body": ("body",), "door": ("door",), "door handle": ("handle",)},
-        primary="door handle",
-        anchor="dishwasher body",
-        joint=JointGroundTruth(
-            "door_hinge",
-            JointType.REVOLUTE,
-            np.array([0.0, 1.0, 0.0]),
-            hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return hinged_door_object(
+        "dishwasher",
+        body,
+        door,
+        handle,
+        X_LG,
+        axis_O=(0, 1, 0),
+        hinge=hinge,
+        upper=upper,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.58, 0.64), z=COUNTER_HEIGHT),
         footprint=(D, W),
-        grasp_link="handle",
-        X_LG=X_LG,
         params={"width": W, "depth": D, "height": H, "q_open": upper},
     )

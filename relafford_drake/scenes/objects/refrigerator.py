@@ -4,22 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
 from relafford_drake.scenes.objects._common import (
     METALS,
     WHITE_GOODS,
     bar_handle,
+    hinged_door_object,
     pick,
     shell,
     vertical_door,
 )
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Shape, model_text
+from relafford_drake.scenes.sdf import Shape
 
 
 @register("refrigerator")
@@ -66,30 +65,17 @@ def make_refrigerator(rng: np.random.Generator) -> GeneratedObject:
         mass=0.25,
     )
     upper = 2.0
-    joints = [
-        Joint("door_hinge", "revolute", "body", "door", (0, 0, side), 0.0, upper, damping),
-        Joint("handle_weld", "fixed", "door", "handle"),
-    ]
-    return GeneratedObject(
-        category="refrigerator",
-        model_name="refrigerator",
-        sdf=model_text("refrigerator", [body, door, handle], joints),
-        root_link="body",
-        parts={"refrigerator body": ("body",), "door": ("door",), "door handle": ("handle",)},
-        primary="door handle",
-        anchor="refrigerator body",
-        joint=JointGroundTruth(
-            "door_hinge",
-            JointType.REVOLUTE,
-            np.array([0, 0, side]),
-            hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return hinged_door_object(
+        "refrigerator",
+        body,
+        door,
+        handle,
+        X_LG,
+        axis_O=(0, 0, side),
+        hinge=hinge,
+        upper=upper,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.52, 0.6)),
         footprint=(D, W),
-        grasp_link="handle",
-        X_LG=X_LG,
         params={"width": W, "depth": D, "height": H, "hinge_side": side, "q_open": q_open},
     )

@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
-from relafford_drake.scenes.objects._common import METALS, bar_handle, pick, shell, vertical_door
+from relafford_drake.scenes.objects._common import (
+    METALS,
+    bar_handle,
+    hinged_door_object,
+    pick,
+    shell,
+    vertical_door,
+)
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Shape, model_text
+from relafford_drake.scenes.sdf import Shape
 
 # Small safes stand on a shelf or counter; at this height a Panda meets the handle level.
 COUNTER_HEIGHT = 0.20
@@ -59,30 +64,17 @@ def make_safe(rng: np.random.Generator) -> GeneratedObject:
         mass=0.3,
     )
     upper = 1.9
-    joints = [
-        Joint("door_hinge", "revolute", "body", "door", (0, 0, side), 0.0, upper, damping),
-        Joint("handle_weld", "fixed", "door", "handle"),
-    ]
-    return GeneratedObject(
-        category="safe",
-        model_name="safe",
-        sdf=model_text("safe", [body, door, handle], joints),
-        root_link="body",
-        parts={"safe body": ("body",), "door": ("door",), "door handle": ("handle",)},
-        primary="door handle",
-        anchor="safe body",
-        joint=JointGroundTruth(
-            "door_hinge",
-            JointType.REVOLUTE,
-            np.array([0, 0, side]),
-            hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return hinged_door_object(
+        "safe",
+        body,
+        door,
+        handle,
+        X_LG,
+        axis_O=(0, 0, side),
+        hinge=hinge,
+        upper=upper,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, z=COUNTER_HEIGHT),
         footprint=(D, W),
-        grasp_link="handle",
-        X_LG=X_LG,
         params={"width": W, "depth": D, "height": H, "hinge_side": side, "q_open": q_open},
     )
