@@ -325,7 +325,7 @@ def _estimated_delta(ep: EpisodeDiagram, root_context, planner_state) -> float |
     if ep.sequencer.GetOutputPort("status").Eval(
         ep.sequencer.GetMyContextFromRoot(root_context)
     ).phase in (Phase.RELEASE, Phase.DONE):
-        X_WE = ep.sequencer._memory_of(ep.sequencer.GetMyContextFromRoot(root_context)).X_WE_release
+        X_WE = ep.sequencer.memory(ep.sequencer.GetMyContextFromRoot(root_context)).X_WE_release
     if X_WE is None:
         return None
     return round(float(achieved_coordinate(plan, tracked.poses.X_WA, X_WE)), 4)

@@ -69,7 +69,7 @@ def min_jerk(s: float) -> float:
     return s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-def plan_duration(q_goal: float, joint: JointType, max_rate: float, min_duration: float) -> float:
+def plan_duration(q_goal: float, max_rate: float, min_duration: float) -> float:
     """Duration of a min-jerk traversal of |q_goal| whose peak rate is ``max_rate``.
 
     The min-jerk profile peaks at 1.875 × the average rate.

@@ -19,20 +19,16 @@ def solve_pose_ik(
     position_tolerance: float = 0.002,
     angle_tolerance: float = 0.02,
     what: str = "pose",
-    extra_seeds: tuple[np.ndarray, ...] = (),
-    random_restarts: int = 8,
     limit_margin: float = 0.2,
     free_roll: bool = False,
 ) -> np.ndarray:
-    """Joint positions placing ``ee_frame`` at ``X_WE``, nearest ``q_seed``.
-
-    Multi-start: the solver is tried from ``q_seed``, then ``extra_seeds``, then (fixed-seed)
-    random configurations; of the solutions found, the one closest to ``q_seed`` wins. Joint
+    """Joint positions placing ``ee_frame`` at ``X_WE``, nearest ``q_seed`` (solved from it;
+    multi-start lives in :func:`plan_grasp_configuration`, which needs whole candidates). Joint
     limits are tightened by ``limit_margin`` (rad or m, capped at a quarter of the range) so
     that the arm can still move along the manifold from the solution. With ``free_roll`` only
     the tool axis (z) must align with the target's; the roll about it is left to the solver
     (a suction cup is axisymmetric).
-    Raises UnreachablePoseError (naming ``what`` and the pose) when none is found.
+    Raises UnreachablePoseError (naming ``what`` and the pose) when there is no solution.
     """
     ik = InverseKinematics(robot, with_joint_limits=False)
     q = ik.q()
@@ -59,24 +55,10 @@ def solve_pose_ik(
         )
     prog = ik.prog()
     prog.AddQuadraticErrorCost(np.eye(len(q_seed)), q_seed, q)
-    rng = np.random.default_rng(0)
-    seeds = [np.clip(q_seed, lower, upper), *extra_seeds]
-    seeds += [rng.uniform(lower, upper) for _ in range(random_restarts)]
-    best = None
-    for k, seed in enumerate(seeds):
-        result = Solve(prog, seed)
-        if result.is_success():
-            sol = result.GetSolution(q)
-            cost = float(np.sum((sol - q_seed) ** 2))
-            if best is None or cost < best[0]:
-                best = (cost, sol)
-            if k < 1 + len(extra_seeds):
-                break  # a solution from a meaningful seed is good enough
-    if best is None:
-        raise UnreachablePoseError(
-            f"no IK solution for the {what} at {np.round(p, 3).tolist()} after {len(seeds)} starts"
-        )
-    return best[1]
+    result = Solve(prog, np.clip(q_seed, lower, upper))
+    if not result.is_success():
+        raise UnreachablePoseError(f"no IK solution for the {what} at {np.round(p, 3).tolist()}")
+    return result.GetSolution(q)
 
 
 def rolled_to(X_WG: RigidTransform, X_WE: RigidTransform) -> RigidTransform:
@@ -114,23 +96,19 @@ def plan_grasp_configuration(
     best = None  # (waypoints followed, q_pre, q_grasp, rolled grasp pose)
     for seed in seeds:
         try:
-            q_grasp = solve_pose_ik(
-                robot, ee_frame, X_WG, seed, random_restarts=0, what="grasp", free_roll=True
-            )
+            q_grasp = solve_pose_ik(robot, ee_frame, X_WG, seed, what="grasp", free_roll=True)
             robot.SetPositions(context, q_grasp)
             X_WGr = rolled_to(X_WG, ee_frame.CalcPoseInWorld(context))
-            q_grasp = solve_pose_ik(robot, ee_frame, X_WGr, q_grasp, random_restarts=0)
+            q_grasp = solve_pose_ik(robot, ee_frame, X_WGr, q_grasp)
             X_WPre = X_WGr @ RigidTransform([0.0, 0.0, -pregrasp_distance])
-            q_pre = solve_pose_ik(
-                robot, ee_frame, X_WPre, q_grasp, random_restarts=0, what="pre-grasp"
-            )
+            q_pre = solve_pose_ik(robot, ee_frame, X_WPre, q_grasp, what="pre-grasp")
         except UnreachablePoseError:
             continue
         path = path_for(X_WGr)
         followed, q = 0, q_grasp
         for X in path:
             try:
-                q_next = solve_pose_ik(robot, ee_frame, X, q, random_restarts=0)
+                q_next = solve_pose_ik(robot, ee_frame, X, q)
             except UnreachablePoseError:
                 break
             if np.max(np.abs(q_next - q)) > max_step:

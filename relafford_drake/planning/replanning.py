@@ -89,7 +89,7 @@ def joint_path(
     path = [q]
     for X in waypoints(plan, n)[1:]:
         try:
-            q = solve_pose_ik(robot, ee_frame, X, q, random_restarts=0, limit_margin=0.1)
+            q = solve_pose_ik(robot, ee_frame, X, q, limit_margin=0.1)
         except UnreachablePoseError:
             pass
         path.append(q)

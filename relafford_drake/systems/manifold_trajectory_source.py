@@ -53,9 +53,7 @@ class ManifoldTrajectorySource(LeafSystem):
             self.DeclareVectorOutputPort("q_nominal", len(self._q_rest), self._calc_q_nominal)
 
     def duration(self, plan) -> float:
-        return plan_duration(
-            plan.q_goal, plan.axis.joint, self._rates[plan.axis.joint], self._min_duration
-        )
+        return plan_duration(plan.q_goal, self._rates[plan.axis.joint], self._min_duration)
 
     def _q(self, context):
         plan = self._plan.Eval(context).plan

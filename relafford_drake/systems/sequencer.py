@@ -170,25 +170,26 @@ class Sequencer(LeafSystem):
         )
 
     # -- outputs --------------------------------------------------------------------------
-    def _memory_of(self, context) -> SequencerMemory:
+    def memory(self, context) -> SequencerMemory:
+        """The sequencer's state (phase, commands, the hand's pose at release)."""
         return context.get_abstract_state(self._memory).get_value()
 
     def _calc_pose(self, context, output) -> None:
-        m = self._memory_of(context)
+        m = self.memory(context)
         output.set_value(m.X_WE_command)
 
     def _calc_suction(self, context, output: BasicVector) -> None:
-        output.SetAtIndex(0, 1.0 if self._memory_of(context).suction_on else 0.0)
+        output.SetAtIndex(0, 1.0 if self.memory(context).suction_on else 0.0)
 
     def _calc_status(self, context, output) -> None:
-        output.set_value(self._memory_of(context).status)
+        output.set_value(self.memory(context).status)
 
     def _calc_q(self, context, output: BasicVector) -> None:
-        q = self._memory_of(context).q_command
+        q = self.memory(context).q_command
         output.SetFromVector(self._q_initial if q is None else q)
 
     def _joint_mode(self, context) -> bool:
-        m = self._memory_of(context)
+        m = self.memory(context)
         return m.q_command is not None or m.status.phase == Phase.PERCEIVE
 
     def _calc_use_joint(self, context, output: BasicVector) -> None:
@@ -211,7 +212,7 @@ class Sequencer(LeafSystem):
 
     def _update(self, context, state) -> None:
         with self._latency.time("control"):
-            m = self._step(context, self._memory_of(context))
+            m = self._step(context, self.memory(context))
         state.get_mutable_abstract_state(self._memory).set_value(m)
 
     def _step(self, context, m: SequencerMemory) -> SequencerMemory:
