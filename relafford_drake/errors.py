@@ -46,3 +46,7 @@ class UnreachablePoseError(RelaffordError):
 
 class TrackingLostError(RelaffordError):
     """The tracker lost the anchor part for longer than allowed."""
+
+
+class ScenarioError(RelaffordError):
+    """A scenario setting (from a file, ``--scenario_text`` or a flag) no episode can run with."""

@@ -10,6 +10,7 @@ primary part P in world W; ``X_WA``: anchor A; ``X_WE``: end effector E).
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass, field
 
@@ -91,17 +92,10 @@ class Topology:
     confidence: float = 1.0
 
     def to_dict(self) -> dict:
+        """Plain JSON-ready values (enums as their strings)."""
         return {
-            "category": self.category,
-            "primary": self.primary,
-            "anchor": self.anchor,
-            "action": self.action.value,
-            "joint": self.joint.value,
-            "axis_rule": self.axis_rule.value,
-            "direction": self.direction.value,
-            "q_target": self.q_target,
-            "source": self.source,
-            "confidence": self.confidence,
+            k: v.value if isinstance(v, enum.Enum) else v
+            for k, v in dataclasses.asdict(self).items()
         }
 
 
@@ -231,33 +225,15 @@ class EpisodeResult:
     # Replans because a traversal ended short of the target.
     completion_replans: int = 0
     # How far the object's root moved during the episode (m; ground truth, evaluation only).
-    object_displacement_m: float = 0.0
+    object_displacement_m: float | None = 0.0
+
+    # Replans because the hand stalled behind its command.
+    stall_replans: int = 0
+    # False on a hardware station: joint_delta is then the pipeline's own estimate.
+    ground_truth: bool = True
 
     def to_dict(self) -> dict:
-        return {
-            "instruction": self.instruction,
-            "seed": self.seed,
-            "robot": self.robot,
-            "category": self.category,
-            "success": self.success,
-            "reached_target": self.reached_target,
-            "joint_type": self.joint_type,
-            "joint_delta": self.joint_delta,
-            "q_target": self.q_target,
-            "topology": self.topology,
-            "phases": self.phases,
-            "replans": self.replans,
-            "latency_ms": self.latency_ms,
-            "axis_error_deg": self.axis_error_deg,
-            "axis_distance_cm": self.axis_distance_cm,
-            "sim_time_s": self.sim_time_s,
-            "wall_time_s": self.wall_time_s,
-            "failure_reason": self.failure_reason,
-            "sequencer_failure": self.sequencer_failure,
-            "joint_delta_estimated": self.joint_delta_estimated,
-            "completion_replans": self.completion_replans,
-            "object_displacement_m": self.object_displacement_m,
-        }
+        return dataclasses.asdict(self)
 
 
 @dataclass(frozen=True)
@@ -290,6 +266,14 @@ class ReplannerState:
     replans: int = 0
     # Replans because a traversal ended short of the target.
     completions: int = 0
+    # Replans because the hand stalled behind its command, and since when it lags (s).
+    stall_replans: int = 0
+    stalled_since: float | None = None
+    # The joint coordinate achieved so far, as the pipeline itself estimates it (from the
+    # tracked anchor and the hand's forward kinematics); None before execution.
+    q_achieved: float | None = None
+    # Why execution cannot go on (e.g. "stalled: ..."); the sequencer releases and fails.
+    failure: str | None = None
 
 
 @dataclass(frozen=True)

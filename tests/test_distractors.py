@@ -46,7 +46,7 @@ def test_keepout_rejects_points_on_the_target():
 
 def test_station_with_distractors_stands_still():
     scenario = Scenario(distractors=5, random_seed=3)
-    station = make_station(scenario, generate("microwave", 3))
+    station = make_station(scenario)
     plant = station.plant
     bodies = [
         b
@@ -63,7 +63,6 @@ def test_station_with_distractors_stands_still():
     builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
     sim = Simulator(builder.Build())
     root = sim.get_mutable_context()
-    station.set_default_context(root)
     ctx = plant.GetMyContextFromRoot(root)
     p0 = [plant.EvalBodyPoseInWorld(ctx, b).translation() for b in bodies]
     sim.AdvanceTo(1.0)

@@ -23,7 +23,6 @@ from relafford_drake.scenes.station import (
     TABLE_CENTRE,
     _add_counter,
     make_station,
-    quiet_drake_parser_warnings,
     table_sdf,
 )
 
@@ -48,7 +47,6 @@ KB = Path(__file__).parents[1] / "relafford_drake" / "knowledge" / "data" / "rel
 
 def object_plant(obj):
     """Table, counter and the object alone, finalized, in a diagram; returns its handles."""
-    quiet_drake_parser_warnings()
     builder = DiagramBuilder()
     config = MultibodyPlantConfig(time_step=0.002, discrete_contact_approximation="sap")
     plant, scene_graph = AddMultibodyPlant(config, builder)
@@ -161,10 +159,9 @@ def test_stable_for_twenty_seeds(name):
 
 @pytest.mark.parametrize("name", CATEGORIES)
 def test_renders_primary_in_static_camera(name):
-    obj = generate(name, 0)
-    station = make_station(Scenario(), obj)
+    station = make_station(Scenario(object=name))
+    obj = station.object
     context = station.diagram.CreateDefaultContext()
-    station.set_default_context(context)
     label = station.diagram.GetOutputPort("static_camera.label_image").Eval(context).data
     # The arm at home hides part of some primaries (a tall refrigerator's handle), so the
     # primary needs only a few pixels; the anchor must be plainly in view.

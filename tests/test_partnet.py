@@ -7,7 +7,6 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from test_objects import _object_pairs_in_contact, object_plant
 
-from relafford_drake.episode import load_object
 from relafford_drake.errors import UnknownObjectError
 from relafford_drake.graph import JointType
 from relafford_drake.scenes.partnet import load_partnet
@@ -84,10 +83,9 @@ def test_fixture_moves_along_its_ground_truth_and_renders(folder):
     assert (b - a)[0] > 0  # opening moves the grasp point towards the robot
 
     scenario = Scenario(object=str(folder), random_seed=1)
-    obj = load_object(scenario)
-    station = make_station(scenario, obj)
+    station = make_station(scenario)
+    obj = station.object
     ctx = station.diagram.CreateDefaultContext()
-    station.set_default_context(ctx)
     label = station.diagram.GetOutputPort("static_camera.label_image").Eval(ctx).data
     assert np.isin(label, station.part_labels[obj.primary]).sum() >= 50
 

@@ -10,7 +10,6 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from relafford_drake.errors import UnknownObjectError
 from relafford_drake.scenes import rm75
-from relafford_drake.scenes.objects import generate
 from relafford_drake.scenes.robots import (
     PANDA,
     RM75,
@@ -19,7 +18,7 @@ from relafford_drake.scenes.robots import (
     robot_spec_from_file,
 )
 from relafford_drake.scenes.scenario import Scenario
-from relafford_drake.scenes.station import make_station, quiet_drake_parser_warnings
+from relafford_drake.scenes.station import make_station
 
 
 def _rm75_plant():
@@ -72,8 +71,7 @@ def test_robot_from_a_users_file():
 
 
 def test_rm75_station_holds_home():
-    quiet_drake_parser_warnings()
-    station = make_station(Scenario(robot="rm75"), generate("microwave", 0))
+    station = make_station(Scenario(robot="rm75"))
     builder = DiagramBuilder()
     st = builder.AddSystem(station.diagram)
     q = np.array(RM75.q_home)
@@ -83,7 +81,6 @@ def test_rm75_station_holds_home():
     builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
     sim = Simulator(builder.Build())
     root = sim.get_mutable_context()
-    station.set_default_context(root)
     # Knock the arm off home: PD + gravity compensation must bring it back.
     plant_context = station.plant.GetMyMutableContextFromRoot(root)
     station.plant.SetPositions(plant_context, station.robot.instance, q + 0.05)

@@ -48,8 +48,7 @@ def test_same_seed_same_object():
 
 def test_station_ports_and_stability():
     scenario = load_scenario("microwave", seed=4)
-    obj = generate(scenario.object, scenario.random_seed)
-    station = make_station(scenario, obj)
+    station = make_station(scenario)
     d = station.diagram
     for port in (
         "robot.state_estimated",
@@ -71,7 +70,6 @@ def test_station_ports_and_stability():
     builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
     sim = Simulator(builder.Build())
     root = sim.get_mutable_context()
-    station.set_default_context(root)
     X0 = station.object_root_pose(root)
     sim.AdvanceTo(1.0)
     X1 = station.object_root_pose(root)

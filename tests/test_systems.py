@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 
+from relafford_drake.config import ReplannerConfig, TrajectoryConfig
 from relafford_drake.graph import (
     Action,
     AxisRule,
@@ -19,18 +20,18 @@ from relafford_drake.graph import (
     TrackedPoses,
     TrackerState,
 )
-from relafford_drake.scenes.robots import PANDA, make_robot_plant
-from relafford_drake.systems.end_effector import EndEffectorPose
-from relafford_drake.systems.hardware import (
+from relafford_drake.scenes.hardware import (
     GravityCompensation,
     SuctionCup,
-    SuctionParams,
     can_seal,
     suction_wrench,
 )
+from relafford_drake.scenes.robots import PANDA, make_robot_plant
+from relafford_drake.scenes.scenario import SuctionConfig
+from relafford_drake.systems.end_effector import EndEffectorPose
 from relafford_drake.systems.manifold_trajectory_source import ManifoldTrajectorySource
 from relafford_drake.systems.replanner import Replanner
-from relafford_drake.systems.sequencer import Sequencer, interpolate_pose
+from relafford_drake.systems.sequencer import JOINT_TRAJECTORY, Sequencer
 from relafford_drake.systems.topology_source import TopologySource
 
 TOPOLOGY = Topology(
@@ -103,7 +104,7 @@ def test_suction_seals_within_reach_at_any_roll():
 
 
 def test_suction_wrench_pulls_back_and_is_zero_at_seal():
-    params = SuctionParams()
+    params = SuctionConfig()
     X_WT = RigidTransform([0.5, 0.0, 0.2])
     X_WP = RigidTransform([0.52, 0.0, 0.2])
     X_TP = X_WT.inverse() @ X_WP
@@ -165,7 +166,9 @@ def _plan(t_start=0.0, q_goal=1.0):
 
 
 def test_manifold_trajectory_source_follows_min_jerk():
-    system = ManifoldTrajectorySource(revolute_rate=0.5, prismatic_rate=0.1)
+    system = ManifoldTrajectorySource(
+        np.array(PANDA.q_home), TrajectoryConfig(revolute_rate=0.5, prismatic_rate=0.1)
+    )
     context = system.CreateDefaultContext()
     plan = _plan()
     system.GetInputPort("manifold_plan").FixValue(context, ReplannerState(plan=plan))
@@ -194,15 +197,17 @@ def _graph_state():
     return PerceptionState(graph=graph)
 
 
-def test_replanner_plans_at_execute_and_replans_when_anchor_moves():
-    system = Replanner(period=0.1, max_translation=0.05)
+def test_replanner_plans_at_execute_and_replans_when_anchor_moves(robot):
+    plant, handles = robot
+    system = Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig(max_translation=0.05))
     context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
     system.GetInputPort("perception").FixValue(context, _graph_state())
     poses = TrackedPoses(0.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
     system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.7, 0, 0.2]))
     system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.REACH))
-    system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.5])
+    system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.0])
 
     def step():
         state = context.get_mutable_state()
@@ -234,23 +239,15 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves():
 
 def test_sequencer_fails_with_perception_reason(robot):
     plant, handles = robot
-    system = Sequencer(
-        plant,
-        handles.ee_frame(plant),
-        period=0.01,
-        X_WE_initial=RigidTransform(),
-        q_initial=np.array(PANDA.q_home),
-    )
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
     context = system.CreateDefaultContext()
     system.GetInputPort("perception").FixValue(
         context, PerceptionState(failure="perception_failed: part 'door handle' not found")
     )
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState())
     system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
-    system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform())
     system.GetInputPort("vacuum").FixValue(context, [0.0])
     system.GetInputPort("manifold_plan").FixValue(context, ReplannerState())
-    system.GetInputPort("manifold_X_WE_desired").FixValue(context, RigidTransform())
     system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.0])
     system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
     status = system.GetOutputPort("status").Eval(context)
@@ -258,15 +255,9 @@ def test_sequencer_fails_with_perception_reason(robot):
     assert status.failure.startswith("perception_failed")
     assert [p["phase"] for p in status.log] == ["perceive", "failed"]
     assert system.GetOutputPort("suction_command").Eval(context)[0] == 0.0
-
-
-def test_interpolate_pose_endpoints():
-    X0 = RigidTransform([0, 0, 0])
-    X1 = RigidTransform(RotationMatrix.MakeZRotation(1.0), [1, 0, 0])
-    mid = interpolate_pose(X0, X1, 0.5)
-    assert np.allclose(mid.translation(), [0.5, 0, 0])
-    assert mid.rotation().ToAngleAxis().angle() == pytest.approx(0.5)
-    assert np.allclose(interpolate_pose(X0, X1, 1.0).GetAsMatrix4(), X1.GetAsMatrix4())
+    # The arm holds where it is, in joint space.
+    assert system.GetOutputPort("control_mode").Eval(context) == JOINT_TRAJECTORY
+    assert np.allclose(system.GetOutputPort("q_desired").Eval(context), PANDA.q_home)
 
 
 def test_guided_differential_ik_moves_towards_target_and_follows_robot_state(robot):

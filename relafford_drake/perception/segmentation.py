@@ -26,8 +26,10 @@ def _words(name: str) -> set[str]:
 class LabelImageSegmenter:
     """Masks from a label image, for the part names of the scene (stand-in for SAM3).
 
-    A query matches a known part exactly, or else the part sharing the most words with it
-    ("handle" → "door handle"); a query that shares no word with any part matches nothing.
+    A query matches a known part exactly, or else the part with the fewest words that contains
+    all of the query's words ("handle" → "door handle"). A query with a word no part has
+    matches nothing: "refrigerator body" does not match "microwave body", so an instruction
+    about an object that is not in the scene fails perception instead of grasping the wrong one.
     """
 
     def __init__(self, part_labels: dict[str, tuple[int, ...]]):
@@ -42,9 +44,10 @@ class LabelImageSegmenter:
         if key in self._labels:
             return key
         query = _words(key)
-        scored = [(len(query & _words(name)), name) for name in self._labels]
-        best = max(scored, default=(0, None))
-        return best[1] if best[0] > 0 else None
+        covering = sorted(
+            (len(_words(name)), name) for name in self._labels if query <= _words(name)
+        )
+        return covering[0][1] if query and covering else None
 
     def mask(self, part: str, color: np.ndarray | None, label: np.ndarray | None) -> np.ndarray:
         name = self.resolve(part)

@@ -28,7 +28,11 @@ class Registration:
 
 
 class TemplateTracker:
-    """ICP of current points onto a fixed template (downsampled, with normals)."""
+    """ICP of current points onto a fixed template (downsampled, with normals).
+
+    Holds only numpy arrays (the template points and their normals), so it can live in a
+    Drake context's abstract state and be copied with it.
+    """
 
     def __init__(
         self,
@@ -40,14 +44,21 @@ class TemplateTracker:
     ):
         import open3d as o3d
 
-        self._o3d = o3d
         self._voxel = voxel
         self._max_distance = max_distance
         self._robust_scale = robust_scale
         self._coarse_factor = coarse_factor
         target = to_open3d(voxel_downsample(template_W, voxel))
         target.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30))
-        self._target = target
+        self._points = np.asarray(target.points).copy()
+        self._normals = np.asarray(target.normals).copy()
+
+    def _target(self):
+        import open3d as o3d
+
+        target = to_open3d(self._points)
+        target.normals = o3d.utility.Vector3dVector(self._normals)
+        return target
 
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
@@ -56,15 +67,17 @@ class TemplateTracker:
         captures fast motions (an object knocked several centimetres between frames), the
         second, tight and robust, refines.
         """
-        o3d = self._o3d
+        import open3d as o3d
+
         reg = o3d.pipelines.registration
         source = to_open3d(voxel_downsample(current_W, self._voxel))
+        target = self._target()
         transform = T_init.inverse().GetAsMatrix4()  # maps current points back onto the template
         result = None
         for scale in (self._coarse_factor, 1.0):
             result = reg.registration_icp(
                 source,
-                self._target,
+                target,
                 self._max_distance * scale,
                 transform,
                 reg.TransformationEstimationPointToPlane(

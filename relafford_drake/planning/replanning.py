@@ -105,3 +105,12 @@ def path_posture(plan: ManifoldPlan, fraction: float) -> np.ndarray | None:
     x = min(max(fraction, 0.0), 1.0) * (len(path) - 1)
     k = min(int(x), len(path) - 2)
     return path[k] + (x - k) * (path[k + 1] - path[k])
+
+
+def hand_lag(plan: ManifoldPlan, q_commanded: float, X_WE_measured: RigidTransform) -> float:
+    """How far (m) the hand is from where the plan commands it at total coordinate
+    ``q_commanded`` (offset included): a stalled arm lags more and more behind its command."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    X_WE_commanded = manifold_pose(plan.X_WA, plan.axis, plan.X_WE0, q_commanded - plan.q_offset)
+    return float(np.linalg.norm(X_WE_commanded.translation() - X_WE_measured.translation()))

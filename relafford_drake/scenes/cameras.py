@@ -6,53 +6,20 @@ world, the wrist camera's pose on the hand), as a calibrated real robot does.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
 from pydrake.common.schema import Transform
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.sensors import CameraConfig
 
 from relafford_drake.scenes.scenario import CameraMount
+from relafford_drake.sensors import CameraCalibration, look_at
 
-
-def look_at(position, target, up=(0.0, 0.0, 1.0)) -> RigidTransform:
-    """Pose X_PC of a camera at ``position`` looking at ``target``.
-
-    Drake's camera frame C has +z along the optical axis, +x right, +y down in the image.
-    """
-    p = np.asarray(position, float)
-    z = np.asarray(target, float) - p
-    z /= np.linalg.norm(z)
-    up = np.asarray(up, float)
-    if abs(z @ up) > 0.99:
-        up = np.array([1.0, 0.0, 0.0])
-    x = np.cross(z, up)
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    return RigidTransform(RotationMatrix(np.column_stack([x, y, z])), p)
-
-
-@dataclass(frozen=True)
-class CameraCalibration:
-    """Pinhole intrinsics and the camera's pose in its parent frame (world or hand)."""
-
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    X_PC: RigidTransform
-
-    def intrinsics(self) -> np.ndarray:
-        return np.array([[self.fx, 0, self.cx], [0, self.fy, self.cy], [0, 0, 1.0]])
+__all__ = ["CameraCalibration", "camera_config", "look_at"]
 
 
 def camera_config(
     name: str, mount: CameraMount, renderer_name: str, parent_frame: str = "world"
 ) -> tuple[CameraConfig, CameraCalibration]:
-    """A ``CameraConfig`` (RGB + depth + label) for ``mount`` and the matching calibration."""
+    """A ``CameraConfig`` (RGB + depth + label) for ``mount`` and the matching calibration;
+    ``parent_frame`` is the scoped name of the frame a hand camera is mounted on."""
     X_PC = look_at(
         mount.position, mount.target, up=(0, 0, 1) if parent_frame == "world" else (1, 0, 0)
     )

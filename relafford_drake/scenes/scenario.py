@@ -1,31 +1,67 @@
 """Scenario configuration: plain dataclasses read with ``pydrake.common.yaml.yaml_load_typed``.
 
-Named scenarios live in ``scenarios.yaml`` next to this file; ``load_scenario`` picks one and
-applies command-line overrides (seed, object, robot, instruction, reasoner). One seed
-(``random_seed``) drives every random choice of an episode: object dimensions, placement and
-colours, and sensor noise.
+The scenario is the only place an episode's settings live. Named scenarios are in
+``scenarios.yaml`` next to this file; :func:`load_scenario` picks one and lays YAML overrides
+on top (``--scenario_text '{...}'`` on the command line, as Drake's ``hardware_sim`` does), and
+:func:`dump_scenario` prints the resolved scenario as YAML that loads back to the same episode.
+One seed (``random_seed``) drives every random choice: object dimensions, placement and
+colours, distractors and sensor noise.
 """
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
-from pydrake.common.yaml import yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
 
-from relafford_drake.errors import UnknownObjectError
+from relafford_drake.config import (
+    DifferentialIKConfig,
+    PerceptionConfig,
+    ReplannerConfig,
+    SequencerConfig,
+    TrackerConfig,
+    TrajectoryConfig,
+)
+from relafford_drake.errors import ScenarioError, UnknownObjectError
+
+__all__ = [
+    "CameraMount",
+    "DifferentialIKConfig",
+    "Disturbance",
+    "HardwareConfig",
+    "PerceptionConfig",
+    "ReplannerConfig",
+    "Scenario",
+    "SequencerConfig",
+    "SuctionConfig",
+    "TrackerConfig",
+    "TrajectoryConfig",
+    "dump_scenario",
+    "load_scenario",
+    "validate_scenario",
+]
 
 SCENARIOS_FILE = Path(__file__).with_name("scenarios.yaml")
+
+# The camera the pipeline perceives and tracks with, and the one on the hand.
+STATIC_CAMERA = "static_camera"
+WRIST_CAMERA = "wrist_camera"
 
 
 @dataclass
 class CameraMount:
-    """A camera looking from ``position`` at ``target`` (world frame, metres)."""
+    """An RGB-D camera looking from ``position`` at ``target``."""
 
-    # Camera centre in the world (or, for a wrist camera, in the parent frame).
+    # "world" for a fixed camera, "hand" for one mounted on the robot's hand.
+    parent: str = "world"
+    # Camera centre in the parent frame (m).
     position: list[float] = field(default_factory=lambda: [0.05, -0.7, 1.15])
-    # Point the optical axis passes through.
+    # Point the optical axis passes through, in the parent frame (m).
     target: list[float] = field(default_factory=lambda: [0.7, 0.0, 0.5])
     width: int = 640
     height: int = 480
@@ -37,13 +73,27 @@ class CameraMount:
     depth_noise_std: float = 0.0
 
 
+def _default_cameras() -> dict[str, CameraMount]:
+    return {
+        STATIC_CAMERA: CameraMount(),
+        WRIST_CAMERA: CameraMount(
+            parent="hand",
+            position=[0.07, 0.0, 0.03],
+            target=[0.0, 0.0, 0.35],
+            width=320,
+            height=240,
+            fov_y_deg=60.0,
+        ),
+    }
+
+
 @dataclass
 class Disturbance:
-    """A push on the anchor part during execution, to exercise tracking and replanning."""
+    """A push on the object during execution, to exercise tracking and replanning."""
 
     # Seconds after the execute phase begins.
     delay: float = 1.0
-    # Displacement the push aims for (m), applied as a force impulse on the object's root body.
+    # Displacement the push aims for (m), applied as a force on the object's root body.
     distance: float = 0.08
     # Push direction in world (normalised); the default pushes sideways.
     direction: list[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
@@ -52,8 +102,54 @@ class Disturbance:
 
 
 @dataclass
+class SuctionConfig:
+    """The simulated compliant suction cup (hardware model, see scenes/hardware.py)."""
+
+    # Seal when the tip is this close (m) to the part's grasp face and this well aligned (deg).
+    max_distance: float = 0.02
+    max_tilt_deg: float = 15.0
+    # Translational (N/m, N·s/m) and rotational (N·m/rad, N·m·s/rad) bellows stiffness, damping.
+    k: float = 15000.0
+    d: float = 150.0
+    k_rot: float = 250.0
+    d_rot: float = 2.5
+    # The seal tears off above this pull (N), as a real cup's vacuum does.
+    max_force: float = 150.0
+
+
+@dataclass
+class HardwareConfig:
+    """Where a real robot (or a simulated driver) is reached, when ``Scenario.hardware``."""
+
+    # LCM URL; "memq://" is in-process (tests), "udpm://239.255.76.67:7667?ttl=0" a network.
+    lcm_url: str = "udpm://239.255.76.67:7667?ttl=0"
+    # LCM channels of the Panda driver and of the vacuum gripper.
+    command_channel: str = "PANDA_COMMAND"
+    status_channel: str = "PANDA_STATUS"
+    suction_command_channel: str = "SUCTION_COMMAND"
+    suction_status_channel: str = "SUCTION_STATUS"
+    # Camera image arrays (``lcmt_image_array``) arrive on "{prefix}{camera name}".
+    camera_channel_prefix: str = "DRAKE_RGBD_CAMERA_IMAGES_"
+    # Part name → label values of the segmentation images that arrive with the cameras (the
+    # stand-in for a segmentation model, as in simulation).
+    part_labels: dict[str, list[int]] = field(default_factory=dict)
+
+
+def _by_value(value):
+    """Drake's bound config structs (MultibodyPlantConfig, SimulatorConfig) compare by
+    identity; this compares them by their fields (``__fields__``, which yaml_load_typed reads)."""
+    fields = getattr(type(value), "__fields__", None)
+    if fields is None or dataclasses.is_dataclass(value):
+        return value
+    return (type(value).__name__, tuple((f.name, getattr(value, f.name)) for f in fields))
+
+
+@dataclass
 class Scenario:
-    """Everything one episode needs; every field has a working default."""
+    """Everything one episode needs; every field has a working default.
+
+    Two scenarios are equal when every field is, Drake's config structs compared by value.
+    """
 
     # Seed of every random choice in the episode.
     random_seed: int = 0
@@ -70,50 +166,54 @@ class Scenario:
     distractors: int = 0
     # Topology reasoner ("rules", "smollm", "openai"); empty picks the default.
     reasoner: str = ""
+    # Build the station from LCM drivers (a real robot) instead of the simulated plant.
+    hardware: bool = False
+    hardware_config: HardwareConfig = field(default_factory=HardwareConfig)
     # Drake plant settings: discrete SAP plant at 2 ms.
     plant_config: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
             time_step=0.002, discrete_contact_approximation="sap"
         )
     )
-    # Render engine: "vtk" (RenderEngineVtk) or "gl" (RenderEngineGl, needs a display).
-    renderer: str = "vtk"
-    # The static RGB-D camera that perception and tracking use.
-    static_camera: CameraMount = field(default_factory=CameraMount)
-    # The wrist camera, mounted on the hand, looking along the approach axis.
-    wrist_camera: CameraMount = field(
-        default_factory=lambda: CameraMount(
-            position=[0.07, 0.0, 0.03],
-            target=[0.0, 0.0, 0.35],
-            width=320,
-            height=240,
-            fov_y_deg=60.0,
+    # Drake simulator settings (ApplySimulatorConfig); 0 runs as fast as possible.
+    simulator_config: SimulatorConfig = field(
+        default_factory=lambda: SimulatorConfig(
+            target_realtime_rate=0.0, publish_every_time_step=False
         )
     )
+    # Render engine: "vtk" (RenderEngineVtk) or "gl" (RenderEngineGl, needs a display).
+    renderer: str = "vtk"
+    # The RGB-D cameras by name: the static one perception uses and the wrist camera.
+    cameras: dict[str, CameraMount] = field(default_factory=_default_cameras)
     # Controller period (s): sequencer, differential IK and the joint command.
     control_period: float = 0.01
-    # Tracker period (s); 0.1 s is 10 Hz.
-    tracker_period: float = 0.1
-    # Replan the manifold from live poses (when the anchor moves, or a traversal ends short);
-    # false: the "no replanning" ablation, which executes the first plan open loop.
-    replanning: bool = True
-    # Replan when the anchor has moved this far (m) or turned this much (deg) since the plan.
-    replan_translation: float = 0.05
-    replan_rotation_deg: float = 10.0
-    # Peak joint rate along the manifold: rad/s (revolute) and m/s (prismatic).
-    revolute_rate: float = 0.45
-    prismatic_rate: float = 0.08
-    # Stand-off of the pre-grasp pose along the approach axis (m).
-    pregrasp_distance: float = 0.10
-    # Give up when the simulated time exceeds this (s).
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    replanner: ReplannerConfig = field(default_factory=ReplannerConfig)
+    trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    differential_ik: DifferentialIKConfig = field(default_factory=DifferentialIKConfig)
+    sequencer: SequencerConfig = field(default_factory=SequencerConfig)
+    suction: SuctionConfig = field(default_factory=SuctionConfig)
+    # Give up (``timeout``) when the simulated time exceeds this (s).
     max_sim_time: float = 30.0
-    # An optional push on the object during execution.
+    # After done or failed, let the object settle this long (s) before measuring.
+    settle_time: float = 0.5
+    # An optional push on the object during execution (evaluation harness).
     disturbance: Optional[Disturbance] = None  # noqa: UP045 (yaml_load_typed needs typing)
+
+    def __eq__(self, other):
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return all(
+            _by_value(getattr(self, f.name)) == _by_value(getattr(other, f.name))
+            for f in dataclasses.fields(Scenario)
+        )
 
 
 def load_scenario(
     name: str = "microwave",
     filename: str | Path | None = None,
+    scenario_text: str = "{}",
     *,
     seed: int | None = None,
     object: str | None = None,
@@ -124,16 +224,29 @@ def load_scenario(
     object_state: str | None = None,
     distractors: int | None = None,
 ) -> Scenario:
-    """The named scenario from ``filename`` (default: the package's scenarios.yaml), overridden."""
+    """The named scenario from ``filename`` (default: the package's scenarios.yaml), with the
+    YAML mapping ``scenario_text`` laid on top, then the keyword overrides (the CLI's flags).
+
+    ``name`` may be empty to start from the defaults. Raises ScenarioError (or
+    UnknownObjectError for a missing file) with what went wrong; the result is validated.
+    """
     path = Path(filename) if filename else SCENARIOS_FILE
     if not path.exists():
         raise UnknownObjectError(f"scenario file {str(path)!r} does not exist")
-    try:
-        scenario = yaml_load_typed(
-            schema=Scenario, filename=str(path), child_name=name, defaults=Scenario()
-        )
-    except (RuntimeError, KeyError, ValueError) as e:
-        raise UnknownObjectError(f"cannot load scenario {name!r} from {path}: {e}") from e
+    scenario = Scenario()
+    if name:
+        try:
+            scenario = yaml_load_typed(
+                schema=Scenario, filename=str(path), child_name=name, defaults=scenario
+            )
+        except (RuntimeError, KeyError, ValueError, yaml.YAMLError) as e:
+            raise UnknownObjectError(f"cannot load scenario {name!r} from {path}: {e}") from e
+    if scenario_text and scenario_text.strip() not in ("", "{}"):
+        try:
+            scenario = yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario)
+        except (RuntimeError, KeyError, ValueError, TypeError, yaml.YAMLError) as e:
+            first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            raise ScenarioError(f"cannot apply --scenario_text: {first}") from e
     overrides = {}
     if seed is not None:
         overrides["random_seed"] = int(seed)
@@ -150,5 +263,68 @@ def load_scenario(
     if distractors is not None:
         overrides["distractors"] = int(distractors)
     if disturbance is not None:
-        overrides["disturbance"] = Disturbance(distance=float(disturbance))
-    return dataclasses.replace(scenario, **overrides)
+        # Only the distance: a disturbance from the named scenario or the text keeps the rest.
+        overrides["disturbance"] = dataclasses.replace(
+            scenario.disturbance or Disturbance(), distance=float(disturbance)
+        )
+    scenario = dataclasses.replace(scenario, **overrides)
+    validate_scenario(scenario)
+    return scenario
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The scenario as YAML (every field), which :func:`load_scenario` reads back unchanged:
+    ``load_scenario("", scenario_text=dump_scenario(s)) == s``. An unset optional field is
+    written as ``null`` (yaml_dump_typed leaves it out), so that the text also clears it when
+    laid over a named scenario that sets it (e.g. ``microwave_disturbed``'s disturbance)."""
+    text = yaml_dump_typed(scenario)
+    for f in dataclasses.fields(Scenario):
+        if getattr(scenario, f.name) is None:
+            text += f"{f.name}: null\n"
+    return text
+
+
+def validate_scenario(s: Scenario) -> None:
+    """Refuse settings no episode can run with (ScenarioError naming the field)."""
+
+    def finite(value, what, minimum=None, strict=False):
+        if value is None or not math.isfinite(float(value)):
+            raise ScenarioError(f"{what} must be a finite number, got {value!r}")
+        if minimum is not None and (value <= minimum if strict else value < minimum):
+            op = ">" if strict else "≥"
+            raise ScenarioError(f"{what} must be {op} {minimum}, got {value!r}")
+
+    if int(s.random_seed) != s.random_seed or not 0 <= s.random_seed < 2**32:
+        raise ScenarioError(f"the seed must be an integer in [0, 2^32), got {s.random_seed!r}")
+    if s.distractors < 0:
+        raise ScenarioError(f"the number of distractors must be ≥ 0, got {s.distractors}")
+    if s.object_state not in ("closed", "open"):
+        raise ScenarioError(f"object_state must be 'closed' or 'open', got {s.object_state!r}")
+    if s.renderer not in ("vtk", "gl"):
+        raise ScenarioError(f"unknown renderer {s.renderer!r}; use 'vtk' or 'gl'")
+    finite(s.control_period, "control_period", 0.0, strict=True)
+    finite(s.max_sim_time, "max_sim_time", 0.0, strict=True)
+    finite(s.settle_time, "settle_time", 0.0)
+    finite(s.tracker.period, "tracker.period", 0.0, strict=True)
+    finite(s.perception.period, "perception.period", 0.0, strict=True)
+    if s.perception.camera not in s.cameras:
+        raise ScenarioError(
+            f"perception.camera {s.perception.camera!r} is not one of the cameras "
+            f"({', '.join(sorted(s.cameras))})"
+        )
+    for name, cam in s.cameras.items():
+        if cam.parent not in ("world", "hand"):
+            raise ScenarioError(f"camera {name!r}: parent must be 'world' or 'hand'")
+        if cam.width <= 0 or cam.height <= 0:
+            raise ScenarioError(f"camera {name!r}: width and height must be positive")
+        finite(cam.fps, f"camera {name!r} fps", 0.0, strict=True)
+        finite(cam.depth_noise_std, f"camera {name!r} depth_noise_std", 0.0)
+    d = s.disturbance
+    if d is not None:
+        finite(d.distance, "the disturbance distance", 0.0)
+        finite(d.delay, "the disturbance delay", 0.0)
+        finite(d.duration, "the disturbance duration", 0.0, strict=True)
+        if len(d.direction) != 3 or not all(math.isfinite(x) for x in d.direction):
+            raise ScenarioError("the disturbance direction must be three finite numbers")
+        if math.hypot(*d.direction) < 1e-9:
+            raise ScenarioError("the disturbance direction must not be zero")

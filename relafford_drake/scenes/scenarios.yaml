@@ -27,7 +27,8 @@ microwave_disturbed_no_replanning:
   <<: *base
   instruction: open the microwave door
   object: microwave
-  replanning: false
+  replanner:
+    enabled: false
   disturbance:
     delay: 1.0
     distance: 0.08

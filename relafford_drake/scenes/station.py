@@ -5,16 +5,16 @@ MultibodyPlant (discrete, SAP) → Parser with our packages → models → actua
 hardware systems (gravity compensation, the compliant suction cup and the applied-force
 concatenator) → cameras → visualization → exported ports named ``{thing}.{port}``.
 
-Exported ports (what the robot's software may use):
-  inputs:  ``robot.desired_state``, ``suction.command``, ``object.applied_spatial_force``
+Exported ports (what the robot's software may use; the hardware station has the same):
+  inputs:  ``robot.desired_state``, ``suction.command``
   outputs: ``robot.state_estimated``, ``suction.vacuum``,
-           ``{static,wrist}_camera.{color_image,depth_image_32f,label_image}``
-  ground truth, for evaluation only: ``body_poses``, ``query_object``
+           ``{camera}.{color_image,depth_image_32f,label_image}`` for each scenario camera
+  simulation only: ``object.applied_spatial_force`` (the disturbance harness), and the ground
+  truth for evaluation, ``body_poses`` and ``query_object``
 """
 
 from __future__ import annotations
 
-import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,18 +33,29 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.sensors import ApplyCameraConfig
 
 from relafford_drake.errors import ModelLoadError
-from relafford_drake.scenes.cameras import CameraCalibration, camera_config
+from relafford_drake.scenes.cameras import camera_config
 from relafford_drake.scenes.distractors import add_distractors
-from relafford_drake.scenes.objects import GeneratedObject
-from relafford_drake.scenes.objects.base import COUNTER_MARGIN_X, COUNTER_MARGIN_Y
-from relafford_drake.scenes.robots import RobotHandles, add_robot, make_robot_plant, robot_spec
-from relafford_drake.scenes.scenario import Scenario
-from relafford_drake.scenes.sdf import Link, Shape, model_text
-from relafford_drake.systems.hardware import (
+from relafford_drake.scenes.hardware import (
     GravityCompensation,
     SpatialForceConcatenator,
     SuctionCup,
 )
+from relafford_drake.scenes.objects import GeneratedObject, load_object
+from relafford_drake.scenes.objects.base import COUNTER_MARGIN_X, COUNTER_MARGIN_Y
+from relafford_drake.scenes.robots import (
+    RobotHandles,
+    RobotSpec,
+    add_robot,
+    home_positions,
+    make_robot_plant,
+    robot_spec,
+)
+from relafford_drake.scenes.scenario import Scenario
+from relafford_drake.scenes.sdf import Link, Shape, model_text
+from relafford_drake.sensors import CameraCalibration
+
+# The image ports of every camera, named as Drake's RgbdSensor names them.
+CAMERA_PORTS = ("color_image", "depth_image_32f", "label_image")
 
 TABLE_SIZE = (1.3, 1.5, 0.05)
 TABLE_CENTRE = (0.45, 0.0, -0.025)
@@ -56,45 +67,90 @@ def table_sdf() -> str:
 
 
 @dataclass
-class Station:
-    """The built station and the handles an episode needs (ground truth kept apart)."""
+class GroundTruth:
+    """What the simulator knows about the object: for evaluation and the harness only.
 
-    diagram: Diagram
+    Nothing in the pipeline receives this; ``evaluation.py`` (the result) and the disturbance
+    harness read it.
+    """
+
     plant: MultibodyPlant
-    scene_graph: SceneGraph
-    robot: RobotHandles
     object: GeneratedObject
     object_instance: object
-    suction: SuctionCup
-    calibrations: dict[str, CameraCalibration]
-    # Part name -> render labels: the vocabulary of the simulated segmentation model.
-    part_labels: dict[str, tuple[int, ...]]
 
-    def set_default_context(self, root_context) -> None:
-        """Robot at home, object as generated (the suction cup starts off)."""
-        plant_context = self.plant.GetMyMutableContextFromRoot(root_context)
-        self.plant.SetPositions(
-            plant_context, self.robot.instance, np.array(self.robot.spec.q_home, float)
-        )
-
-    # -- ground truth, for evaluation only ---------------------------------------------------
-    def object_joint_position(self, root_context) -> float:
-        """The task joint's coordinate, signed so that positive opens (evaluation only)."""
+    def joint_position(self, root_context) -> float:
+        """The task joint's coordinate, signed so that positive opens."""
         plant_context = self.plant.GetMyContextFromRoot(root_context)
         joint = self.plant.GetJointByName(self.object.joint.name, self.object_instance)
         return float(joint.GetOnePosition(plant_context)) * self.object.joint.sign
 
+    def root_body(self):
+        return self.plant.GetBodyByName(self.object.root_link, self.object_instance)
+
+    def root_pose(self, root_context) -> RigidTransform:
+        """X_WO of the object's root link."""
+        plant_context = self.plant.GetMyContextFromRoot(root_context)
+        return self.plant.EvalBodyPoseInWorld(plant_context, self.root_body())
+
+    def mass(self) -> float:
+        return sum(
+            self.plant.get_body(b).default_mass()
+            for b in self.plant.GetBodyIndices(self.object_instance)
+        )
+
+
+@dataclass
+class Station:
+    """The built station: the diagram, what the robot's software may know, and (simulation
+    only) the plant and the ground truth, kept apart.
+
+    ``robot_spec``, ``calibrations`` and ``part_labels`` are all the pipeline gets; the
+    hardware station (``scenes/hardware_station.py``) provides the same three and no ground
+    truth.
+    """
+
+    diagram: Diagram
+    robot_spec: RobotSpec
+    calibrations: dict[str, CameraCalibration]
+    # Part name -> render labels: the vocabulary of the simulated segmentation model.
+    part_labels: dict[str, tuple[int, ...]]
+    # Simulation only (None on hardware).
+    ground_truth: GroundTruth | None = None
+    plant: MultibodyPlant | None = None
+    scene_graph: SceneGraph | None = None
+    robot: RobotHandles | None = None
+    suction: SuctionCup | None = None
+
+    # -- ground truth, for evaluation only ---------------------------------------------------
+    @property
+    def object(self) -> GeneratedObject:
+        return self.ground_truth.object
+
+    def object_joint_position(self, root_context) -> float:
+        """The task joint's coordinate, signed so that positive opens (evaluation only)."""
+        return self.ground_truth.joint_position(root_context)
+
     def object_root_pose(self, root_context) -> RigidTransform:
         """X_WO of the object's root link (evaluation only)."""
-        plant_context = self.plant.GetMyContextFromRoot(root_context)
-        body = self.plant.GetBodyByName(self.object.root_link, self.object_instance)
-        return self.plant.EvalBodyPoseInWorld(plant_context, body)
+        return self.ground_truth.root_pose(root_context)
 
 
 def make_station(
+    scenario: Scenario, meshcat: Meshcat | None = None, hardware: bool | None = None
+) -> Station:
+    """The station for ``scenario``: simulated, or (``hardware``, default
+    ``scenario.hardware``) the LCM drivers of a real robot. The object is the scenario's."""
+    if scenario.hardware if hardware is None else hardware:
+        from relafford_drake.scenes.hardware_station import make_hardware_station
+
+        return make_hardware_station(scenario, meshcat)
+    return make_simulated_station(scenario, load_object(scenario), meshcat)
+
+
+def make_simulated_station(
     scenario: Scenario, obj: GeneratedObject, meshcat: Meshcat | None = None
 ) -> Station:
-    """Build the station diagram for ``scenario`` with object ``obj``."""
+    """Build the simulated station diagram for ``scenario`` with object ``obj``."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     plant.set_name("plant")
@@ -124,6 +180,8 @@ def make_station(
     X_CupTip = robot.ee_frame(plant).GetFixedPoseInBodyFrame()
     part_body = plant.GetBodyByName(obj.grasp_link, obj_instance)
     plant.Finalize()
+    # The robot starts at its home configuration.
+    plant.SetDefaultPositions(robot.instance, home_positions(robot.spec))
 
     control_plant, _ = make_robot_plant(robot.spec)
     gravity = builder.AddSystem(GravityCompensation(control_plant))
@@ -133,7 +191,12 @@ def make_station(
 
     suction = builder.AddSystem(
         SuctionCup(
-            cup_body.index(), X_CupTip, part_body.index(), obj.X_LG, period=scenario.control_period
+            cup_body.index(),
+            X_CupTip,
+            part_body.index(),
+            obj.X_LG,
+            period=scenario.control_period,
+            params=scenario.suction,
         )
     )
     suction.set_name("suction_cup")
@@ -149,14 +212,12 @@ def make_station(
 
     _add_renderer(scene_graph, scenario.renderer)
     calibrations = {}
-    for name, mount, parent in (
-        ("static_camera", scenario.static_camera, "world"),
-        ("wrist_camera", scenario.wrist_camera, f"{robot.spec.name}::{robot.spec.hand_link}"),
-    ):
+    for name, mount in scenario.cameras.items():
+        parent = "world" if mount.parent == "world" else hand_frame_name(robot.spec)
         config, calib = camera_config(name, mount, scenario.renderer, parent)
         ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
         sensor = builder.GetSubsystemByName(f"rgbd_sensor_{name}")
-        for port in ("color_image", "depth_image_32f", "label_image"):
+        for port in CAMERA_PORTS:
             builder.ExportOutput(sensor.GetOutputPort(port), f"{name}.{port}")
         calibrations[name] = calib
 
@@ -181,15 +242,20 @@ def make_station(
     }
     return Station(
         diagram=diagram,
+        robot_spec=robot.spec,
+        calibrations=calibrations,
+        part_labels=part_labels,
+        ground_truth=GroundTruth(plant=plant, object=obj, object_instance=obj_instance),
         plant=plant,
         scene_graph=scene_graph,
         robot=robot,
-        object=obj,
-        object_instance=obj_instance,
         suction=suction,
-        calibrations=calibrations,
-        part_labels=part_labels,
     )
+
+
+def hand_frame_name(spec: RobotSpec) -> str:
+    """The scoped name of the frame a hand camera mounts on."""
+    return f"{spec.name}::{spec.hand_link}"
 
 
 def _add_counter(plant: MultibodyPlant, parser: Parser, obj: GeneratedObject) -> None:
@@ -218,8 +284,3 @@ def _add_renderer(scene_graph: SceneGraph, renderer: str) -> None:
         scene_graph.AddRenderer("gl", MakeRenderEngineGl(RenderEngineGlParams()))
     else:
         raise ModelLoadError(f"unknown renderer {renderer!r}; use 'vtk' or 'gl'")
-
-
-def quiet_drake_parser_warnings() -> None:
-    """The Panda URDF triggers harmless warnings (massless dummy links, safety_controller)."""
-    logging.getLogger("drake").setLevel(logging.ERROR)

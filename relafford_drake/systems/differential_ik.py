@@ -19,6 +19,8 @@ from pydrake.multibody.inverse_kinematics import (
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
+from relafford_drake.config import DifferentialIKConfig
+
 
 class GuidedDifferentialIK(LeafSystem):
     """Integrates differential IK towards ``X_WE_desired``, null space towards ``q_nominal``.
@@ -86,3 +88,37 @@ class GuidedDifferentialIK(LeafSystem):
             discrete_state.set_value(0, q)
         else:
             discrete_state.set_value(0, q + self._dt * np.asarray(result.joint_velocities))
+
+
+def make_differential_ik_parameters(
+    robot: MultibodyPlant,
+    time_step: float,
+    velocity_limits,
+    num_arm_joints: int,
+    q_nominal,
+    config: DifferentialIKConfig | None = None,
+) -> DifferentialInverseKinematicsParameters:
+    """Drake's differential IK parameters from the robot's limits and the scenario's settings.
+
+    Joints past ``num_arm_joints`` (the fingers) get zero speed: the suction cup grasps.
+    """
+    config = config or DifferentialIKConfig()
+    n = robot.num_positions()
+    params = DifferentialInverseKinematicsParameters(n, n)
+    params.set_time_step(time_step)
+    params.set_nominal_joint_position(np.asarray(q_nominal, float))
+    v = config.joint_velocity_scale * np.array(velocity_limits, float)
+    v[num_arm_joints:] = 0.0
+    params.set_joint_velocity_limits((-v, v))
+    if config.joint_acceleration_limit is not None:
+        a = np.full(n, float(config.joint_acceleration_limit))
+        params.set_joint_acceleration_limits((-a, a))
+    params.set_joint_position_limits(
+        (robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits())
+    )
+    params.set_end_effector_angular_speed_limit(config.angular_speed_limit)
+    s = config.translational_speed_limit
+    params.set_end_effector_translational_velocity_limits(-s * np.ones(3), s * np.ones(3))
+    # Null-space pull towards the planned joint path (GuidedDifferentialIK's q_nominal).
+    params.set_joint_centering_gain(config.joint_centering_gain * np.eye(n))
+    return params

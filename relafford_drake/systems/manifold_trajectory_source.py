@@ -7,6 +7,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from relafford_drake.config import TrajectoryConfig
 from relafford_drake.graph import JointType, ReplannerState
 from relafford_drake.kinematics.manifolds import manifold_pose, plan_coordinate, plan_duration
 from relafford_drake.planning.replanning import path_posture
@@ -23,34 +24,29 @@ class ManifoldTrajectorySource(LeafSystem):
         output_ports:
         - X_WE_desired
         - progress
-        - q_nominal (with ``q_rest``)
+        - q_nominal
     """
 
-    def __init__(
-        self,
-        revolute_rate: float,
-        prismatic_rate: float,
-        min_duration: float = 1.0,
-        q_rest: np.ndarray | None = None,
-    ):
+    def __init__(self, q_rest: np.ndarray, config: TrajectoryConfig | None = None):
         super().__init__()
+        config = config or TrajectoryConfig()
         # Null-space posture while no plan has a joint path (the arm's rest posture).
-        self._q_rest = None if q_rest is None else np.asarray(q_rest, float)
+        self._q_rest = np.asarray(q_rest, float)
         self._rates = {
-            JointType.REVOLUTE: revolute_rate,
-            JointType.HELICAL: revolute_rate,
-            JointType.PRISMATIC: prismatic_rate,
+            JointType.REVOLUTE: config.revolute_rate,
+            JointType.HELICAL: config.revolute_rate,
+            JointType.PRISMATIC: config.prismatic_rate,
         }
-        self._min_duration = min_duration
+        self._min_duration = config.min_duration
         self._plan = self.DeclareAbstractInputPort(
             "manifold_plan", AbstractValue.Make(ReplannerState())
         )
         self.DeclareAbstractOutputPort(
             "X_WE_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
         )
+        # (total joint coordinate commanded, fraction of the current plan's traversal done)
         self.DeclareVectorOutputPort("progress", 2, self._calc_progress)
-        if self._q_rest is not None:
-            self.DeclareVectorOutputPort("q_nominal", len(self._q_rest), self._calc_q_nominal)
+        self.DeclareVectorOutputPort("q_nominal", len(self._q_rest), self._calc_q_nominal)
 
     def duration(self, plan) -> float:
         return plan_duration(plan.q_goal, self._rates[plan.axis.joint], self._min_duration)

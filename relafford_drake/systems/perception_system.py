@@ -7,11 +7,12 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 
+from relafford_drake.config import PerceptionConfig
 from relafford_drake.errors import PerceptionError
 from relafford_drake.graph import PerceptionState, Topology
 from relafford_drake.perception.relational import build_relational_graph
 from relafford_drake.perception.segmentation import PartSegmenter
-from relafford_drake.scenes.cameras import CameraCalibration
+from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
 
 
@@ -36,15 +37,15 @@ class PerceptionSystem(LeafSystem):
         self,
         calibration: CameraCalibration,
         segmenter: PartSegmenter,
-        period: float = 0.05,
-        max_attempts: int = 5,
+        config: PerceptionConfig | None = None,
         latency: LatencyLog | None = None,
     ):
         super().__init__()
+        config = config or PerceptionConfig()
         self._calibration = calibration
         self._K = calibration.intrinsics()
         self._segmenter = segmenter
-        self._max_attempts = max_attempts
+        self._max_attempts = config.max_attempts
         self._latency = latency or LatencyLog()
         self._color = self.DeclareAbstractInputPort(
             "color_image", AbstractValue.Make(ImageRgba8U())
@@ -59,7 +60,7 @@ class PerceptionSystem(LeafSystem):
             "topology", AbstractValue.Make(_placeholder_topology())
         )
         self._state = self.DeclareAbstractState(AbstractValue.Make(PerceptionState()))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         self.DeclareStateOutputPort("perception", self._state)
 

@@ -8,11 +8,12 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I
 
+from relafford_drake.config import TrackerConfig
 from relafford_drake.graph import PerceptionState, RelationalGraph, TrackedPoses, TrackerState
 from relafford_drake.perception.relational import part_points
 from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.perception.tracking import TemplateTracker
-from relafford_drake.scenes.cameras import CameraCalibration
+from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
 
 
@@ -22,7 +23,10 @@ class PoseTracker(LeafSystem):
     While the suction cup holds the primary (``vacuum``), the primary follows the hand by the
     grasp offset X_EP taken at sealing time, as the hand hides most of it from the camera;
     otherwise it is registered like the anchor. The anchor is declared lost after
-    ``lost_after`` seconds without a registration.
+    ``lost_after`` seconds without a registration. The ICP templates (the first frame's points
+    of each part) are built at the first update after perception and kept in the context.
+    With ``track_anchor`` false (the anchor-free ablation) the anchor is never registered: it
+    is assumed to stay where perception saw it.
 
     .. pydrake_system::
 
@@ -41,23 +45,20 @@ class PoseTracker(LeafSystem):
         self,
         calibration: CameraCalibration,
         segmenter: PartSegmenter,
-        period: float = 0.1,
-        min_anchor_points: int = 200,
-        min_primary_points: int = 30,
-        max_rmse: float = 0.01,
-        lost_after: float = 1.0,
+        config: TrackerConfig | None = None,
         latency: LatencyLog | None = None,
     ):
         super().__init__()
+        config = config or TrackerConfig()
         self._calibration = calibration
         self._K = calibration.intrinsics()
         self._segmenter = segmenter
-        self._min_anchor = min_anchor_points
-        self._min_primary = min_primary_points
-        self._max_rmse = max_rmse
-        self._lost_after = lost_after
+        self._track_anchor = config.track_anchor
+        self._min_anchor = config.min_anchor_points
+        self._min_primary = config.min_primary_points
+        self._max_rmse = config.max_rmse
+        self._lost_after = config.lost_after
         self._latency = latency or LatencyLog()
-        self._templates: dict[int, tuple[TemplateTracker, TemplateTracker]] = {}
         self._depth = self.DeclareAbstractInputPort(
             "depth_image_32f", AbstractValue.Make(ImageDepth32F())
         )
@@ -72,21 +73,11 @@ class PoseTracker(LeafSystem):
         )
         self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        # (primary, anchor) ICP templates; None until perception has found the graph.
+        self._templates = self.DeclareAbstractState(AbstractValue.Make(None))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         self.DeclareStateOutputPort("tracked_poses", self._state)
-
-    def _trackers(self, graph: RelationalGraph) -> tuple[TemplateTracker, TemplateTracker]:
-        # Templates derive from the graph (an input), so they are a cache, not state.
-        key = id(graph)
-        if key not in self._templates:
-            self._templates = {
-                key: (
-                    TemplateTracker(graph.primary.points_W),
-                    TemplateTracker(graph.anchor.points_W),
-                )
-            }
-        return self._templates[key]
 
     def _update(self, context, state) -> None:
         perception: PerceptionState = self._perception.Eval(context)
@@ -94,13 +85,25 @@ class PoseTracker(LeafSystem):
         if graph is None:
             return
         with self._latency.time("tracking"):
-            new = self._track(context, graph)
+            templates = context.get_abstract_state(self._templates).get_value()
+            if templates is None:
+                templates = (
+                    TemplateTracker(graph.primary.points_W),
+                    TemplateTracker(graph.anchor.points_W),
+                )
+                state.get_mutable_abstract_state(self._templates).set_value(templates)
+            new = self._track(context, graph, *templates)
         state.get_mutable_abstract_state(self._state).set_value(new)
 
-    def _track(self, context, graph: RelationalGraph) -> TrackerState:
+    def _track(
+        self,
+        context,
+        graph: RelationalGraph,
+        primary_tracker: TemplateTracker,
+        anchor_tracker: TemplateTracker,
+    ) -> TrackerState:
         t = context.get_time()
         prev: TrackerState = context.get_abstract_state(self._state).get_value()
-        primary_tracker, anchor_tracker = self._trackers(graph)
         depth = np.array(self._depth.Eval(context).data, copy=False)
         label = self._label.Eval(context).data
         X_WC = self._calibration.X_PC
@@ -109,9 +112,13 @@ class PoseTracker(LeafSystem):
 
         # Anchor: motion of its template since the first frame.
         T_A_prev = prev.poses.X_WA @ graph.anchor.X_WP.inverse() if prev.poses else RigidTransform()
-        pts = part_points(self._segmenter, graph.topology.anchor, None, depth, label, self._K, X_WC)
         anchor_visible, rmse = False, float("inf")
         T_A = T_A_prev
+        pts = ()
+        if self._track_anchor:
+            pts = part_points(
+                self._segmenter, graph.topology.anchor, None, depth, label, self._K, X_WC
+            )
         if len(pts) >= self._min_anchor:
             reg = anchor_tracker.register(pts, T_A_prev)
             if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
@@ -141,7 +148,10 @@ class PoseTracker(LeafSystem):
                     T_P, primary_visible = reg.T, True
             X_WP = T_P @ graph.primary.X_WP
 
-        lost_since = None if anchor_visible else (prev.anchor_lost_since or t)
+        if anchor_visible or not self._track_anchor:
+            lost_since = None
+        else:
+            lost_since = t if prev.anchor_lost_since is None else prev.anchor_lost_since
         lost = lost_since is not None and t - lost_since >= self._lost_after
         poses = TrackedPoses(
             time=t,

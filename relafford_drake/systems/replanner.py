@@ -7,8 +7,10 @@ from dataclasses import replace
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem
 
+from relafford_drake.config import ReplannerConfig
 from relafford_drake.graph import (
     JointType,
     PerceptionState,
@@ -20,6 +22,7 @@ from relafford_drake.graph import (
 from relafford_drake.planning.replanning import (
     achieved_coordinate,
     anchor_moved,
+    hand_lag,
     initial_plan,
     joint_path,
     replan,
@@ -28,9 +31,11 @@ from relafford_drake.systems.latency import LatencyLog
 
 
 class Replanner(LeafSystem):
-    """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R, and
-    (at most ``max_completions`` times) when a traversal ends with the joint short of its
-    target by more than the tolerance.
+    """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R
+    (RelAfford6D §3.3), and beyond the paper: at most ``max_completions`` times when a
+    traversal ends with the joint short of its target, and once when the hand stalls behind
+    its command (a second stall is the failure ``stalled``). Each plan carries the IK-chained
+    joint path that guides differential IK's null space.
 
     .. pydrake_system::
 
@@ -41,7 +46,7 @@ class Replanner(LeafSystem):
         - X_WE_measured
         - sequencer_status
         - manifold_progress
-        - robot_state (only with a robot model)
+        - robot_state
         output_ports:
         - manifold_plan
     """
@@ -49,23 +54,25 @@ class Replanner(LeafSystem):
     def __init__(
         self,
         period: float,
-        max_translation: float = 0.05,
-        max_rotation: float = np.radians(10.0),
+        robot: MultibodyPlant,
+        ee_frame,
+        config: ReplannerConfig | None = None,
         latency: LatencyLog | None = None,
-        revolute_tolerance: float = np.radians(2.0),
-        prismatic_tolerance: float = 0.01,
-        max_completions: int = 2,
-        robot=None,
-        ee_frame=None,
     ):
         super().__init__()
-        # The arm's own model, to chain IK along each plan (null-space guide); optional.
+        config = config or ReplannerConfig()
+        # The arm's own model, to chain IK along each plan (the null-space guide).
         self._robot = robot
         self._frame = ee_frame
-        self._tolerance = (revolute_tolerance, prismatic_tolerance)
-        self._max_completions = max_completions
-        self._max_translation = max_translation
-        self._max_rotation = max_rotation
+        self._n = robot.num_positions()
+        self._tolerance = (np.radians(config.revolute_tolerance_deg), config.prismatic_tolerance)
+        on = config.enabled
+        self._max_completions = config.max_completions if on else 0
+        self._max_translation = config.max_translation if on else np.inf
+        self._max_rotation = np.radians(config.max_rotation_deg) if on else np.inf
+        self._stall_distance = config.stall_distance
+        self._stall_time = config.stall_time
+        self._max_stall_replans = 1 if on else 0
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
             "perception", AbstractValue.Make(PerceptionState())
@@ -80,8 +87,7 @@ class Replanner(LeafSystem):
             "sequencer_status", AbstractValue.Make(SequencerStatus())
         )
         self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
-        n = robot.num_positions() if robot is not None else 0
-        self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * n) if n else None
+        self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * self._n)
         self._state = self.DeclareAbstractState(AbstractValue.Make(ReplannerState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -89,40 +95,80 @@ class Replanner(LeafSystem):
 
     def _update(self, context, state) -> None:
         status: SequencerStatus = self._status.Eval(context)
-        if status.phase != Phase.EXECUTE:
-            return
         current: ReplannerState = context.get_abstract_state(self._state).get_value()
+        if status.phase != Phase.EXECUTE or current.failure is not None:
+            return
         graph = self._perception.Eval(context).graph
         tracked: TrackerState = self._tracked.Eval(context)
         X_WA = tracked.poses.X_WA if tracked.poses else graph.anchor.X_WP
         X_WE = self._X_WE.Eval(context)
+        q_target = graph.topology.q_target
         t = context.get_time()
         new = current
         if current.plan is None:
-            new = ReplannerState(
-                plan=initial_plan(X_WA, graph.axis, X_WE, graph.topology.q_target, t), replans=0
-            )
+            new = ReplannerState(plan=initial_plan(X_WA, graph.axis, X_WE, q_target, t))
         elif (
             tracked.poses
             and tracked.poses.anchor_visible
             and anchor_moved(current.plan, X_WA, self._max_translation, self._max_rotation)
         ):
             with self._latency.time("replan"):
-                plan = replan(current.plan, X_WA, X_WE, graph.topology.q_target, t)
-            new = replace(current, plan=plan, replans=current.replans + 1)
-        elif self._progress.Eval(context)[1] >= 1.0 and current.completions < self._max_completions:
-            # The traversal is over; if the joint lags the target (measured from the hand's
-            # motion relative to the anchor), plan the remainder from where it is.
-            q_target = graph.topology.q_target
-            q_done = achieved_coordinate(current.plan, X_WA, X_WE)
-            tol = self._tolerance[current.plan.axis.joint == JointType.PRISMATIC]
-            if abs(q_target - q_done) > tol:
                 plan = replan(current.plan, X_WA, X_WE, q_target, t)
-                new = replace(current, plan=plan, completions=current.completions + 1)
-        if new is not current:
-            if self._robot is not None and new.plan is not current.plan:
-                q = self._robot_state.Eval(context)[: self._robot.num_positions()]
-                with self._latency.time("replan_ik"):
-                    q_path = joint_path(self._robot, self._frame, new.plan, q)
-                new = replace(new, plan=replace(new.plan, q_path=q_path))
-            state.get_mutable_abstract_state(self._state).set_value(new)
+            new = replace(current, plan=plan, replans=current.replans + 1, stalled_since=None)
+        else:
+            q_commanded, fraction = self._progress.Eval(context)
+            new = self._check_stall(current, q_commanded, X_WE, t)
+            if new.plan is current.plan and new.failure is None and fraction >= 1.0:
+                new = self._complete(new, X_WA, X_WE, q_target, t)
+        if new.plan is not None:
+            q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
+            new = replace(new, q_achieved=q_achieved)
+        if new.plan is not current.plan:
+            q = self._robot_state.Eval(context)[: self._n]
+            with self._latency.time("replan_ik"):
+                q_path = joint_path(self._robot, self._frame, new.plan, q)
+            new = replace(new, plan=replace(new.plan, q_path=q_path))
+        state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def _check_stall(
+        self, current: ReplannerState, q_commanded: float, X_WE, t: float
+    ) -> ReplannerState:
+        """Count how long the hand lags its command (``q_commanded``, the trajectory source's
+        total coordinate); replan once, then fail."""
+        plan = current.plan
+        lag = hand_lag(plan, q_commanded, X_WE)
+        if lag <= self._stall_distance:
+            return (
+                current if current.stalled_since is None else replace(current, stalled_since=None)
+            )
+        since = t if current.stalled_since is None else current.stalled_since
+        if t - since < self._stall_time:
+            return replace(current, stalled_since=since)
+        if current.stall_replans < self._max_stall_replans:
+            # Plan the remainder from where the hand is (the next update fills the IK path).
+            return replace(
+                current,
+                plan=replan(plan, plan.X_WA, X_WE, plan.q_offset + plan.q_goal, t),
+                stall_replans=current.stall_replans + 1,
+                stalled_since=None,
+            )
+        return replace(
+            current,
+            stalled_since=since,
+            failure=(
+                f"stalled: the hand lagged its manifold command by {100 * lag:.1f} cm for "
+                f"{t - since:.1f} s (after {current.stall_replans} stall replan)"
+            ),
+        )
+
+    def _complete(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
+        """The traversal is over; if the joint lags the target (measured from the hand's
+        motion relative to the anchor), plan the remainder from where it is."""
+        if current.completions >= self._max_completions:
+            return current
+        q_done = achieved_coordinate(current.plan, X_WA, X_WE)
+        tol = self._tolerance[current.plan.axis.joint == JointType.PRISMATIC]
+        if abs(q_target - q_done) <= tol:
+            return current
+        plan = replan(current.plan, X_WA, X_WE, q_target, t)
+        return replace(current, plan=plan, completions=current.completions + 1, stalled_since=None)

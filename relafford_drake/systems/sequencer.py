@@ -1,64 +1,122 @@
 """Sequencer: perceive → reach → grasp → execute → release → done (or failed), with a log.
 
-It owns the phase and the end-effector command: during the reach a joint-space min-jerk
-transit to the IK pre-grasp, then the joint-space approach to the IK grasp (as end-effector
-poses, corrected by the tracked part's motion since perception); during
-execution it passes the manifold trajectory through; on release it backs off along the
-approach axis. Every phase change and the failure reason are recorded.
+A state machine and nothing else. Each phase has an action (the joint command and the vacuum
+while in it) and a table of transitions (condition → next phase, with the entry data the next
+phase needs). Per-phase data is typed (:class:`ReachData`, :class:`GraspData`, ...). The
+sequencer never carries poses it does not produce: during execution the manifold trajectory
+reaches differential IK directly, and the sequencer only selects, through Drake's
+``PortSwitch``, whether its own joint-space command or differential IK drives the arm
+(``control_mode``), and tells differential IK when to restart from the measured joints
+(``reset_diff_ik``), as manipulation's clutter planner does.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
-from pydrake.common.eigen_geometry import Quaternion
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, InputPortIndex, LeafSystem
 
+from relafford_drake.config import SequencerConfig
 from relafford_drake.errors import UnreachablePoseError
 from relafford_drake.graph import (
     PerceptionState,
     Phase,
+    RelationalGraph,
     ReplannerState,
     SequencerStatus,
     TrackerState,
 )
-from relafford_drake.kinematics.manifolds import manifold_pose, min_jerk
-from relafford_drake.planning.grasp_ik import plan_grasp_configuration
+from relafford_drake.planning.reach import ReachPlan, plan_reach, plan_release, reach_command
 from relafford_drake.systems.latency import LatencyLog
 
+# Inputs of the pipeline's command switch (a PortSwitch; index 0 is its selector), in the
+# order the pipeline declares them.
+JOINT_TRAJECTORY = InputPortIndex(1)
+DIFFERENTIAL_IK = InputPortIndex(2)
+COMMAND_SWITCH_INPUTS = ("joint_trajectory", "differential_ik")
 
-def interpolate_pose(X0: RigidTransform, X1: RigidTransform, s: float) -> RigidTransform:
-    """Straight-line position and slerped orientation between two poses, s ∈ [0, 1]."""
-    s = min(max(s, 0.0), 1.0)
-    q0 = X0.rotation().ToQuaternion()
-    q1 = X1.rotation().ToQuaternion()
-    q = Quaternion(q0.slerp(s, q1).wxyz())
-    p = (1 - s) * X0.translation() + s * X1.translation()
-    return RigidTransform(RotationMatrix(q), p)
+
+@dataclass(frozen=True)
+class PerceiveData:
+    """Holding still where the arm started."""
+
+
+@dataclass(frozen=True)
+class ReachData:
+    plan: ReachPlan
+
+
+@dataclass(frozen=True)
+class GraspData:
+    q_grasp: np.ndarray
+
+
+@dataclass(frozen=True)
+class ExecuteData:
+    q_grasp: np.ndarray
+    # When the manifold traversal first reported completion (None: not yet).
+    t_done: float | None = None
+
+
+@dataclass(frozen=True)
+class ReleaseData:
+    q_release: np.ndarray
+    q_back: np.ndarray
+    # The failure to report once the arm has backed off (None: the episode is done).
+    failure: str | None = None
+
+
+@dataclass(frozen=True)
+class StoppedData:
+    """Done or failed: hold ``q_hold`` with the vacuum off."""
+
+    q_hold: np.ndarray
+
+
+PhaseData = PerceiveData | ReachData | GraspData | ExecuteData | ReleaseData | StoppedData
 
 
 @dataclass(frozen=True)
 class SequencerMemory:
-    """The sequencer's abstract state."""
+    """The sequencer's abstract state: status, the phase's data and its current commands."""
 
     status: SequencerStatus = SequencerStatus()
-    X_WE_command: RigidTransform = RigidTransform()
-    # Joint-space command while reaching (None: the end-effector command is in charge).
+    data: PhaseData = PerceiveData()
     q_command: np.ndarray | None = None
+    # The command switch's input in charge (an InputPortIndex's int: those do not copy).
+    control_mode: int = int(JOINT_TRAJECTORY)
+    reset_diff_ik: bool = True
     suction_on: bool = False
-    # Reach: joint-space transit q0 → q_pre over [t0, t0 + T], then approach over T_approach.
-    q_start: np.ndarray | None = None
-    q_pre: np.ndarray | None = None
-    q_grasp: np.ndarray | None = None
-    T_transit: float = 0.0
-    X_PG: RigidTransform | None = None  # grasp frame in the primary part's frame
-    X_WG_final: RigidTransform | None = None
-    X_WE_release: RigidTransform | None = None
-    t_done: float | None = None  # when the manifold traversal first reported completion
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """What the sequencer reads in one step."""
+
+    t: float
+    tau: float  # time in the current phase
+    perception: PerceptionState
+    tracked: TrackerState
+    q: np.ndarray
+    vacuum: bool
+    planner: ReplannerState
+    progress: np.ndarray
+
+
+@dataclass(frozen=True)
+class Transition:
+    """When ``when(inputs, memory)`` is truthy, go to ``to``; ``enter(inputs, memory)`` gives
+    the next phase's data (it may raise UnreachablePoseError: the sequencer then fails with
+    ``unreachable``). For ``FAILED``, a string returned by ``when`` is the failure reason."""
+
+    when: Callable
+    to: Phase
+    enter: Callable | None = None
 
 
 class Sequencer(LeafSystem):
@@ -71,13 +129,13 @@ class Sequencer(LeafSystem):
         - perception
         - tracked_poses
         - robot_state
-        - X_WE_measured
         - vacuum
         - manifold_plan
-        - manifold_X_WE_desired
         - manifold_progress
         output_ports:
-        - X_WE_desired
+        - q_desired
+        - control_mode
+        - reset_diff_ik
         - suction_command
         - status
     """
@@ -87,16 +145,7 @@ class Sequencer(LeafSystem):
         robot: MultibodyPlant,
         ee_frame,
         period: float,
-        X_WE_initial: RigidTransform,
-        q_initial: np.ndarray,
-        pregrasp_distance: float = 0.1,
-        approach_time: float = 1.2,
-        grasp_timeout: float = 1.5,
-        settle_time: float = 0.3,
-        release_distance: float = 0.08,
-        release_time: float = 1.0,
-        transit_speed: float = 1.2,
-        regrasp_distance: float = 0.02,
+        config: SequencerConfig | None = None,
         latency: LatencyLog | None = None,
     ):
         super().__init__()
@@ -104,14 +153,7 @@ class Sequencer(LeafSystem):
         self._frame = ee_frame
         self._robot_context = robot.CreateDefaultContext()
         self._n = robot.num_positions()
-        self._pregrasp = pregrasp_distance
-        self._approach_time = approach_time
-        self._grasp_timeout = grasp_timeout
-        self._settle = settle_time
-        self._release_distance = release_distance
-        self._release_time = release_time
-        self._transit_speed = transit_speed
-        self._regrasp = regrasp_distance
+        self._config = config or SequencerConfig()
         self._latency = latency or LatencyLog()
 
         self._perception = self.DeclareAbstractInputPort(
@@ -121,29 +163,32 @@ class Sequencer(LeafSystem):
             "tracked_poses", AbstractValue.Make(TrackerState())
         )
         self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * self._n)
-        self._X_WE = self.DeclareAbstractInputPort(
-            "X_WE_measured", AbstractValue.Make(RigidTransform())
-        )
         self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
         self._plan = self.DeclareAbstractInputPort(
             "manifold_plan", AbstractValue.Make(ReplannerState())
         )
-        self._manifold_pose = self.DeclareAbstractInputPort(
-            "manifold_X_WE_desired", AbstractValue.Make(RigidTransform())
-        )
         self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
-        self._memory = self.DeclareAbstractState(
-            AbstractValue.Make(SequencerMemory(X_WE_command=X_WE_initial))
-        )
+        self._memory = self.DeclareAbstractState(AbstractValue.Make(SequencerMemory()))
+        # The first phase starts at initialization, holding the measured joints.
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         # Outputs depend on the state only (no feedthrough), which breaks the loops through
         # the station (command → vacuum → sequencer).
         state_only = {self.abstract_state_ticket(self._memory)}
+        self.DeclareVectorOutputPort(
+            "q_desired", self._n, self._calc_q, prerequisites_of_calc=state_only
+        )
         self.DeclareAbstractOutputPort(
-            "X_WE_desired",
-            lambda: AbstractValue.Make(RigidTransform()),
-            self._calc_pose,
+            "control_mode",
+            lambda: AbstractValue.Make(JOINT_TRAJECTORY),
+            lambda context, out: out.set_value(InputPortIndex(self.memory(context).control_mode)),
+            prerequisites_of_calc=state_only,
+        )
+        self.DeclareAbstractOutputPort(
+            "reset_diff_ik",
+            lambda: AbstractValue.Make(True),
+            lambda context, out: out.set_value(self.memory(context).reset_diff_ik),
             prerequisites_of_calc=state_only,
         )
         self.DeclareVectorOutputPort(
@@ -152,207 +197,236 @@ class Sequencer(LeafSystem):
         self.DeclareAbstractOutputPort(
             "status",
             lambda: AbstractValue.Make(SequencerStatus()),
-            self._calc_status,
+            lambda context, out: out.set_value(self.memory(context).status),
             prerequisites_of_calc=state_only,
         )
-        self._q_initial = np.asarray(q_initial, float)
-        self.DeclareVectorOutputPort(
-            "q_desired", self._n, self._calc_q, prerequisites_of_calc=state_only
-        )
-        self.DeclareVectorOutputPort(
-            "use_joint_command", 1, self._calc_use_joint, prerequisites_of_calc=state_only
-        )
-        self.DeclareAbstractOutputPort(
-            "use_robot_state",
-            lambda: AbstractValue.Make(False),
-            self._calc_use_robot_state,
-            prerequisites_of_calc=state_only,
-        )
+        c = self._config
+        # The table: per phase, its transitions in priority order.
+        self._transitions: dict[Phase, tuple[Transition, ...]] = {
+            Phase.PERCEIVE: (
+                Transition(lambda i, m: i.perception.failure, Phase.FAILED),
+                Transition(lambda i, m: i.perception.graph is not None, Phase.REACH, self._reach),
+            ),
+            Phase.REACH: (
+                # The part moved since the reach was planned (it was knocked): plan it again.
+                Transition(self._part_moved, Phase.REACH, self._reach),
+                Transition(
+                    lambda i, m: i.tau >= m.data.plan.T_transit + c.approach_time,
+                    Phase.GRASP,
+                    lambda i, m: GraspData(q_grasp=m.data.plan.q_grasp),
+                ),
+            ),
+            Phase.GRASP: (
+                Transition(
+                    lambda i, m: i.vacuum and i.tau >= c.grasp_hold_time,
+                    Phase.EXECUTE,
+                    lambda i, m: ExecuteData(q_grasp=m.data.q_grasp),
+                ),
+                Transition(
+                    lambda i, m: (
+                        i.tau > c.grasp_timeout
+                        and "grasp_failed: the suction cup did not seal on the primary part"
+                    ),
+                    Phase.FAILED,
+                ),
+            ),
+            Phase.EXECUTE: (
+                Transition(
+                    lambda i, m: not i.vacuum and "grasp_lost: vacuum dropped during execution",
+                    Phase.FAILED,
+                ),
+                Transition(
+                    lambda i, m: i.tracked.lost and "tracking_lost: anchor not seen",
+                    Phase.FAILED,
+                ),
+                # Execution cannot go on (the hand stalled twice): release, back off, fail.
+                Transition(
+                    lambda i, m: i.planner.failure is not None,
+                    Phase.RELEASE,
+                    lambda i, m: self._release(i, failure=i.planner.failure),
+                ),
+                Transition(
+                    lambda i, m: m.data.t_done is not None and i.t - m.data.t_done >= c.settle_time,
+                    Phase.RELEASE,
+                    lambda i, m: self._release(i),
+                ),
+            ),
+            Phase.RELEASE: (
+                Transition(
+                    lambda i, m: i.tau >= c.release_time and m.data.failure,
+                    Phase.FAILED,
+                ),
+                Transition(lambda i, m: i.tau >= c.release_time, Phase.DONE),
+            ),
+            Phase.DONE: (),
+            Phase.FAILED: (),
+        }
+        self._actions: dict[Phase, Callable] = {
+            Phase.PERCEIVE: lambda i, m: self._command(m, m.q_command),
+            Phase.REACH: lambda i, m: self._command(
+                m, reach_command(m.data.plan, i.tau, c.approach_time)
+            ),
+            Phase.GRASP: lambda i, m: self._command(m, m.data.q_grasp, suction=True),
+            Phase.EXECUTE: self._execute,
+            Phase.RELEASE: lambda i, m: self._command(
+                m,
+                m.data.q_release
+                + _min_jerk(i.tau / c.release_time) * (m.data.q_back - m.data.q_release),
+            ),
+            Phase.DONE: lambda i, m: self._command(m, m.data.q_hold),
+            Phase.FAILED: lambda i, m: self._command(m, m.data.q_hold),
+        }
 
-    # -- outputs --------------------------------------------------------------------------
+    # -- state and outputs -----------------------------------------------------------------
     def memory(self, context) -> SequencerMemory:
-        """The sequencer's state (phase, commands, the hand's pose at release)."""
+        """The sequencer's state (phase, phase data, commands)."""
         return context.get_abstract_state(self._memory).get_value()
 
-    def _calc_pose(self, context, output) -> None:
-        m = self.memory(context)
-        output.set_value(m.X_WE_command)
+    def _calc_q(self, context, output: BasicVector) -> None:
+        q = self.memory(context).q_command
+        output.SetFromVector(np.zeros(self._n) if q is None else q)
 
     def _calc_suction(self, context, output: BasicVector) -> None:
         output.SetAtIndex(0, 1.0 if self.memory(context).suction_on else 0.0)
 
-    def _calc_status(self, context, output) -> None:
-        output.set_value(self.memory(context).status)
-
-    def _calc_q(self, context, output: BasicVector) -> None:
-        q = self.memory(context).q_command
-        output.SetFromVector(self._q_initial if q is None else q)
-
-    def _joint_mode(self, context) -> bool:
-        m = self.memory(context)
-        return m.q_command is not None or m.status.phase == Phase.PERCEIVE
-
-    def _calc_use_joint(self, context, output: BasicVector) -> None:
-        output.SetAtIndex(0, 1.0 if self._joint_mode(context) else 0.0)
-
-    def _calc_use_robot_state(self, context, output) -> None:
-        # Differential IK restarts from the measured joints until it takes over.
-        output.set_value(self._joint_mode(context))
-
-    # -- the state machine ----------------------------------------------------------------
-    def _fk(self, q: np.ndarray) -> RigidTransform:
-        self._robot.SetPositions(self._robot_context, q)
-        return self._frame.CalcPoseInWorld(self._robot_context)
-
-    @staticmethod
-    def _enter(m: SequencerMemory, phase: Phase, t: float, failure: str | None = None, **kw):
-        log = m.status.log + ({"phase": phase.value, "t": round(t, 3)},)
-        status = SequencerStatus(phase=phase, t_phase=t, log=log, failure=failure)
-        return replace(m, status=status, **kw)
+    # -- the machine -----------------------------------------------------------------------
+    def _initialize(self, context, state) -> None:
+        t = context.get_time()
+        q = self._robot_state.Eval(context)[: self._n].copy()
+        status = SequencerStatus(
+            phase=Phase.PERCEIVE,
+            t_phase=t,
+            log=({"phase": Phase.PERCEIVE.value, "t": round(t, 3)},),
+        )
+        state.get_mutable_abstract_state(self._memory).set_value(
+            SequencerMemory(status=status, data=PerceiveData(), q_command=q)
+        )
 
     def _update(self, context, state) -> None:
         with self._latency.time("control"):
-            m = self._step(context, self.memory(context))
+            m = self._step(self._read(context), self.memory(context))
         state.get_mutable_abstract_state(self._memory).set_value(m)
 
-    def _step(self, context, m: SequencerMemory) -> SequencerMemory:
+    def _read(self, context) -> Inputs:
         t = context.get_time()
-        phase = m.status.phase
-        if not m.status.log:
-            m = self._enter(m, Phase.PERCEIVE, t)
-        if phase == Phase.PERCEIVE:
-            return self._perceive(context, m, t)
-        if phase == Phase.REACH:
-            return self._reach(context, m, t)
-        if phase == Phase.GRASP:
-            return self._grasp(context, m, t)
-        if phase == Phase.EXECUTE:
-            return self._execute(context, m, t)
-        if phase == Phase.RELEASE:
-            return self._release(context, m, t)
-        return m
-
-    def _perceive(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
-        perception: PerceptionState = self._perception.Eval(context)
-        if perception.failure:
-            return self._enter(m, Phase.FAILED, t, failure=perception.failure)
-        graph = perception.graph
-        if graph is None:
-            return m
-        return self._plan_reach(context, m, t, graph.X_WG, Phase.REACH)
-
-    def _plan_reach(
-        self, context, m: SequencerMemory, t: float, X_WG: RigidTransform, phase: Phase
-    ) -> SequencerMemory:
-        """IK for a grasp configuration that can follow the perceived manifold, then reach."""
-        graph = self._perception.Eval(context).graph
-        q = self._robot_state.Eval(context)[: self._n]
-        q_target = graph.topology.q_target
-        X_WP = graph.primary.X_WP if m.X_PG is None else X_WG @ m.X_PG.inverse()
-        tracked: TrackerState = self._tracked.Eval(context)
-        X_WA = tracked.poses.X_WA if tracked.poses else graph.anchor.X_WP
-
-        def path_for(X_WG_rolled):
-            return [
-                manifold_pose(X_WA, graph.axis, X_WG_rolled, q_target * s)
-                for s in np.linspace(0.125, 1.0, 8)
-            ]
-
-        try:
-            with self._latency.time("grasp_planning"):
-                q_pre, q_grasp, X_WG = plan_grasp_configuration(
-                    self._robot, self._frame, X_WG, self._pregrasp, path_for, q
-                )
-        except UnreachablePoseError as e:
-            return self._enter(m, Phase.FAILED, t, failure=f"unreachable: {e}")
-        T = max(1.5, 1.875 * float(np.max(np.abs(q_pre - q))) / self._transit_speed)
-        return self._enter(
-            m,
-            phase,
-            t,
-            q_start=q,
-            q_pre=q_pre,
-            q_grasp=q_grasp,
-            T_transit=T,
-            X_PG=X_WP.inverse() @ X_WG,
+        return Inputs(
+            t=t,
+            tau=t - self.memory(context).status.t_phase,
+            perception=self._perception.Eval(context),
+            tracked=self._tracked.Eval(context),
+            q=self._robot_state.Eval(context)[: self._n].copy(),
+            vacuum=bool(self._vacuum.Eval(context)[0] > 0.5),
+            planner=self._plan.Eval(context),
+            progress=self._progress.Eval(context),
         )
 
-    def _live_grasp(self, context, m: SequencerMemory) -> RigidTransform:
-        tracked: TrackerState = self._tracked.Eval(context)
-        graph = self._perception.Eval(context).graph
-        X_WP = tracked.poses.X_WP if tracked.poses else graph.primary.X_WP
-        return X_WP @ m.X_PG
+    def _step(self, i: Inputs, m: SequencerMemory) -> SequencerMemory:
+        if m.q_command is None:  # not initialized (a unit test's forced update)
+            m = replace(m, q_command=i.q, status=replace(m.status, log=_log(m.status, i.t)))
+        for transition in self._transitions[m.status.phase]:
+            verdict = transition.when(i, m)
+            if not verdict:
+                continue
+            if transition.to == Phase.FAILED:
+                return self._fail(i, m, verdict if isinstance(verdict, str) else None)
+            try:
+                data = transition.enter(i, m) if transition.enter else StoppedData(q_hold=i.q)
+            except UnreachablePoseError as e:
+                return self._fail(i, m, f"unreachable: {e}")
+            m = self._enter(m, transition.to, i.t, data)
+            i = replace(i, tau=0.0)
+            break
+        return self._actions[m.status.phase](i, m)
 
-    def _reach(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
-        tau = t - m.status.t_phase
-        if tau <= m.T_transit:
-            q = m.q_start + min_jerk(tau / m.T_transit) * (m.q_pre - m.q_start)
-        else:
-            # The object moved since perception (it was knocked): plan the reach again.
-            X_WG_planned = self._fk(m.q_grasp)
-            X_WG = self._live_grasp(context, m)
-            if np.linalg.norm(X_WG.translation() - X_WG_planned.translation()) > self._regrasp:
-                return self._plan_reach(context, m, t, X_WG, Phase.REACH)
-            s = min_jerk((tau - m.T_transit) / self._approach_time)
-            q = m.q_pre + s * (m.q_grasp - m.q_pre)
-        m = replace(m, q_command=q, X_WE_command=self._fk(q))
-        if tau >= m.T_transit + self._approach_time:
-            return self._enter(m, Phase.GRASP, t, X_WG_final=m.X_WE_command, suction_on=True)
-        return m
-
-    def _grasp(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
-        m = replace(m, X_WE_command=m.X_WG_final, suction_on=True)
-        if self._vacuum.Eval(context)[0] > 0.5 and t - m.status.t_phase >= 0.2:
-            # Hand over to differential IK, from the measured joints.
-            return self._enter(m, Phase.EXECUTE, t, q_command=None)
-        if t - m.status.t_phase > self._grasp_timeout:
-            return self._enter(
-                m,
-                Phase.FAILED,
-                t,
-                suction_on=False,
-                failure="grasp_failed: the suction cup did not seal on the primary part",
-            )
-        return m
-
-    def _execute(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
-        if self._vacuum.Eval(context)[0] < 0.5:
-            return self._enter(
-                m,
-                Phase.FAILED,
-                t,
-                suction_on=False,
-                failure="grasp_lost: vacuum dropped during execution",
-            )
-        tracked: TrackerState = self._tracked.Eval(context)
-        if tracked.lost:
-            return self._enter(m, Phase.FAILED, t, failure="tracking_lost: anchor not seen")
-        if self._plan.Eval(context).plan is None:
-            return m
-        m = replace(m, X_WE_command=self._manifold_pose.Eval(context))
-        if self._progress.Eval(context)[1] >= 1.0:
-            t_done = m.t_done if m.t_done is not None else t
-            if t - t_done >= self._settle:
-                return self._enter(
-                    m,
-                    Phase.RELEASE,
-                    t,
-                    suction_on=False,
-                    X_WE_release=self._X_WE.Eval(context),
-                    t_done=t_done,
-                )
-            return replace(m, t_done=t_done)
-        return replace(m, t_done=None)
-
-    def _release(self, context, m: SequencerMemory, t: float) -> SequencerMemory:
-        tau = t - m.status.t_phase
-        X_back = m.X_WE_release @ RigidTransform([0.0, 0.0, -self._release_distance])
-        m = replace(
-            m,
-            X_WE_command=interpolate_pose(
-                m.X_WE_release, X_back, min_jerk(tau / self._release_time)
-            ),
+    @staticmethod
+    def _enter(m: SequencerMemory, phase: Phase, t: float, data, failure=None):
+        status = SequencerStatus(
+            phase=phase, t_phase=t, log=_log(m.status, t, phase), failure=failure
         )
-        if tau >= self._release_time:
-            return self._enter(m, Phase.DONE, t)
-        return m
+        return replace(m, status=status, data=data)
+
+    def _fail(self, i: Inputs, m: SequencerMemory, reason: str | None) -> SequencerMemory:
+        """Stop where the arm is, vacuum off, and say why."""
+        reason = reason or (m.data.failure if isinstance(m.data, ReleaseData) else None)
+        m = self._enter(m, Phase.FAILED, i.t, StoppedData(q_hold=i.q), failure=reason)
+        return self._command(m, i.q)
+
+    @staticmethod
+    def _command(m: SequencerMemory, q, suction: bool = False) -> SequencerMemory:
+        return replace(
+            m,
+            q_command=q,
+            control_mode=int(JOINT_TRAJECTORY),
+            reset_diff_ik=True,
+            suction_on=suction,
+        )
+
+    # -- phase entries and actions ---------------------------------------------------------
+    def _reach(self, i: Inputs, m: SequencerMemory) -> ReachData:
+        """Plan the reach to the perceived grasp (corrected by the tracked part's motion)."""
+        graph: RelationalGraph = i.perception.graph
+        X_WP, X_WG = graph.primary.X_WP, graph.X_WG
+        if isinstance(m.data, ReachData):
+            X_WP = self._live_primary(i, graph)
+            X_WG = X_WP @ m.data.plan.X_PG
+        X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.anchor.X_WP
+        with self._latency.time("grasp_planning"):
+            plan = plan_reach(
+                self._robot,
+                self._frame,
+                X_WG,
+                X_WP,
+                X_WA,
+                graph.axis,
+                graph.topology.q_target,
+                i.q,
+                self._config,
+            )
+        return ReachData(plan=plan)
+
+    @staticmethod
+    def _live_primary(i: Inputs, graph: RelationalGraph) -> RigidTransform:
+        return i.tracked.poses.X_WP if i.tracked.poses else graph.primary.X_WP
+
+    def _part_moved(self, i: Inputs, m: SequencerMemory) -> bool:
+        """In the approach, whether the live grasp is further than ``regrasp_distance`` from
+        the one the reach was planned for."""
+        plan = m.data.plan
+        if i.tau <= plan.T_transit:
+            return False
+        X_WG_live = self._live_primary(i, i.perception.graph) @ plan.X_PG
+        self._robot.SetPositions(self._robot_context, plan.q_grasp)
+        X_WG_planned = self._frame.CalcPoseInWorld(self._robot_context)
+        d = np.linalg.norm(X_WG_live.translation() - X_WG_planned.translation())
+        return bool(d > self._config.regrasp_distance)
+
+    def _execute(self, i: Inputs, m: SequencerMemory) -> SequencerMemory:
+        """Differential IK on the manifold once there is a plan; note when it completes."""
+        if i.planner.plan is None:
+            return self._command(m, m.data.q_grasp, suction=True)
+        t_done = None
+        if i.progress[1] >= 1.0:
+            t_done = m.data.t_done if m.data.t_done is not None else i.t
+        return replace(
+            m,
+            data=replace(m.data, t_done=t_done),
+            q_command=i.q,
+            control_mode=int(DIFFERENTIAL_IK),
+            reset_diff_ik=False,
+            suction_on=True,
+        )
+
+    def _release(self, i: Inputs, failure: str | None = None) -> ReleaseData:
+        q_back = plan_release(self._robot, self._frame, i.q, self._config.release_distance)
+        return ReleaseData(q_release=i.q, q_back=q_back, failure=failure)
+
+
+def _log(status: SequencerStatus, t: float, phase: Phase | None = None) -> tuple:
+    phase = phase or status.phase
+    return status.log + ({"phase": phase.value, "t": round(t, 3)},)
+
+
+def _min_jerk(s: float) -> float:
+    from relafford_drake.kinematics.manifolds import min_jerk
+
+    return min_jerk(s)

@@ -1,4 +1,10 @@
-"""Articulated objects the station can build, by category (procedural, seedable)."""
+"""Articulated objects the station can build, by category (procedural, seedable), or loaded
+from a PartNet-Mobility folder."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
 
 from relafford_drake.scenes.objects import (  # noqa: F401  (each module registers itself)
     box,
@@ -42,4 +48,35 @@ def describe_categories() -> list[dict]:
     return rows
 
 
-__all__ = ["GeneratedObject", "JointGroundTruth", "categories", "describe_categories", "generate"]
+def load_object(scenario) -> GeneratedObject:
+    """The scenario's object: a procedural category by name, or a PartNet-Mobility folder
+    (see scenes.partnet), in its closed or partly-open start state."""
+    from relafford_drake.errors import UnknownObjectError
+
+    folder = Path(scenario.object).expanduser()
+    if folder.is_dir():
+        from relafford_drake.scenes.partnet import load_partnet
+
+        obj = load_partnet(folder, np.random.default_rng(scenario.random_seed))
+    else:
+        obj = generate(scenario.object, scenario.random_seed)
+    if scenario.object_state == "open":
+        q_open = obj.params.get("q_open")
+        if q_open is None:
+            raise UnknownObjectError(f"object {obj.category!r} has no open start state")
+        obj = dataclasses.replace(obj, q0=float(q_open) * obj.joint.sign)
+    elif scenario.object_state != "closed":
+        raise UnknownObjectError(
+            f"unknown object_state {scenario.object_state!r}; use 'closed' or 'open'"
+        )
+    return obj
+
+
+__all__ = [
+    "GeneratedObject",
+    "JointGroundTruth",
+    "categories",
+    "describe_categories",
+    "generate",
+    "load_object",
+]

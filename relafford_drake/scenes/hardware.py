@@ -1,8 +1,8 @@
-"""Simulated robot hardware that sits in the station: gravity compensation and the suction cup.
+"""Simulated robot hardware inside the station: gravity compensation and the suction cup.
 
-These are the only systems that may read the simulator's ground truth (the suction cup's
-physics needs to know where the cup is); the pipeline sees just their outputs, as a real robot
-sees its vacuum sensor.
+Part of the simulated world, not of the pipeline: the suction cup's physics reads the bodies'
+true poses (as the real cup "knows" where it touches), and the pipeline sees only its vacuum
+output, as a real robot sees its vacuum sensor.
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.systems.framework import BasicVector, LeafSystem
+
+from relafford_drake.scenes.scenario import SuctionConfig
 
 
 class GravityCompensation(LeafSystem):
@@ -55,22 +57,6 @@ class SuctionState:
     detached: bool = False
 
 
-@dataclass(frozen=True)
-class SuctionParams:
-    """A compliant suction cup: 6-DoF spring-damper between cup tip and the sealed part."""
-
-    # Seal when the tip is this close to the part's grasp face and this well aligned (rad).
-    max_distance: float = 0.02
-    max_tilt: float = np.radians(15.0)
-    # Translational and rotational stiffness and damping of the cup's bellows.
-    k: float = 15000.0
-    d: float = 150.0
-    k_rot: float = 250.0
-    d_rot: float = 2.5
-    # The seal tears off above this pull (N), as a real cup's vacuum does.
-    max_force: float = 150.0
-
-
 def can_seal(
     X_WT: RigidTransform, X_WG: RigidTransform, max_distance: float, max_tilt: float
 ) -> bool:
@@ -89,7 +75,7 @@ def suction_wrench(
     X_WP: RigidTransform,
     V_WP: np.ndarray,
     X_TP: RigidTransform,
-    params: SuctionParams,
+    params: SuctionConfig,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Force and torque (world) on the part at the tip point, and that point in W.
 
@@ -145,14 +131,15 @@ class SuctionCup(LeafSystem):
         part_body_index,
         X_PartG: RigidTransform,
         period: float,
-        params: SuctionParams | None = None,
+        params: SuctionConfig | None = None,
     ):
         super().__init__()
         self._cup = cup_body_index
         self._part = part_body_index
         self._X_CupTip = X_CupTip
         self._X_PartG = X_PartG
-        self._params = params or SuctionParams()
+        self._params = params or SuctionConfig()
+        self._max_tilt = np.radians(self._params.max_tilt_deg)
         self._command = self.DeclareVectorInputPort("command", 1)
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()])
@@ -205,9 +192,7 @@ class SuctionCup(LeafSystem):
                 new = SuctionState(detached=True)
         elif not current.detached:
             X_WT, _, X_WP, _ = self._tip_and_part(context)
-            if can_seal(
-                X_WT, X_WP @ self._X_PartG, self._params.max_distance, self._params.max_tilt
-            ):
+            if can_seal(X_WT, X_WP @ self._X_PartG, self._params.max_distance, self._max_tilt):
                 new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WP)
         if new is not current:
             state.get_mutable_abstract_state(self._state).set_value(new)

@@ -1,0 +1,110 @@
+"""Settings of the pipeline's systems: plain dataclasses, one per system, a comment per field.
+
+They are part of the scenario (``scenes/scenario.py`` composes them into ``Scenario``), but live
+outside ``scenes/`` so that the pipeline (``systems/``, ``planning/``) depends on its own
+settings and never on the simulated station.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+
+@dataclass
+class PerceptionConfig:
+    """The PerceptionSystem: one relational graph from the static camera."""
+
+    # The camera (a key of ``Scenario.cameras``) that perception and tracking read.
+    camera: str = "static_camera"
+    # Retry period (s) until the graph is found.
+    period: float = 0.05
+    # Give up (``perception_failed``) after this many attempts.
+    max_attempts: int = 5
+
+
+@dataclass
+class TrackerConfig:
+    """The PoseTracker: ICP of each frame's part points onto their first view."""
+
+    # Tracker period (s); 0.1 s is 10 Hz.
+    period: float = 0.1
+    # Register the anchor in every frame; false is the "anchor-free" ablation, in which the
+    # anchor is assumed to stay where perception first saw it.
+    track_anchor: bool = True
+    # Fewest points of a part needed to register it.
+    min_anchor_points: int = 200
+    min_primary_points: int = 30
+    # A registration counts when its inlier RMSE (m) is below this and fitness above 0.3.
+    max_rmse: float = 0.01
+    # The anchor is declared lost after this long (s) without a registration.
+    lost_after: float = 1.0
+
+
+@dataclass
+class ReplannerConfig:
+    """The Replanner: re-instantiates the manifold from live poses."""
+
+    # Replan when the anchor moves and when a traversal ends short; false is the
+    # "no replanning" ablation, which executes the first plan open loop.
+    enabled: bool = True
+    # Replan when the anchor has moved this far (m) or turned this much (deg) since the plan.
+    max_translation: float = 0.05
+    max_rotation_deg: float = 10.0
+    # A traversal that ends further than this from the target (deg / m) is planned again...
+    revolute_tolerance_deg: float = 2.0
+    prismatic_tolerance: float = 0.01
+    # ... at most this many times.
+    max_completions: int = 2
+    # The hand stalls when it lags its manifold command by more than this (m) for longer than
+    # ``stall_time`` (s); the replanner then plans once more from where it is, and a second
+    # stall fails the episode (``stalled``).
+    stall_distance: float = 0.04
+    stall_time: float = 1.0
+
+
+@dataclass
+class TrajectoryConfig:
+    """The ManifoldTrajectorySource: min-jerk traversal of the manifold coordinate."""
+
+    # Peak joint rate along the manifold: rad/s (revolute, helical) and m/s (prismatic).
+    revolute_rate: float = 0.45
+    prismatic_rate: float = 0.08
+    # Shortest traversal (s).
+    min_duration: float = 1.0
+
+
+@dataclass
+class DifferentialIKConfig:
+    """Differential IK on the manifold (Drake's DoDifferentialInverseKinematics)."""
+
+    # Fraction of each arm joint's speed limit (from the robot model) it may use.
+    joint_velocity_scale: float = 1.0
+    # Joint acceleration limit (rad/s², m/s²); none when omitted.
+    joint_acceleration_limit: Optional[float] = None  # noqa: UP045 (yaml_load_typed needs typing)
+    # End-effector angular speed limit (rad/s) and translational speed limit (m/s).
+    angular_speed_limit: float = 2.0
+    translational_speed_limit: float = 0.6
+    # Null-space pull towards the planned joint path.
+    joint_centering_gain: float = 1.0
+
+
+@dataclass
+class SequencerConfig:
+    """The Sequencer's phase timings and distances."""
+
+    # Stand-off of the pre-grasp pose along the approach axis (m).
+    pregrasp_distance: float = 0.10
+    # Joint speed (rad/s) of the transit to the pre-grasp, and its shortest duration (s).
+    transit_speed: float = 1.2
+    min_transit_time: float = 1.5
+    # Duration of the approach from pre-grasp to grasp (s).
+    approach_time: float = 1.2
+    # The reach is planned again when the part moved this far (m) since it was planned.
+    regrasp_distance: float = 0.02
+    # Hold the grasp at least this long (s) before moving, and fail after ``grasp_timeout``.
+    grasp_hold_time: float = 0.2
+    grasp_timeout: float = 1.5
+    # Stay at the end of the traversal this long (s) before releasing.
+    settle_time: float = 0.3
+    # Back off this far (m) along the approach axis, in this long (s), after releasing.
+    release_distance: float = 0.08
+    release_time: float = 1.0

@@ -1,0 +1,147 @@
+"""Measuring an episode against the simulator's ground truth.
+
+The only code outside ``scenes/`` that reads ground truth (through ``Station.ground_truth``):
+the true joint change, the estimated axis's error against the true joint axis, how far the
+object itself moved, and the :class:`~relafford_drake.graph.EpisodeResult` record. On a
+hardware station there is no ground truth: the result then carries the pipeline's own
+estimate of the joint change and says so (``ground_truth: false``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from relafford_drake.graph import (
+    Direction,
+    EpisodeResult,
+    JointType,
+    RelationalGraph,
+    SequencerStatus,
+    Topology,
+)
+
+# The paper's success threshold (rad or m in the asked direction), and the stricter
+# "reached the target" tolerances.
+SUCCESS_THRESHOLD = 0.1
+REVOLUTE_TOLERANCE = np.radians(5.0)
+PRISMATIC_TOLERANCE = 0.05
+
+
+@dataclass(frozen=True)
+class InitialTruth:
+    """The object's true root pose and joint coordinate when the episode starts."""
+
+    X_WO: RigidTransform
+    q: float
+
+
+def capture_initial_truth(station, root_context) -> InitialTruth | None:
+    gt = station.ground_truth
+    if gt is None:
+        return None
+    return InitialTruth(X_WO=gt.root_pose(root_context), q=gt.joint_position(root_context))
+
+
+def axis_errors(
+    graph: RelationalGraph | None, joint, X_WO: RigidTransform
+) -> tuple[float | None, float | None]:
+    """Angle (deg) and line distance (cm) between the estimated axis and the true joint
+    ``joint`` (a JointGroundTruth in the object frame O at ``X_WO``). The distance is taken
+    at the point of the estimated axis nearest the primary part; None for prismatic joints."""
+    if graph is None:
+        return None, None
+    u_true = X_WO.rotation() @ joint.axis_O
+    X_WA = graph.anchor.X_WP
+    u_est = X_WA.rotation() @ (graph.axis.u_A / np.linalg.norm(graph.axis.u_A))
+    angle = float(np.degrees(np.arccos(np.clip(u_est @ u_true, -1.0, 1.0))))
+    if joint.joint == JointType.PRISMATIC:
+        return angle, None
+    p_true = X_WO @ joint.point_O
+    p_est = X_WA @ graph.axis.p_A
+    c = graph.primary.X_WP.translation()
+    p_near = p_est + ((c - p_est) @ u_est) * u_est
+    d = np.linalg.norm(np.cross(p_near - p_true, u_true))
+    return angle, float(100.0 * d)
+
+
+def judge(delta: float, topology: Topology) -> tuple[bool, bool]:
+    """(success: moved ≥ 0.1 in the asked direction, reached: within 5° / 5 cm of target)."""
+    want_open = topology.direction == Direction.OPEN
+    success = bool(delta >= SUCCESS_THRESHOLD) if want_open else bool(delta <= -SUCCESS_THRESHOLD)
+    tol = PRISMATIC_TOLERANCE if topology.joint == JointType.PRISMATIC else REVOLUTE_TOLERANCE
+    return success, bool(abs(delta - topology.q_target) <= tol)
+
+
+def measure(
+    episode,
+    root_context,
+    initial: InitialTruth | None,
+    timed_out: bool,
+    wall_time_s: float,
+) -> EpisodeResult:
+    """The EpisodeResult of ``episode`` (an EpisodeDiagram) at the end of its simulation."""
+    scenario = episode.scenario
+    topology = episode.topology
+    status: SequencerStatus = episode.pipeline_output("status", root_context)
+    graph = episode.pipeline_output("perception", root_context).graph
+    planner = episode.pipeline_output("manifold_plan", root_context)
+    gt = episode.station.ground_truth
+    if gt is not None:
+        delta = gt.joint_position(root_context) - initial.q
+        angle, dist = axis_errors(graph, gt.object.joint, initial.X_WO)
+        displacement = float(
+            np.linalg.norm(gt.root_pose(root_context).translation() - initial.X_WO.translation())
+        )
+        category = gt.object.category
+    else:
+        delta = planner.q_achieved or 0.0
+        angle = dist = None
+        displacement = None
+        category = topology.category
+    success, reached = judge(delta, topology)
+    failure = status.failure
+    if timed_out and failure is None:
+        failure = f"timeout: still in phase '{status.phase.value}' after {scenario.max_sim_time} s"
+    if failure is None and not success:
+        failure = f"joint moved {delta:+.3f}, short of the {SUCCESS_THRESHOLD} success threshold"
+    latency = episode.latency
+    return EpisodeResult(
+        instruction=scenario.instruction,
+        seed=scenario.random_seed,
+        robot=episode.station.robot_spec.name,
+        category=category,
+        success=success,
+        reached_target=reached,
+        joint_type=topology.joint.value,
+        joint_delta=round(float(delta), 4),
+        q_target=round(float(topology.q_target), 4),
+        topology={
+            k: v
+            for k, v in topology.to_dict().items()
+            if k in ("category", "primary", "anchor", "action", "joint", "axis_rule", "direction")
+        },
+        phases=list(status.log),
+        replans=int(planner.replans),
+        latency_ms={
+            **{
+                stage: latency.mean(stage)
+                for stage in ("init", "topology", "perception", "tracking", "replan", "control")
+            },
+            "tracking_hz_sim": round(1.0 / scenario.tracker.period, 2),
+            "detail": latency.summary(),
+        },
+        failure_reason=None if success else failure,
+        axis_error_deg=None if angle is None else round(angle, 3),
+        axis_distance_cm=None if dist is None else round(dist, 3),
+        sequencer_failure=status.failure,
+        joint_delta_estimated=planner.q_achieved,
+        completion_replans=int(planner.completions),
+        stall_replans=int(planner.stall_replans),
+        object_displacement_m=None if displacement is None else round(displacement, 4),
+        sim_time_s=round(root_context.get_time(), 3),
+        wall_time_s=round(wall_time_s, 3),
+        ground_truth=gt is not None,
+    )

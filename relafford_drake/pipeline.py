@@ -1,0 +1,172 @@
+"""The pipeline diagram: RelAfford6D's systems wired once, for any station.
+
+    TopologySource → PerceptionSystem → PoseTracker → Replanner → ManifoldTrajectorySource
+      → GuidedDifferentialIK ┐
+        Sequencer's joints   ┴→ PortSwitch (control_mode) → desired state → robot
+
+The pipeline's input ports carry the station's output names and its output ports the
+station's input names, so :func:`relafford_drake.episode.make_episode_diagram` connects it
+to the simulated station or to the hardware station by name, unchanged. It reads only what a
+real robot has: the perception camera's images, the joint states and the vacuum switch. The
+label image is the stand-in for a text-prompted segmentation model (``LabelImageSegmenter``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscreteDerivative
+
+from relafford_drake.graph import Topology
+from relafford_drake.perception.segmentation import LabelImageSegmenter
+from relafford_drake.systems.differential_ik import (
+    GuidedDifferentialIK,
+    make_differential_ik_parameters,
+)
+from relafford_drake.systems.end_effector import EndEffectorPose
+from relafford_drake.systems.latency import LatencyLog
+from relafford_drake.systems.manifold_trajectory_source import ManifoldTrajectorySource
+from relafford_drake.systems.perception_system import PerceptionSystem
+from relafford_drake.systems.pose_tracker import PoseTracker
+from relafford_drake.systems.replanner import Replanner
+from relafford_drake.systems.sequencer import (
+    COMMAND_SWITCH_INPUTS,
+    DIFFERENTIAL_IK,
+    JOINT_TRAJECTORY,
+    Sequencer,
+)
+from relafford_drake.systems.topology_source import TopologySource
+
+# Exported outputs other than the robot commands: what evaluation, the harness and the
+# visualization may watch (the pipeline's own beliefs, never ground truth).
+MONITOR_PORTS = {
+    "status": ("sequencer", "status"),
+    "perception": ("perception", "perception"),
+    "tracked_poses": ("pose_tracker", "tracked_poses"),
+    "manifold_plan": ("replanner", "manifold_plan"),
+    "X_WE_measured": ("end_effector_pose", "X_WE_measured"),
+    "X_WE_desired": ("manifold_trajectory_source", "X_WE_desired"),
+}
+
+
+@dataclass
+class Pipeline:
+    """The built pipeline diagram, the topology it acts on and its latency log."""
+
+    diagram: Diagram
+    topology: Topology
+    latency: LatencyLog
+
+
+def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology=None) -> Pipeline:
+    """The pipeline for ``scenario``, for a station that provides ``robot_spec``,
+    ``calibrations`` and ``part_labels`` (simulated or hardware).
+
+    ``topology`` skips the reasoner (it is resolved from ``scenario.instruction`` otherwise,
+    raising the knowledge base's named errors for a bad instruction).
+    """
+    from relafford_drake.scenes.robots import home_positions, make_robot_plant
+
+    latency = latency or LatencyLog()
+    if topology is None:
+        with latency.time("topology"):
+            topology_source = TopologySource(scenario.instruction, scenario.reasoner or None)
+    else:
+        topology_source = TopologySource(scenario.instruction, topology=topology)
+    spec = station.robot_spec
+    robot, handles = make_robot_plant(spec)
+    ee = handles.ee_frame(robot)
+    n = robot.num_positions()
+    dt = scenario.control_period
+    camera = scenario.perception.camera
+    calibration = station.calibrations[camera]
+    # The label image stands in for a text-prompted segmentation model (see segmentation.py).
+    segmenter = LabelImageSegmenter(station.part_labels)
+
+    builder = DiagramBuilder()
+    add = builder.AddNamedSystem
+    add("topology_source", topology_source)
+    perception = add(
+        "perception", PerceptionSystem(calibration, segmenter, scenario.perception, latency)
+    )
+    tracker = add("pose_tracker", PoseTracker(calibration, segmenter, scenario.tracker, latency))
+    ee_pose = add("end_effector_pose", EndEffectorPose(robot, ee))
+    replanner = add(
+        "replanner", Replanner(scenario.tracker.period, robot, ee, scenario.replanner, latency)
+    )
+    trajectory = add(
+        "manifold_trajectory_source",
+        ManifoldTrajectorySource(home_positions(spec), scenario.trajectory),
+    )
+    sequencer = add("sequencer", Sequencer(robot, ee, dt, scenario.sequencer, latency))
+    params = make_differential_ik_parameters(
+        robot,
+        dt,
+        spec.velocity_limits,
+        len(spec.arm_joints),
+        home_positions(spec),
+        scenario.differential_ik,
+    )
+    diff_ik = add("differential_ik", GuidedDifferentialIK(robot, ee, dt, params))
+    switch = add("command_switch", PortSwitch(n))
+    for name in COMMAND_SWITCH_INPUTS:
+        switch.DeclareInputPort(name)
+    assert switch.GetInputPort("joint_trajectory").get_index() == JOINT_TRAJECTORY
+    assert switch.GetInputPort("differential_ik").get_index() == DIFFERENTIAL_IK
+    desired = add("desired_state", StateInterpolatorWithDiscreteDerivative(n, dt, True))
+
+    connect = builder.Connect
+    # Station outputs the pipeline reads, fanned out to their consumers.
+    fan_out = {
+        "robot.state_estimated": [
+            ee_pose.GetInputPort("robot_state"),
+            replanner.GetInputPort("robot_state"),
+            sequencer.GetInputPort("robot_state"),
+            diff_ik.GetInputPort("robot_state"),
+        ],
+        "suction.vacuum": [tracker.GetInputPort("vacuum"), sequencer.GetInputPort("vacuum")],
+        f"{camera}.color_image": [perception.GetInputPort("color_image")],
+        f"{camera}.depth_image_32f": [
+            perception.GetInputPort("depth_image_32f"),
+            tracker.GetInputPort("depth_image_32f"),
+        ],
+        f"{camera}.label_image": [
+            perception.GetInputPort("label_image"),
+            tracker.GetInputPort("label_image"),
+        ],
+    }
+    for name, (first, *rest) in fan_out.items():
+        builder.ExportInput(first, name)
+        for port in rest:
+            builder.ConnectInput(name, port)
+    # Perception → tracking → replanning → manifold → differential IK.
+    connect(topology_source.GetOutputPort("topology"), perception.GetInputPort("topology"))
+    connect(perception.GetOutputPort("perception"), tracker.GetInputPort("perception"))
+    connect(ee_pose.GetOutputPort("X_WE_measured"), tracker.GetInputPort("X_WE_measured"))
+    connect(perception.GetOutputPort("perception"), replanner.GetInputPort("perception"))
+    connect(tracker.GetOutputPort("tracked_poses"), replanner.GetInputPort("tracked_poses"))
+    connect(ee_pose.GetOutputPort("X_WE_measured"), replanner.GetInputPort("X_WE_measured"))
+    connect(replanner.GetOutputPort("manifold_plan"), trajectory.GetInputPort("manifold_plan"))
+    connect(trajectory.GetOutputPort("progress"), replanner.GetInputPort("manifold_progress"))
+    connect(trajectory.GetOutputPort("X_WE_desired"), diff_ik.GetInputPort("X_WE_desired"))
+    connect(trajectory.GetOutputPort("q_nominal"), diff_ik.GetInputPort("q_nominal"))
+    # The sequencer watches and selects; it is not in the pose path.
+    connect(perception.GetOutputPort("perception"), sequencer.GetInputPort("perception"))
+    connect(tracker.GetOutputPort("tracked_poses"), sequencer.GetInputPort("tracked_poses"))
+    connect(replanner.GetOutputPort("manifold_plan"), sequencer.GetInputPort("manifold_plan"))
+    connect(trajectory.GetOutputPort("progress"), sequencer.GetInputPort("manifold_progress"))
+    connect(sequencer.GetOutputPort("status"), replanner.GetInputPort("sequencer_status"))
+    connect(sequencer.GetOutputPort("reset_diff_ik"), diff_ik.GetInputPort("use_robot_state"))
+    connect(sequencer.GetOutputPort("q_desired"), switch.GetInputPort("joint_trajectory"))
+    connect(diff_ik.GetOutputPort("joint_positions"), switch.GetInputPort("differential_ik"))
+    connect(sequencer.GetOutputPort("control_mode"), switch.get_port_selector_input_port())
+    connect(switch.get_output_port(), desired.get_input_port())
+
+    builder.ExportOutput(desired.get_output_port(), "robot.desired_state")
+    builder.ExportOutput(sequencer.GetOutputPort("suction_command"), "suction.command")
+    for name, (system, port) in MONITOR_PORTS.items():
+        builder.ExportOutput(builder.GetSubsystemByName(system).GetOutputPort(port), name)
+    diagram = builder.Build()
+    diagram.set_name("pipeline")
+    return Pipeline(diagram=diagram, topology=topology_source.topology, latency=latency)

@@ -1,0 +1,99 @@
+"""Reaching the grasp: joint-space plans for the transit, the approach and the release.
+
+Pure functions on the robot's own model (no Drake systems): the Sequencer calls them and
+publishes the joint commands they give.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import MultibodyPlant
+
+from relafford_drake.config import SequencerConfig
+from relafford_drake.errors import UnreachablePoseError
+from relafford_drake.graph import ScrewAxis
+from relafford_drake.kinematics.manifolds import manifold_pose, min_jerk
+from relafford_drake.planning.grasp_ik import plan_grasp_configuration, solve_pose_ik
+
+
+@dataclass(frozen=True)
+class ReachPlan:
+    """A min-jerk joint transit ``q_start → q_pre`` over ``T_transit`` s, then the approach
+    ``q_pre → q_grasp``; ``X_PG`` is the (rolled) grasp frame in the primary part's frame."""
+
+    q_start: np.ndarray
+    q_pre: np.ndarray
+    q_grasp: np.ndarray
+    T_transit: float
+    X_PG: RigidTransform
+
+
+def plan_reach(
+    robot: MultibodyPlant,
+    ee_frame,
+    X_WG: RigidTransform,
+    X_WP: RigidTransform,
+    X_WA: RigidTransform,
+    axis: ScrewAxis,
+    q_target: float,
+    q_current: np.ndarray,
+    config: SequencerConfig,
+    samples: int = 8,
+) -> ReachPlan:
+    """IK for a grasp configuration from which the arm can follow the perceived manifold
+    (``axis`` in the anchor frame at ``X_WA``, over [0, ``q_target``]), and the transit to it.
+
+    Raises UnreachablePoseError when the grasp has no IK solution.
+    """
+
+    def path_for(X_WG_rolled):
+        return [
+            manifold_pose(X_WA, axis, X_WG_rolled, q_target * s)
+            for s in np.linspace(1.0 / samples, 1.0, samples)
+        ]
+
+    q_current = np.asarray(q_current, float)
+    q_pre, q_grasp, X_WG_rolled = plan_grasp_configuration(
+        robot, ee_frame, X_WG, config.pregrasp_distance, path_for, q_current
+    )
+    # Min-jerk peak speed is 1.875× the mean: keep the peak at the transit speed.
+    T = max(
+        config.min_transit_time,
+        1.875 * float(np.max(np.abs(q_pre - q_current))) / config.transit_speed,
+    )
+    return ReachPlan(
+        q_start=q_current,
+        q_pre=q_pre,
+        q_grasp=q_grasp,
+        T_transit=T,
+        X_PG=X_WP.inverse() @ X_WG_rolled,
+    )
+
+
+def reach_command(plan: ReachPlan, tau: float, approach_time: float) -> np.ndarray:
+    """The joint command ``tau`` s into the reach: transit, then approach, then hold."""
+    if tau <= plan.T_transit:
+        return plan.q_start + min_jerk(tau / plan.T_transit) * (plan.q_pre - plan.q_start)
+    s = min_jerk((tau - plan.T_transit) / approach_time)
+    return plan.q_pre + s * (plan.q_grasp - plan.q_pre)
+
+
+def plan_release(
+    robot: MultibodyPlant, ee_frame, q_current: np.ndarray, distance: float, max_step: float = 0.5
+) -> np.ndarray:
+    """Joints that back the tool ``distance`` straight out along its approach axis (−z of
+    the end-effector frame); the current joints when that pose has no IK solution near them
+    (a back-off must never swing the arm to another IK branch)."""
+    q_current = np.asarray(q_current, float)
+    context = robot.CreateDefaultContext()
+    robot.SetPositions(context, q_current)
+    X_WE = ee_frame.CalcPoseInWorld(context)
+    X_back = X_WE @ RigidTransform([0.0, 0.0, -distance])
+    try:
+        q = solve_pose_ik(robot, ee_frame, X_back, q_current, what="release", limit_margin=0.0)
+    except UnreachablePoseError:
+        return q_current
+    return q if np.max(np.abs(q - q_current)) <= max_step else q_current
