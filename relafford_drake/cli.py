@@ -1,21 +1,29 @@
 """The ``relafford`` command line.
 
 Subcommands:
-  run "INSTRUCTION"      one simulated episode (``--json`` prints the EpisodeResult)
+  run ["INSTRUCTION"]    one simulated episode (``--json`` prints the EpisodeResult)
   topology "INSTRUCTION" the relational topology the reasoner infers
   objects                the articulated object categories the station can build
   eval topology          accuracy and latency of the reasoners on the evaluation set
 
-Errors a user can cause (bad instruction, unknown object, unreadable model) print one line on
-stderr and exit with code 2; an episode that fails still exits 0 and says why in its result.
+``run`` resolves one scenario, as Drake's ``hardware_sim`` does: the named scenario from
+``--scenario_file`` (default: the package's scenarios.yaml), ``--scenario_text`` YAML laid on
+top, then the flags (``--seed``, ``--object``, ...), each of which sets one scenario field.
+``--print-scenario`` prints the result as YAML that reloads to the same scenario.
+
+Errors a user can cause (bad flag, bad scenario setting, bad instruction, unknown object,
+unreadable model) print one line on stderr, nothing on stdout, and exit with code 2 before
+anything is simulated; an episode that fails still exits 0 and says why in its result.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import os
 import sys
+from pathlib import Path
 
 # Model loading progress bars would break the one-line error contract on stderr.
 os.environ.setdefault("TQDM_DISABLE", "1")
@@ -24,26 +32,101 @@ os.environ.setdefault("TRANSFORMERS_VERBOSITY", "error")
 
 from relafford_drake.errors import RelaffordError
 
+# Meshcat serves its page (and accepts scene edits from it) on this address unless told
+# otherwise: Drake's own default, "*", would expose it to every network the machine is on.
+DEFAULT_MESHCAT_HOST = "localhost"
+
+
+class CommandLineError(RelaffordError):
+    """A command-line argument the parser or the run's set-up refuses (not a scenario field)."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse, but a bad command line raises CommandLineError (one line, exit code 2 in
+    :func:`main`) instead of printing the usage block and exiting; ``--help`` is unchanged."""
+
+    def error(self, message: str):
+        raise CommandLineError(f"{message} (see '{self.prog} --help')")
+
+
+def make_meshcat(host: str = DEFAULT_MESHCAT_HOST):
+    """A Meshcat server listening on ``host`` only ("localhost": the loopback interface).
+
+    Raises CommandLineError when it cannot listen there (unknown name, an address this machine
+    does not have, no free port). The name is resolved here first: Drake 1.51's Meshcat
+    constructor never returns for a host name that does not resolve.
+    """
+    import socket
+
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    if host != "*":  # Drake's "every interface"
+        try:
+            socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
+        except (OSError, UnicodeError) as e:
+            raise CommandLineError(f"cannot serve Meshcat on host {host!r}: {e}") from e
+    params = MeshcatParams(host=host)
+    if ":" in host:  # an IPv6 literal goes in brackets in a URL
+        params.web_url_pattern = "http://[{host}]:{port}"
+    try:
+        return Meshcat(params)
+    except RuntimeError as e:
+        raise CommandLineError(f"cannot serve Meshcat on host {host!r}: {e}") from e
+
 
 def _add_run_parser(sub) -> None:
-    p = sub.add_parser("run", help="run one simulated episode")
-    p.add_argument("instruction", help='e.g. "open the microwave door"')
-    p.add_argument("--scenario", default="microwave", help="named scenario in scenarios.yaml")
-    p.add_argument("--scenario_file", default=None, help="YAML file of named scenarios")
-    p.add_argument("--seed", type=int, default=None, help="random seed (scene and noise)")
+    p = sub.add_parser(
+        "run",
+        help="run one simulated episode",
+        description="Simulate one episode of a scenario (named, overridden by "
+        "--scenario_text, then by the flags).",
+    )
+    p.add_argument(
+        "instruction",
+        nargs="?",
+        default=None,
+        help='e.g. "open the microwave door" (default: the scenario\'s instruction)',
+    )
+    p.add_argument(
+        "--scenario",
+        default="microwave",
+        metavar="NAME",
+        help="named scenario in the scenario file ('' starts from the defaults)",
+    )
+    p.add_argument(
+        "--scenario_file",
+        default=None,
+        metavar="FILE",
+        help="YAML file of named scenarios (default: the package's)",
+    )
+    p.add_argument(
+        "--scenario_text",
+        default="{}",
+        metavar="YAML",
+        help="YAML mapping laid over the named scenario, e.g. '{tracker: {period: 0.2}}'",
+    )
+    p.add_argument(
+        "--print-scenario",
+        action="store_true",
+        help="print the resolved scenario as YAML (reloadable with --scenario_text) and exit",
+    )
+    p.add_argument(
+        "--seed", type=int, default=None, metavar="S", help="random seed (scene and noise)"
+    )
     p.add_argument("--object", default=None, help="object category or PartNet-Mobility folder")
-    p.add_argument("--robot", default=None, help="robot: panda (default) or rm75")
+    p.add_argument(
+        "--robot", default=None, help="robot: panda (default), rm75 or ARM.urdf#HAND_FRAME"
+    )
     p.add_argument("--reasoner", default=None, help="topology reasoner (rules, smollm, openai)")
-    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view")
-    p.add_argument("--record", default=None, metavar="FILE.html", help="save a Meshcat recording")
     p.add_argument(
         "--start",
         choices=["closed", "open"],
         default=None,
         help="the object's start state (open: partly open, for close tasks)",
     )
-    p.add_argument("--distractors", type=int, default=None, help="scatter N distractor objects")
+    p.add_argument(
+        "--distractors", type=int, default=None, metavar="N", help="scatter N distractor objects"
+    )
     p.add_argument(
         "--disturb",
         type=float,
@@ -51,15 +134,45 @@ def _add_run_parser(sub) -> None:
         metavar="M",
         help="knock the object by M metres during execution (tests replanning)",
     )
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view on localhost")
+    p.add_argument(
+        "--meshcat-host",
+        default=None,
+        metavar="ADDR",
+        help="serve Meshcat on ADDR instead of localhost (implies --meshcat); an address other "
+        "than loopback, e.g. 0.0.0.0, exposes the viewer to that network, unauthenticated",
+    )
+    p.add_argument(
+        "--record",
+        default=None,
+        metavar="FILE.html",
+        help="save a self-contained Meshcat recording of the episode (serves Meshcat too)",
+    )
 
 
-def _cmd_run(args) -> int:
-    from relafford_drake.episode import run_episode
+def _check_record_path(record: str | None) -> str | None:
+    """Refuse a recording path that could not be written after the whole simulation."""
+    if record is None:
+        return None
+    path = Path(record).expanduser()
+    if path.is_dir():
+        raise CommandLineError(f"--record {record!r} is a folder; give a file such as run.html")
+    folder = path.parent
+    if not folder.is_dir():
+        raise CommandLineError(f"--record: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise CommandLineError(f"--record: folder {str(folder)!r} is not writable")
+    return str(path)
+
+
+def _scenario_from_args(args):
     from relafford_drake.scenes.scenario import load_scenario
 
-    scenario = load_scenario(
-        name=args.scenario,
-        filename=args.scenario_file,
+    return load_scenario(
+        args.scenario,
+        args.scenario_file,
+        args.scenario_text,
         seed=args.seed,
         object=args.object,
         robot=args.robot,
@@ -69,9 +182,68 @@ def _cmd_run(args) -> int:
         object_state=args.start,
         distractors=args.distractors,
     )
-    result = run_episode(scenario, meshcat=args.meshcat, record=args.record, verbose=not args.json)
+
+
+def format_topology(t) -> str:
+    """The one-line summary of a Topology that ``relafford run`` prints before simulating."""
+    return (
+        f"topology: {t.category}: primary '{t.primary}' -> anchor '{t.anchor}', "
+        f"{t.joint.value} ({t.action.value}, {t.direction.value}, "
+        f"q_target {t.q_target:+.3f}, axis rule {t.axis_rule.value})"
+    )
+
+
+def format_result(r) -> list[str]:
+    """The lines ``relafford run`` prints for an EpisodeResult (phases, latency, outcome)."""
+    lines = ["phases: " + " -> ".join(f"{p['phase']}@{p['t']:.2f}s" for p in r.phases)]
+    lines.append(
+        "latency (ms): "
+        + ", ".join(
+            f"{k} {v:.1f}"
+            for k, v in r.latency_ms.items()
+            if isinstance(v, float | int) and not isinstance(v, bool) and k != "tracking_hz_sim"
+        )
+    )
+    if r.axis_error_deg is not None:
+        extra = f", {r.axis_distance_cm:.2f} cm" if r.axis_distance_cm is not None else ""
+        lines.append(f"axis error: {r.axis_error_deg:.2f} deg{extra}")
+    unit = "m" if r.joint_type == "prismatic" else "rad"
+    verdict = "SUCCESS" if r.success else f"FAILED ({r.failure_reason})"
+    lines.append(
+        f"joint moved {r.joint_delta:+.3f} {unit} (target {r.q_target:+.3f}); replans {r.replans}; "
+        f"{r.sim_time_s:.1f} s simulated in {r.wall_time_s:.1f} s: {verdict}"
+    )
+    return lines
+
+
+def _cmd_run(args) -> int:
+    scenario = _scenario_from_args(args)
+    if args.print_scenario:
+        from relafford_drake.scenes.scenario import dump_scenario
+
+        sys.stdout.write(dump_scenario(scenario))
+        return 0
+    record = _check_record_path(args.record)
+    meshcat = None
+    if args.meshcat or args.meshcat_host is not None or record is not None:
+        meshcat = make_meshcat(args.meshcat_host or DEFAULT_MESHCAT_HOST)
+    # Looked up at call time (not imported at the top) so that `relafford objects` and the
+    # error paths above stay fast, and tests can stand in a fake episode module.
+    episode = importlib.import_module("relafford_drake.episode")
+    built = episode.make_episode_diagram(scenario, meshcat=meshcat)
+    # Only now that the episode is known to build: nothing is printed for a refused input.
+    info = sys.stderr if args.json else sys.stdout
+    if meshcat is not None:
+        print(f"Meshcat: {meshcat.web_url()}", file=info, flush=True)
+    if not args.json:
+        print(format_topology(built.topology), flush=True)
+    result = episode.simulate(built, record=record)
     if args.json:
         print(json.dumps(result.to_dict()))
+    else:
+        print("\n".join(format_result(result)))
+        if record is not None:
+            print(f"recording: {record}")
     return 0
 
 
@@ -101,8 +273,8 @@ def _cmd_eval(args) -> int:
     raise RelaffordError(f"unknown evaluation {args.what!r}")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="relafford", description=__doc__.split("\n")[0])
+def build_parser() -> ArgumentParser:
+    parser = ArgumentParser(prog="relafford", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     _add_run_parser(sub)
 
@@ -125,15 +297,24 @@ def build_parser() -> argparse.ArgumentParser:
 _COMMANDS = {"run": _cmd_run, "topology": _cmd_topology, "objects": _cmd_objects, "eval": _cmd_eval}
 
 
+def one_line(error: BaseException) -> str:
+    """An error message folded onto one line (Drake's messages can span several)."""
+    text = "; ".join(line.strip() for line in str(error).splitlines() if line.strip())
+    return text or type(error).__name__
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code (0, 2 for a user error, 130 on Ctrl-C)."""
     import logging
 
     logging.getLogger("drake").setLevel(logging.ERROR)
-    args = build_parser().parse_args(argv)
     try:
+        args = build_parser().parse_args(argv)
         return _COMMANDS[args.command](args)
+    except SystemExit as e:  # --help
+        return e.code if isinstance(e.code, int) else 0
     except RelaffordError as e:
-        print(f"relafford: error: {e}", file=sys.stderr)
+        print(f"relafford: error: {one_line(e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("relafford: interrupted", file=sys.stderr)

@@ -13,7 +13,7 @@ from relafford_drake.scenes.scenario import load_scenario
 def test_open_the_microwave_door_end_to_end():
     result = run_episode(load_scenario("microwave", seed=1, instruction="open the microwave door"))
     assert result.success, result.failure_reason
-    assert result.joint_delta >= 0.1
+    assert result.reached_target, result.joint_delta  # 60° ± 5°, not only the 0.1 rad
     assert [p["phase"] for p in result.phases] == [
         "perceive",
         "reach",
@@ -25,6 +25,22 @@ def test_open_the_microwave_door_end_to_end():
     assert result.topology["primary"] == "door handle"
     assert result.axis_error_deg < 2.0 and result.axis_distance_cm < 2.0
     assert result.latency_ms["perception"] is not None and result.failure_reason is None
+
+
+@pytest.mark.parametrize("track_anchor", [True, False], ids=["tracked", "anchor_free"])
+def test_knocked_microwave_reaches_its_target_only_with_the_anchor_tracked(track_anchor):
+    """Closed loop: the microwave is shoved 14 cm sideways mid-motion. Tracking the anchor,
+    the replanner re-instantiates the manifold and the door reaches 60° ± 5°; without anchor
+    tracking the plan stays where the microwave was, and the door ends well short, while the
+    pipeline wrongly believes it reached the target."""
+    text = "{tracker: {track_anchor: %s}}" % ("true" if track_anchor else "false")
+    r = run_episode(load_scenario("microwave_disturbed", scenario_text=text, seed=0))
+    assert r.object_displacement_m > 0.1  # the knock happened
+    if track_anchor:
+        assert r.replans >= 1 and r.reached_target, (r.replans, r.joint_delta)
+    else:
+        assert r.replans == 0 and not r.reached_target, r.joint_delta
+        assert abs(r.joint_delta_estimated - r.q_target) < abs(r.joint_delta - r.q_target)
 
 
 def _cli(*args):

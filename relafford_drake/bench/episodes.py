@@ -2,72 +2,198 @@
 
     python -m relafford_drake.bench.episodes --seeds 0-9 --out results/microwave.jsonl
 
-Each finished episode is appended (and flushed) as one line, so a killed run loses at most the
-episode in progress; a rerun skips (instruction, object, robot, seed) rows already present.
-An episode that raises is recorded with its error as the failure reason.
+Each seed's scenario is resolved as ``relafford run`` resolves it (named scenario,
+``--scenario_text``, then the flags). Every row carries that scenario as YAML
+(``dump_scenario``) and its ``scenario_key``, the SHA-256 of the YAML, and a rerun skips
+the scenarios whose key is already in the file: the key describes what was asked, so it
+matches however the episode reports the object (a PartNet folder's category, a URDF arm's
+model name, ``cabinet_drawer``'s knowledge-base category). Rows written before keys existed
+are matched on (instruction, category, robot, seed), with the category and robot resolved
+the way the episode reports them.
+
+Each finished episode is appended as one line with a single ``write`` and an ``fsync``, so a
+killed run loses at most the episode in progress; a truncated last line left by a kill is cut
+off the file and its episode runs again. An episode that raises is recorded with its error as
+the failure reason (and is not rerun).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
+import os
 import statistics
+import sys
 from pathlib import Path
 
 from relafford_drake.errors import RelaffordError
 
 
 def parse_seeds(text: str) -> list[int]:
+    """``"0-4,7"`` → ``[0, 1, 2, 3, 4, 7]``."""
     seeds: list[int] = []
-    for part in text.split(","):
-        if "-" in part:
-            lo, hi = part.split("-")
-            seeds.extend(range(int(lo), int(hi) + 1))
-        elif part:
-            seeds.append(int(part))
+    try:
+        for part in text.split(","):
+            if "-" in part.strip()[1:]:
+                lo, hi = part.rsplit("-", 1)
+                seeds.extend(range(int(lo), int(hi) + 1))
+            elif part.strip():
+                seeds.append(int(part))
+    except ValueError as e:
+        raise RelaffordError(f"--seeds {text!r}: use a list such as 0-9 or 0,3,5-7") from e
     return seeds
 
 
-def _key(row: dict) -> tuple:
-    return (row["instruction"], row.get("category", ""), row.get("robot", ""), row["seed"])
+def scenario_key(scenario) -> str:
+    """SHA-256 of the scenario's YAML: equal for equal scenarios, however they were given."""
+    from relafford_drake.scenes.scenario import dump_scenario
+
+    return hashlib.sha256(dump_scenario(scenario).encode()).hexdigest()
+
+
+def _legacy_key(row: dict) -> tuple:
+    return (row.get("instruction"), row.get("category", ""), row.get("robot", ""), row.get("seed"))
+
+
+def _reported_names(scenario) -> tuple[set[str], set[str]]:
+    """The category and robot names an episode of ``scenario`` may have written in a row
+    (those of a row from an exception included), for rows that predate ``scenario_key``."""
+    categories, robots = {scenario.object}, {scenario.robot}
+    try:
+        from relafford_drake.scenes.objects import load_object
+
+        categories.add(load_object(scenario).category)
+    except Exception:  # an object that does not load was recorded by its name
+        pass
+    try:
+        from relafford_drake.scenes.robots import robot_spec
+
+        robots.add(robot_spec(scenario.robot).name)
+    except Exception:
+        pass
+    return categories, robots
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a results file. A last line without its newline (a run killed while
+    appending) is cut off the file, so that the next append starts on a line of its own."""
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        keep = data.rfind(b"\n") + 1
+        with path.open("r+b") as f:
+            f.truncate(keep)
+            f.flush()
+            os.fsync(f.fileno())
+        print(
+            f"{path}: dropped a truncated last line ({len(data) - keep} bytes); rerunning it",
+            file=sys.stderr,
+        )
+        data = data[:keep]
+    rows = []
+    for number, line in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            print(f"{path}:{number}: not a JSON row, ignored", file=sys.stderr)
+            continue
+        if isinstance(row, dict):
+            rows.append(row)
+    return rows
+
+
+def append_row(path: Path, row: dict) -> None:
+    """Append ``row`` as one JSON line: one ``write`` of the whole line, then ``fsync``."""
+    data = (json.dumps(row) + "\n").encode()
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        written = os.write(fd, data)
+        while written < len(data):  # only on a full disk or a signal; still in order
+            written += os.write(fd, data[written:])
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+class ResumeIndex:
+    """Which scenarios a results file already holds."""
+
+    def __init__(self, rows: list[dict]):
+        self._keys = {r["scenario_key"] for r in rows if r.get("scenario_key")}
+        self._legacy = {_legacy_key(r) for r in rows if not r.get("scenario_key")}
+
+    def __contains__(self, scenario) -> bool:
+        if scenario_key(scenario) in self._keys:
+            return True
+        if not self._legacy:
+            return False
+        categories, robots = _reported_names(scenario)
+        return any(
+            (scenario.instruction, c, r, scenario.random_seed) in self._legacy
+            for c in categories
+            for r in robots
+        )
+
+    def add(self, key: str) -> None:
+        self._keys.add(key)
+
+
+def _error_row(scenario, error: Exception) -> dict:
+    reason = str(error) if isinstance(error, RelaffordError) else f"{type(error).__name__}: {error}"
+    return {
+        "instruction": scenario.instruction,
+        "seed": scenario.random_seed,
+        "robot": scenario.robot,
+        "category": scenario.object,
+        "success": False,
+        "reached_target": False,
+        "failure_reason": reason,
+        "error_type": type(error).__name__,
+    }
 
 
 def run(args) -> list[dict]:
-    from relafford_drake.episode import run_episode
-    from relafford_drake.scenes.scenario import load_scenario
+    """Run every seed not yet in ``args.out``; returns all the file's rows (old and new)."""
+    from relafford_drake.scenes.scenario import dump_scenario, load_scenario
 
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    rows = [json.loads(line) for line in out.read_text().splitlines()] if out.exists() else []
-    done = {_key(r) for r in rows}
-    for seed in parse_seeds(args.seeds):
-        scenario = load_scenario(
+    rows = read_rows(out)
+    done = ResumeIndex(rows)
+    scenarios = [
+        load_scenario(
             args.scenario,
+            getattr(args, "scenario_file", None),
+            getattr(args, "scenario_text", "{}"),
             seed=seed,
             instruction=args.instruction,
             object=args.object,
             robot=args.robot,
         )
-        key = (scenario.instruction, scenario.object, scenario.robot, seed)
-        if key in done:
+        for seed in parse_seeds(args.seeds)
+    ]
+    for scenario in scenarios:
+        if scenario in done:
             continue
+        from relafford_drake.episode import run_episode
+
+        text = dump_scenario(scenario)
+        key = hashlib.sha256(text.encode()).hexdigest()
         try:
             row = run_episode(scenario).to_dict()
-        except RelaffordError as e:
-            row = {
-                "instruction": scenario.instruction,
-                "seed": seed,
-                "robot": scenario.robot,
-                "category": scenario.object,
-                "success": False,
-                "failure_reason": str(e),
-            }
-        with out.open("a") as f:
-            f.write(json.dumps(row) + "\n")
-            f.flush()
+        except Exception as e:  # one episode's crash must not end the benchmark
+            row = _error_row(scenario, e)
+        row["scenario_key"] = key
+        row["scenario"] = text
+        append_row(out, row)
+        done.add(key)
         rows.append(row)
         print(
-            f"seed {seed}: {'ok' if row['success'] else 'FAIL'} "
+            f"seed {scenario.random_seed}: {'ok' if row['success'] else 'FAIL'} "
             f"delta {row.get('joint_delta')} {row.get('failure_reason') or ''}",
             flush=True,
         )
@@ -106,19 +232,37 @@ def summarize(rows: list[dict]) -> str:
     return "\n".join(line for line in lines if line)
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--seeds", default="0-9")
-    p.add_argument("--instruction", default="open the microwave door")
-    p.add_argument("--scenario", default="microwave")
+def build_parser() -> argparse.ArgumentParser:
+    from relafford_drake.cli import ArgumentParser
+
+    p = ArgumentParser(prog="relafford-bench", description=__doc__.split("\n")[0])
+    p.add_argument("--seeds", default="0-9", help="e.g. 0-9 or 0,3,5-7")
+    p.add_argument("--instruction", default=None, help="the instruction (default: the scenario's)")
+    p.add_argument("--scenario", default="microwave", help="named scenario ('' for defaults)")
+    p.add_argument("--scenario_file", default=None, help="YAML file of named scenarios")
+    p.add_argument(
+        "--scenario_text", default="{}", metavar="YAML", help="YAML laid over the scenario"
+    )
     p.add_argument("--object", default=None)
     p.add_argument("--robot", default=None)
     p.add_argument("--out", default="results/episodes.jsonl")
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv=None) -> int:
     import logging
 
+    from relafford_drake.cli import one_line
+
     logging.getLogger("drake").setLevel(logging.ERROR)
-    rows = run(args)
+    try:
+        args = build_parser().parse_args(argv)
+        rows = run(args)
+    except SystemExit as e:  # --help
+        return e.code if isinstance(e.code, int) else 0
+    except RelaffordError as e:
+        print(f"relafford-bench: error: {one_line(e)}", file=sys.stderr)
+        return 2
     print(summarize(rows))
     return 0
 

@@ -160,6 +160,9 @@ class Scenario:
     # How the object starts: "closed", or "open" (its generator's partly-open state), e.g. for
     # "close the door" tasks.
     object_state: str = "closed"
+    # Shift (m, world frame) added to the object's generated placement, e.g. to put it out of
+    # reach; its counter moves with it.
+    object_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     # Robot: "panda", "rm75", or "PATH.urdf#HAND_FRAME" for another arm.
     robot: str = "panda"
     # Number of random boxes, cylinders and mugs scattered on the table around the object.
@@ -300,6 +303,8 @@ def validate_scenario(s: Scenario) -> None:
         raise ScenarioError(f"the number of distractors must be ≥ 0, got {s.distractors}")
     if s.object_state not in ("closed", "open"):
         raise ScenarioError(f"object_state must be 'closed' or 'open', got {s.object_state!r}")
+    if len(s.object_offset) != 3 or not all(math.isfinite(x) for x in s.object_offset):
+        raise ScenarioError("object_offset must be three finite numbers (m)")
     if s.renderer not in ("vtk", "gl"):
         raise ScenarioError(f"unknown renderer {s.renderer!r}; use 'vtk' or 'gl'")
     finite(s.control_period, "control_period", 0.0, strict=True)
@@ -321,7 +326,7 @@ def validate_scenario(s: Scenario) -> None:
         finite(cam.depth_noise_std, f"camera {name!r} depth_noise_std", 0.0)
     d = s.disturbance
     if d is not None:
-        finite(d.distance, "the disturbance distance", 0.0)
+        finite(d.distance, "the disturbance distance", 0.0, strict=True)
         finite(d.delay, "the disturbance delay", 0.0)
         finite(d.duration, "the disturbance duration", 0.0, strict=True)
         if len(d.direction) != 3 or not all(math.isfinite(x) for x in d.direction):

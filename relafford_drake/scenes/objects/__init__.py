@@ -5,6 +5,7 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from pydrake.math import RigidTransform
 
 from relafford_drake.scenes.objects import (  # noqa: F401  (each module registers itself)
     box,
@@ -60,6 +61,9 @@ def load_object(scenario) -> GeneratedObject:
         obj = load_partnet(folder, np.random.default_rng(scenario.random_seed))
     else:
         obj = generate(scenario.object, scenario.random_seed)
+    offset = np.asarray(scenario.object_offset, float)
+    if np.any(offset):
+        obj = dataclasses.replace(obj, X_WO=RigidTransform(offset) @ obj.X_WO)
     if scenario.object_state == "open":
         q_open = obj.params.get("q_open")
         if q_open is None:

@@ -1,0 +1,74 @@
+"""One test per failure reason: a scene that provokes it, simulated for real.
+
+Each asserts the named reason, that the episode ended through the simulator's monitor (no
+exception out of ``run_episode``), and that the arm was left safe: vacuum off, and the
+sequencer's last phase ``failed``.
+"""
+
+import pytest
+
+from relafford_drake.episode import make_episode_diagram, simulate
+from relafford_drake.scenes.scenario import load_scenario
+
+
+def _run(scenario_text="{}", **overrides):
+    scenario = load_scenario("microwave", scenario_text=scenario_text, seed=0, **overrides)
+    episode = make_episode_diagram(scenario)
+    result = simulate(episode)
+    return episode, result
+
+
+def _phases(result):
+    return [p["phase"] for p in result.phases]
+
+
+def test_perception_failed_when_the_instructions_object_is_not_in_the_scene():
+    # "the fridge" on the microwave: no "refrigerator body" to find, rather than grasping the
+    # microwave's door because its body shares the word "body".
+    _, r = _run(instruction="open the fridge")
+    assert r.failure_reason.startswith("perception_failed") and "refrigerator body" in (
+        r.failure_reason
+    )
+    assert _phases(r) == ["perceive", "failed"] and abs(r.joint_delta) < 0.01
+
+
+def test_unreachable_when_the_object_is_out_of_reach():
+    _, r = _run("{object_offset: [1.2, 0.0, 0.0]}")
+    assert r.failure_reason.startswith("unreachable: no IK solution for the grasp")
+    assert _phases(r) == ["perceive", "failed"]
+
+
+def test_timeout_names_the_phase_it_was_in():
+    _, r = _run("{max_sim_time: 1.0}")
+    assert r.failure_reason == "timeout: still in phase 'reach' after 1.0 s"
+    assert r.sim_time_s == pytest.approx(1.0, abs=0.01)
+
+
+def test_grasp_failed_when_the_cup_cannot_seal():
+    _, r = _run("{suction: {max_distance: 0.0}}")
+    assert r.failure_reason.startswith("grasp_failed")
+    assert _phases(r) == ["perceive", "reach", "grasp", "failed"]
+
+
+def test_grasp_lost_when_the_seal_tears_during_execution():
+    # A weak cup (3 N) seals, then tears as soon as it pulls the door.
+    _, r = _run("{suction: {max_force: 3.0}}")
+    assert r.sequencer_failure.startswith("grasp_lost")
+    assert _phases(r) == ["perceive", "reach", "grasp", "execute", "failed"]
+
+
+def test_tracking_lost_when_the_anchor_is_never_registered():
+    # The tracker needs more anchor points than the camera can give: the anchor is never
+    # registered, so it is lost once execution begins.
+    _, r = _run("{tracker: {min_anchor_points: 10000000}}")
+    assert r.sequencer_failure == "tracking_lost: anchor not seen"
+    assert _phases(r)[-2:] == ["execute", "failed"]
+
+
+def test_stalled_hand_is_replanned_once_then_released_and_failed():
+    # Differential IK may move the hand 2 mm/s: it falls behind the manifold command.
+    episode, r = _run("{differential_ik: {translational_speed_limit: 0.002}}")
+    assert r.sequencer_failure.startswith("stalled: the hand lagged its manifold command")
+    assert r.stall_replans == 1
+    # Safe: the cup let go and the arm backed off before the episode failed.
+    assert _phases(r)[-3:] == ["execute", "release", "failed"]
