@@ -53,11 +53,14 @@ class EpisodeDiagram:
         return pipeline.GetOutputPort(name).Eval(pipeline.GetMyContextFromRoot(root_context))
 
 
-def make_episode_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> EpisodeDiagram:
+def make_episode_diagram(
+    scenario: Scenario, meshcat: Meshcat | None = None, station: Station | None = None
+) -> EpisodeDiagram:
     """Station + pipeline (+ the disturbance harness), wired by port name.
 
-    Resolves the instruction first, so a bad instruction raises its named error before
-    anything is built.
+    ``station`` defaults to ``make_station(scenario, meshcat)``; pass one to use a station
+    built elsewhere (e.g. a hardware station on a given LCM). Resolves the instruction first,
+    so a bad instruction raises its named error before anything is built.
     """
     started = time.perf_counter()
     latency = LatencyLog()
@@ -65,7 +68,7 @@ def make_episode_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> 
 
     with latency.time("topology"):
         topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
-    station = make_station(scenario, meshcat)
+    station = station or make_station(scenario, meshcat)
     pipeline = make_pipeline(scenario, station, latency, topology=topology)
 
     builder = DiagramBuilder()

@@ -11,8 +11,8 @@ import pytest
 from drake import lcmt_drake_signal
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
 
+from relafford_drake.episode import make_episode_diagram
 from relafford_drake.errors import ModelLoadError, ScenarioError
 from relafford_drake.scenes.hardware_station import (
     SignalReceiver,
@@ -163,7 +163,6 @@ def test_commands_out_status_vacuum_and_images_in():
 
 
 def test_pipeline_reaches_over_lcm():
-    pipeline_module = pytest.importorskip("relafford_drake.pipeline")
     scenario = load_scenario("microwave", scenario_text=HARDWARE)
     lcm = DrakeLcm("memq://")
     driver = make_simulated_driver(scenario, lcm)
@@ -174,21 +173,10 @@ def test_pipeline_reaches_over_lcm():
         hardware_config=dataclasses.replace(scenario.hardware_config, part_labels=labels),
     )
     station = make_hardware_station(scenario, lcm=lcm)
-    pipeline = pipeline_module.make_pipeline(scenario, station)
-    pipeline = getattr(pipeline, "diagram", pipeline)
-
-    builder = DiagramBuilder()
-    st = builder.AddNamedSystem("station", station.diagram)
-    pl = builder.AddNamedSystem("pipeline", pipeline)
-    for i in range(pl.num_input_ports()):
-        port = pl.get_input_port(i)
-        builder.Connect(st.GetOutputPort(port.get_name()), port)
-    for i in range(pl.num_output_ports()):
-        port = pl.get_output_port(i)
-        if st.HasInputPort(port.get_name()):
-            builder.Connect(port, st.GetInputPort(port.get_name()))
-    assert all(st.get_input_port(i).get_name() for i in range(st.num_input_ports()))
-    robot_sim = Simulator(builder.Build())
+    # The one builder, given the hardware station: the same pipeline, wired by port name.
+    episode = make_episode_diagram(scenario, station=station)
+    pl = episode.diagram.GetSubsystemByName("pipeline")
+    robot_sim = Simulator(episode.diagram)
     driver_sim = Simulator(driver.diagram)
     driver_sim.Initialize()
     robot_sim.Initialize()
