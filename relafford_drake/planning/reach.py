@@ -82,18 +82,38 @@ def reach_command(plan: ReachPlan, tau: float, approach_time: float) -> np.ndarr
 
 
 def plan_release(
-    robot: MultibodyPlant, ee_frame, q_current: np.ndarray, distance: float, max_step: float = 0.5
-) -> np.ndarray:
-    """Joints that back the tool ``distance`` straight out along its approach axis (−z of
-    the end-effector frame); the current joints when that pose has no IK solution near them
-    (a back-off must never swing the arm to another IK branch)."""
-    q_current = np.asarray(q_current, float)
+    robot: MultibodyPlant,
+    ee_frame,
+    q_current: np.ndarray,
+    distance: float,
+    waypoints: int = 5,
+    max_step: float = 0.5,
+) -> tuple[np.ndarray, ...]:
+    """Joint waypoints that back the tool ``distance`` straight out along its approach axis
+    (−z of the end-effector frame), IK chained from ``q_current``. The path stops where a
+    waypoint has no IK solution near the previous one (a back-off must never swing the arm
+    to another IK branch); at worst it is just ``(q_current,)``."""
+    q = np.asarray(q_current, float)
     context = robot.CreateDefaultContext()
-    robot.SetPositions(context, q_current)
+    robot.SetPositions(context, q)
     X_WE = ee_frame.CalcPoseInWorld(context)
-    X_back = X_WE @ RigidTransform([0.0, 0.0, -distance])
-    try:
-        q = solve_pose_ik(robot, ee_frame, X_back, q_current, what="release", limit_margin=0.0)
-    except UnreachablePoseError:
-        return q_current
-    return q if np.max(np.abs(q - q_current)) <= max_step else q_current
+    path = [q]
+    for s in np.linspace(1.0 / waypoints, 1.0, waypoints):
+        X = X_WE @ RigidTransform([0.0, 0.0, -distance * s])
+        try:
+            q_next = solve_pose_ik(robot, ee_frame, X, path[-1], what="release", limit_margin=0.0)
+        except UnreachablePoseError:
+            break
+        if np.max(np.abs(q_next - path[-1])) > max_step:
+            break
+        path.append(q_next)
+    return tuple(path)
+
+
+def path_command(path: tuple[np.ndarray, ...], s: float) -> np.ndarray:
+    """The configuration at fraction ``s`` ∈ [0, 1] along a joint path (piecewise linear)."""
+    if len(path) == 1:
+        return path[0]
+    x = min(max(s, 0.0), 1.0) * (len(path) - 1)
+    k = min(int(x), len(path) - 2)
+    return path[k] + (x - k) * (path[k + 1] - path[k])

@@ -101,10 +101,9 @@ def path_posture(plan: ManifoldPlan, fraction: float) -> np.ndarray | None:
     waypoints), or None when the plan has no joint path."""
     if not plan.q_path:
         return None
-    path = np.asarray(plan.q_path)
-    x = min(max(fraction, 0.0), 1.0) * (len(path) - 1)
-    k = min(int(x), len(path) - 2)
-    return path[k] + (x - k) * (path[k + 1] - path[k])
+    from relafford_drake.planning.reach import path_command
+
+    return path_command(tuple(np.asarray(plan.q_path)), fraction)
 
 
 def hand_lag(plan: ManifoldPlan, q_commanded: float, X_WE_measured: RigidTransform) -> float:

@@ -31,7 +31,13 @@ from relafford_drake.graph import (
     SequencerStatus,
     TrackerState,
 )
-from relafford_drake.planning.reach import ReachPlan, plan_reach, plan_release, reach_command
+from relafford_drake.planning.reach import (
+    ReachPlan,
+    path_command,
+    plan_reach,
+    plan_release,
+    reach_command,
+)
 from relafford_drake.systems.latency import LatencyLog
 
 # Inputs of the pipeline's command switch (a PortSwitch; index 0 is its selector), in the
@@ -65,8 +71,8 @@ class ExecuteData:
 
 @dataclass(frozen=True)
 class ReleaseData:
-    q_release: np.ndarray
-    q_back: np.ndarray
+    # Joint waypoints of the straight back-off, from where the arm let go.
+    path: tuple
     # The failure to report once the arm has backed off (None: the episode is done).
     failure: str | None = None
 
@@ -269,9 +275,7 @@ class Sequencer(LeafSystem):
             Phase.GRASP: lambda i, m: self._command(m, m.data.q_grasp, suction=True),
             Phase.EXECUTE: self._execute,
             Phase.RELEASE: lambda i, m: self._command(
-                m,
-                m.data.q_release
-                + _min_jerk(i.tau / c.release_time) * (m.data.q_back - m.data.q_release),
+                m, path_command(m.data.path, _min_jerk(i.tau / c.release_time))
             ),
             Phase.DONE: lambda i, m: self._command(m, m.data.q_hold),
             Phase.FAILED: lambda i, m: self._command(m, m.data.q_hold),
@@ -417,8 +421,8 @@ class Sequencer(LeafSystem):
         )
 
     def _release(self, i: Inputs, failure: str | None = None) -> ReleaseData:
-        q_back = plan_release(self._robot, self._frame, i.q, self._config.release_distance)
-        return ReleaseData(q_release=i.q, q_back=q_back, failure=failure)
+        path = plan_release(self._robot, self._frame, i.q, self._config.release_distance)
+        return ReleaseData(path=path, failure=failure)
 
 
 def _log(status: SequencerStatus, t: float, phase: Phase | None = None) -> tuple:
