@@ -39,7 +39,7 @@ def direction_for(entry: RelationEntry, step: Step) -> Direction:
     r = entry.relation
     drop_down = (
         r.joint is JointType.REVOLUTE
-        and r.axis_rule is AxisRule.SHARED_EDGE
+        and r.axis_rule in (AxisRule.SHARED_EDGE, AxisRule.FAR_EDGE_OF_FRONT)
         and action is Action.PULL
     )
     if (

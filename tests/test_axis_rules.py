@@ -1,0 +1,125 @@
+"""Axis rules on synthetic part clouds, the cases tests/test_perception.py leaves out: own_axis
+(a faucet handle on top, a dial on a front face), a drop-down door's horizontal hinge and the
+prismatic pull read off the face a handle is in front of (nothing rendered)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from relafford_drake.graph import AxisRule, JointType
+from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
+from relafford_drake.kinematics.manifolds import joint_motion_A
+from relafford_drake.perception.parts import observe_anchor, observe_part
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def box_points(size, X_WB: RigidTransform, n: int, faces=(0, 1, 2, 3, 4, 5), seed: int = 0):
+    """``n`` points on the chosen faces (+x, −x, +y, −y, +z, −z) of a box of ``size``."""
+    rng = np.random.default_rng(seed)
+    half = np.asarray(size, float) / 2.0
+    pts = []
+    for f in faces:
+        k, s = f // 2, 1.0 - 2.0 * (f % 2)
+        p = rng.uniform(-half, half, (n // len(faces), 3))
+        p[:, k] = s * half[k]
+        pts.append(p)
+    P = np.vstack(pts)
+    return P @ X_WB.rotation().matrix().T + X_WB.translation()
+
+
+def in_world(anchor, axis) -> tuple[np.ndarray, np.ndarray]:
+    return anchor.X_WP.rotation() @ axis.u_A, anchor.X_WP @ axis.p_A
+
+
+def distance_to_line(x, p, u) -> float:
+    return float(np.linalg.norm(np.cross(np.asarray(x) - p, u / np.linalg.norm(u))))
+
+
+def moved_by(anchor, axis, q: float, x_W: np.ndarray) -> np.ndarray:
+    """Where the joint's motion by ``q`` takes the world point ``x_W``."""
+    X_WA = anchor.X_WP
+    return X_WA @ joint_motion_A(axis, q) @ X_WA.inverse() @ x_W
+
+
+@pytest.mark.parametrize("rule", [AxisRule.OWN_AXIS, "own_axis"])
+def test_own_axis_of_a_faucet_handle_is_the_vertical_through_its_centre(rule):
+    # A faucet column on a 15 cm counter, turned towards the robot, and its cross handle on top.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi + 0.3), [0.55, 0.05, 0.15])
+    column = box_points((0.12, 0.16, 0.20), X_WO @ RigidTransform([0, 0, 0.10]), 3000, (0, 2, 3, 4))
+    handle_centre = X_WO @ np.array([0.01, -0.02, 0.215])
+    handle = box_points((0.08, 0.08, 0.03), RigidTransform(X_WO.rotation(), handle_centre), 800)
+    primary = observe_part("handle", handle)
+    anchor = observe_anchor("faucet body", column, primary)
+    axis = estimate_axis(rule, primary, anchor, JointType.REVOLUTE)
+    assert axis.joint == JointType.REVOLUTE and axis.pitch == 0.0
+    # Normal of the mount face (the top), through the handle's centre.
+    n_A, _ = nearest_face(anchor, primary.X_WP.translation())
+    assert np.allclose(axis.u_A, n_A)
+    u_W, p_W = in_world(anchor, axis)
+    assert u_W @ UP > 1.0 - 1e-9
+    assert distance_to_line(primary.X_WP.translation(), p_W, u_W) < 1e-9
+    assert distance_to_line(handle_centre, p_W, u_W) < 5e-3
+    # +q opens: counter-clockwise seen from above (the faucet's valve convention).
+    arm_tip = handle_centre + X_WO.rotation().matrix()[:, 0] * 0.04
+    turned = moved_by(anchor, axis, 0.3, arm_tip)
+    assert np.cross(arm_tip - handle_centre, turned - handle_centre) @ UP > 0.0
+    assert abs(turned[2] - arm_tip[2]) < 1e-9  # a turn, not a lift
+
+
+def test_own_axis_of_a_dial_on_a_front_face_is_its_outward_normal():
+    # A safe facing the robot (its front towards −x) with a dial on the front.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi), [0.75, 0.0, 0.0])
+    body = box_points((0.40, 0.40, 0.40), X_WO @ RigidTransform([0, 0, 0.20]), 4000, (0, 2, 3, 4))
+    dial_centre = X_WO @ np.array([0.215, 0.08, 0.28])
+    dial = box_points((0.03, 0.06, 0.06), RigidTransform(X_WO.rotation(), dial_centre), 600)
+    primary = observe_part("knob", dial)
+    anchor = observe_anchor("safe body", body, primary)
+    u_W, p_W = in_world(
+        anchor, estimate_axis(AxisRule.OWN_AXIS, primary, anchor, JointType.REVOLUTE)
+    )
+    assert u_W @ np.array([-1.0, 0.0, 0.0]) > 1.0 - 1e-9  # out of the front, towards the robot
+    assert distance_to_line(dial_centre, p_W, u_W) < 5e-3
+
+
+def test_far_edge_of_a_drop_down_door_is_its_bottom_front_edge():
+    # An oven standing on the floor, facing the robot, a horizontal bar along its door's top.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi - 0.15), [0.7, -0.05, 0.0])
+    D, W, H = 0.40, 0.50, 0.32
+    body = box_points((D, W, H), X_WO @ RigidTransform([0, 0, H / 2]), 5000, (0, 2, 3, 4))
+    bar_centre = X_WO @ np.array([D / 2 + 0.03, 0.0, H - 0.04])
+    bar = box_points((0.02, 0.32, 0.02), RigidTransform(X_WO.rotation(), bar_centre), 800)
+    primary = observe_part("door handle", bar)
+    anchor = observe_anchor("oven body", body, primary)
+    axis = estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
+    side_W = X_WO.rotation().matrix()[:, 1]
+    front_W = X_WO.rotation().matrix()[:, 0]
+    assert abs(u_W @ side_W) > 1.0 - 1e-6  # horizontal, along the bar
+    hinge_point = X_WO @ np.array([D / 2, 0.0, 0.0])  # bottom edge of the front face
+    assert distance_to_line(hinge_point, p_W, u_W) < 0.01
+    # +q drops the door: the bar swings out towards the robot and down.
+    c = primary.X_WP.translation()
+    swung = moved_by(anchor, axis, 0.3, c)
+    assert (swung - c) @ front_W > 0.0 and swung[2] < c[2]
+
+
+def test_front_normal_reads_the_face_a_handle_is_in_front_of_in_half_extents():
+    # A deep, wide sideboard; the drawer handle sits 3 cm in front of its wide face, 40 cm off
+    # centre: farther along the side than out of the front (0.40 m vs 0.33 m from the centre),
+    # but in half extents the front face is nearer (1.1 vs 0.8), the rule's documented choice.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi), [0.9, 0.0, 0.0])
+    body = box_points((0.60, 1.00, 0.50), X_WO @ RigidTransform([0, 0, 0.25]), 6000, (0, 2, 3, 4))
+    handle_centre = X_WO @ np.array([0.30 + 0.03, 0.40, 0.40])
+    handle = box_points((0.02, 0.10, 0.015), RigidTransform(X_WO.rotation(), handle_centre), 400)
+    primary = observe_part("drawer handle", handle)
+    anchor = observe_anchor("sideboard body", body, primary)
+    axis = estimate_axis(AxisRule.FRONT_NORMAL, primary, anchor, JointType.PRISMATIC)
+    u_W, p_W = in_world(anchor, axis)
+    assert u_W @ X_WO.rotation().matrix()[:, 0] > 1.0 - 1e-6  # pull straight out of the front
+    assert np.allclose(p_W, primary.X_WP.translation(), atol=1e-9)
+    # Pulling by +q moves the handle towards the robot by q.
+    c = primary.X_WP.translation()
+    assert np.allclose(moved_by(anchor, axis, 0.1, c) - c, 0.1 * u_W, atol=1e-9)

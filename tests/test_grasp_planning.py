@@ -1,0 +1,108 @@
+"""plan_grasp_configuration on the Panda's controller model: pre-grasp and grasp configurations
+whose forward kinematics land on the (rolled) grasp, a followable door arc, and the named error
+for a grasp out of reach."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from relafford_drake.errors import UnreachablePoseError
+from relafford_drake.graph import JointType, ScrewAxis
+from relafford_drake.kinematics.manifolds import manifold_pose
+from relafford_drake.planning.grasp_ik import plan_grasp_configuration, solve_pose_ik
+from relafford_drake.scenes.robots import PANDA, make_robot_plant
+
+PREGRASP = 0.10
+POSITION_TOL = 0.002  # solve_pose_ik's default box half-width per axis (m)
+ANGLE_TOL = 0.02  # and its orientation tolerance (rad)
+
+# A vertical handle 62 cm in front of the robot, approached horizontally (z of G along +x,
+# into the front face; x of G along the bar, up).
+X_WG = RigidTransform(
+    RotationMatrix(np.column_stack([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])),
+    [0.62, -0.10, 0.50],
+)
+# Its door's hinge: vertical, 35 cm to the −y side, signed so +q swings the handle towards the
+# robot (−x); the arc is 1 rad, as for the microwave. Of the planner's fixed-seed candidates the
+# first with a grasp and pre-grasp solution follows only half of it; a later one all of it.
+HINGE = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, 1.0]), np.array([0.64, -0.45, 0.5]))
+Q_ARC = 1.0
+
+
+@pytest.fixture(scope="module")
+def robot():
+    plant, handles = make_robot_plant(PANDA)
+    return plant, handles.ee_frame(plant)
+
+
+def door_arc(X_WG_rolled: RigidTransform) -> list[RigidTransform]:
+    """The sequencer's path: 8 manifold poses from 1/8 to all of the arc (anchor frame = W)."""
+    fractions = np.linspace(0.125, 1.0, 8)
+    return [manifold_pose(RigidTransform(), HINGE, X_WG_rolled, Q_ARC * s) for s in fractions]
+
+
+def fk(plant, ee, q) -> RigidTransform:
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    return ee.CalcPoseInWorld(context)
+
+
+def assert_at(X_actual: RigidTransform, X_desired: RigidTransform):
+    dp = X_actual.translation() - X_desired.translation()
+    assert np.max(np.abs(dp)) <= POSITION_TOL + 1e-5, dp
+    assert np.linalg.norm(dp) < 3.5e-3  # within the tolerance box: ≤ 2√3 mm
+    angle = (X_desired.rotation().inverse() @ X_actual.rotation()).ToAngleAxis().angle()
+    assert abs(angle) <= ANGLE_TOL + 1e-4 < np.radians(2.0), angle
+
+
+def test_reachable_grasp_gives_pre_grasp_and_grasp_that_follow_the_arc(robot):
+    plant, ee = robot
+    asked = []
+
+    def path_for(X):
+        asked.append(X)
+        return door_arc(X)
+
+    q_pre, q_grasp, X_WGr = plan_grasp_configuration(
+        plant, ee, X_WG, PREGRASP, path_for, np.array(PANDA.q_home)
+    )
+    # The rolled grasp keeps the grasp point and the approach axis; only the roll is free.
+    assert np.allclose(X_WGr.translation(), X_WG.translation(), atol=1e-12)
+    z_G = X_WG.rotation().matrix()[:, 2]
+    assert np.allclose(X_WGr.rotation().matrix()[:, 2], z_G, atol=1e-9)
+    # Forward kinematics of the configurations: the grasp, and 10 cm back along −z of it.
+    assert_at(fk(plant, ee, q_grasp), X_WGr)
+    X_pre = fk(plant, ee, q_pre)
+    assert_at(X_pre, X_WGr @ RigidTransform([0.0, 0.0, -PREGRASP]))
+    assert np.linalg.norm(X_pre.translation() - (X_WG.translation() - PREGRASP * z_G)) < 3.5e-3
+    # Within the margin-tightened joint limits.
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    for q in (q_pre, q_grasp):
+        assert np.all(q >= lower) and np.all(q <= upper)
+    # The returned roll is one whose arc was checked, and the arc can be chained from q_grasp
+    # in small joint steps, every waypoint reached.
+    assert any(X.IsExactlyEqualTo(X_WGr) for X in asked)
+    q = q_grasp
+    for k, X in enumerate(door_arc(X_WGr)):
+        try:
+            q_next = solve_pose_ik(plant, ee, X, q)
+        except UnreachablePoseError:
+            pytest.fail(f"arc waypoint {k} has no IK solution from the previous one")
+        assert np.max(np.abs(q_next - q)) <= 0.5, k
+        assert_at(fk(plant, ee, q_next), X)
+        q = q_next
+    # The end of the arc swung the handle towards the robot.
+    assert fk(plant, ee, q).translation()[0] < X_WG.translation()[0] - 0.05
+
+
+def test_grasp_out_of_reach_is_a_named_error(robot):
+    plant, ee = robot
+    far = RigidTransform(X_WG.rotation(), [2.6, -0.10, 0.50])  # 2 m beyond the handle
+
+    def path_for(X):
+        raise AssertionError("no path is asked for a grasp without an IK solution")
+
+    with pytest.raises(UnreachablePoseError, match="grasp"):
+        plan_grasp_configuration(plant, ee, far, PREGRASP, path_for, np.array(PANDA.q_home))

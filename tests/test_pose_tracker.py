@@ -1,0 +1,201 @@
+"""PoseTracker on synthetic RGB-D frames: fix the perceived graph, the images, the hand pose and
+the vacuum, force the update, evaluate ``tracked_poses`` (nothing rendered)."""
+
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+from synthetic_rgbd import PART_LABELS, calibration, drake_images, microwave_scene, render
+
+from relafford_drake.graph import PerceptionState, TrackerState
+from relafford_drake.knowledge import resolve_topology
+from relafford_drake.perception.relational import build_relational_graph
+from relafford_drake.perception.segmentation import LabelImageSegmenter
+from relafford_drake.systems.pose_tracker import PoseTracker
+
+try:  # the pipeline's settings move out of scenes/ in the station refactor
+    from relafford_drake.config import TrackerConfig
+except ImportError:
+    from relafford_drake.scenes.scenario import TrackerConfig
+
+TAKES_CONFIG = "config" in inspect.signature(PoseTracker.__init__).parameters
+SHIFT = np.array([0.0, 0.03, 0.0])  # the object knocked 3 cm sideways
+
+
+def make_tracker(calib, segmenter, **settings) -> PoseTracker:
+    """``PoseTracker(calibration, segmenter, config=TrackerConfig(...))``, or the keyword
+    settings of the constructor before the refactor."""
+    if TAKES_CONFIG:
+        return PoseTracker(calib, segmenter, config=TrackerConfig(**settings))
+    return PoseTracker(calib, segmenter, **settings)
+
+
+@pytest.fixture(scope="module")
+def calib():
+    return calibration()
+
+
+@pytest.fixture(scope="module")
+def segmenter():
+    return LabelImageSegmenter(PART_LABELS)
+
+
+def perceive(calib, segmenter, boxes) -> PerceptionState:
+    """The relational graph of one synthetic frame, as the PerceptionSystem publishes it."""
+    depth, label = render(boxes, calib)
+    topology = resolve_topology("open the microwave door")[0]
+    graph = build_relational_graph(
+        topology, segmenter, None, depth, label, calib.intrinsics(), calib.X_PC
+    )
+    return PerceptionState(graph=graph, attempts=1)
+
+
+def new_context(tracker: PoseTracker, perception: PerceptionState):
+    context = tracker.CreateDefaultContext()
+    tracker.GetInputPort("perception").FixValue(context, perception)
+    tracker.GetInputPort("X_WE_measured").FixValue(context, RigidTransform())
+    tracker.GetInputPort("vacuum").FixValue(context, [0.0])
+    return context
+
+
+def step(tracker, context, calib, t, boxes, vacuum=0.0, X_WE=None) -> TrackerState:
+    """One tracker update at time ``t`` on the frame of ``boxes``."""
+    context.SetTime(t)
+    _, depth, label = drake_images(*render(boxes, calib))
+    tracker.GetInputPort("depth_image_32f").FixValue(context, depth)
+    tracker.GetInputPort("label_image").FixValue(context, label)
+    tracker.GetInputPort("vacuum").FixValue(context, [vacuum])
+    if X_WE is not None:
+        tracker.GetInputPort("X_WE_measured").FixValue(context, X_WE)
+    tracker.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    return tracker.GetOutputPort("tracked_poses").Eval(context)
+
+
+def motion(X_WA: RigidTransform, X_WA0: RigidTransform) -> tuple[np.ndarray, float]:
+    """Translation and rotation angle (rad) of ``X_WA`` relative to ``X_WA0``, in world."""
+    d = X_WA.translation() - X_WA0.translation()
+    angle = (X_WA0.rotation().inverse() @ X_WA.rotation()).ToAngleAxis().angle()
+    return d, abs(angle)
+
+
+@pytest.fixture(scope="module")
+def perception(calib, segmenter):
+    return perceive(calib, segmenter, microwave_scene())
+
+
+def test_first_frame_registers_and_a_knocked_anchor_is_followed(calib, segmenter, perception):
+    graph = perception.graph
+    tracker = make_tracker(calib, segmenter)
+    context = new_context(tracker, perception)
+    assert tracker.GetOutputPort("tracked_poses").Eval(context).poses is None
+
+    s0 = step(tracker, context, calib, 0.0, microwave_scene())
+    assert s0.poses.anchor_visible and s0.poses.primary_visible and not s0.lost
+    d, angle = motion(s0.poses.X_WA, graph.anchor.X_WP)
+    assert np.linalg.norm(d) < 2e-3 and angle < np.radians(0.5)
+    assert s0.poses.anchor_rmse < 5e-3
+
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT))
+    assert s1.poses.anchor_visible and not s1.lost and s1.poses.time == pytest.approx(0.1)
+    d, angle = motion(s1.poses.X_WA, graph.anchor.X_WP)
+    assert np.linalg.norm(d - SHIFT) < 5e-3, d
+    assert angle < np.radians(1.0)
+    # The handle went with it: its pose is either registered to the knock or, when its ICP
+    # is rejected, held where it was and reported unseen, never a diverged fit.
+    d_P, _ = motion(s1.poses.X_WP, graph.primary.X_WP)
+    if s1.poses.primary_visible:
+        assert np.linalg.norm(d_P - SHIFT) < 0.01, d_P
+    else:
+        assert s1.poses.X_WP.IsNearlyEqualTo(s0.poses.X_WP, 1e-9)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the handle's ICP (8 mm voxels, normals over 24 mm, on a 2 x 3 x 16 cm bar) is "
+    "rejected (fitness 0) for any sideways motion of 5 mm or more; pushed back it registers",
+)
+@pytest.mark.parametrize("shift", [0.01, 0.03])
+def test_a_knocked_handle_is_registered_where_it_went(calib, segmenter, perception, shift):
+    tracker = make_tracker(calib, segmenter)
+    context = new_context(tracker, perception)
+    step(tracker, context, calib, 0.0, microwave_scene())
+    moved = np.array([0.0, shift, 0.0])
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=moved))
+    d_P, _ = motion(s1.poses.X_WP, perception.graph.primary.X_WP)
+    assert s1.poses.primary_visible
+    assert np.linalg.norm(d_P - moved) < 5e-3, d_P
+
+
+def test_anchor_without_points_is_lost_after_lost_after(calib, segmenter, perception):
+    tracker = make_tracker(calib, segmenter, lost_after=0.5)
+    context = new_context(tracker, perception)
+    s0 = step(tracker, context, calib, 0.0, microwave_scene())
+    assert s0.poses.anchor_visible
+    hidden = microwave_scene(with_body=False)
+    s = step(tracker, context, calib, 0.1, hidden)
+    assert not s.poses.anchor_visible and not s.lost
+    # Unseen, the anchor stays where it was last registered.
+    assert s.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)
+    assert not step(tracker, context, calib, 0.4, hidden).lost  # unseen 0.3 s < 0.5 s
+    assert step(tracker, context, calib, 0.7, hidden).lost  # unseen 0.6 s
+    # Seen again, it is found again.
+    back = step(tracker, context, calib, 0.8, microwave_scene())
+    assert back.poses.anchor_visible and not back.lost and back.anchor_lost_since is None
+
+
+def test_held_primary_follows_the_hand_by_the_grasp_offset(calib, segmenter, perception):
+    tracker = make_tracker(calib, segmenter)
+    context = new_context(tracker, perception)
+    X_WE0 = perception.graph.X_WG
+    s0 = step(tracker, context, calib, 0.0, microwave_scene(), X_WE=X_WE0)
+    X_WP0 = s0.poses.X_WP
+    # Sealed: the offset hand → part is captured from the last tracked part pose.
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(), vacuum=1.0, X_WE=X_WE0)
+    assert s1.X_EP.IsNearlyEqualTo(X_WE0.inverse() @ X_WP0, 1e-9)
+    assert s1.poses.X_WP.IsNearlyEqualTo(X_WP0, 1e-9)
+    assert not s1.poses.primary_visible
+    # The hand moves (the camera's view of the handle does not matter while it is held).
+    X_WE1 = X_WE0 @ RigidTransform(RotationMatrix.MakeXRotation(0.4), [0.02, -0.03, 0.05])
+    s2 = step(tracker, context, calib, 0.2, microwave_scene(), vacuum=1.0, X_WE=X_WE1)
+    assert s2.poses.X_WP.IsNearlyEqualTo(X_WE1 @ X_WE0.inverse() @ X_WP0, 1e-9)
+    assert s2.X_EP.IsNearlyEqualTo(s1.X_EP, 1e-12)
+    # The anchor is still registered from the images meanwhile.
+    assert s2.poses.anchor_visible
+    # Released: the offset is dropped.
+    assert step(tracker, context, calib, 0.3, microwave_scene(), X_WE=X_WE1).X_EP is None
+
+
+def test_two_contexts_of_one_tracker_track_independently(calib, segmenter, perception):
+    # Another microwave (in another episode), on a 12 cm stand and further to the side.
+    other_place = np.array([-0.05, 0.12, 0.12])
+    perception_b = perceive(calib, segmenter, microwave_scene(offset=other_place))
+    tracker = make_tracker(calib, segmenter)
+    a, b = new_context(tracker, perception), new_context(tracker, perception_b)
+    shift_a = np.array([0.02, 0.0, 0.0])  # pushed back
+    # Interleaved updates, each context on its own object.
+    step(tracker, a, calib, 0.0, microwave_scene())
+    step(tracker, b, calib, 0.0, microwave_scene(offset=other_place))
+    sb = step(tracker, b, calib, 0.1, microwave_scene(offset=other_place + SHIFT))
+    sa = step(tracker, a, calib, 0.1, microwave_scene(offset=shift_a))
+    d_a, _ = motion(sa.poses.X_WA, perception.graph.anchor.X_WP)
+    d_b, _ = motion(sb.poses.X_WA, perception_b.graph.anchor.X_WP)
+    assert sa.poses.anchor_visible and sb.poses.anchor_visible
+    assert np.linalg.norm(d_a - shift_a) < 5e-3, d_a
+    assert np.linalg.norm(d_b - SHIFT) < 5e-3, d_b
+    # And context a's next update still starts from a's own estimate.
+    sa2 = step(tracker, a, calib, 0.2, microwave_scene(offset=shift_a))
+    assert np.linalg.norm(motion(sa2.poses.X_WA, perception.graph.anchor.X_WP)[0] - shift_a) < 5e-3
+
+
+@pytest.mark.skipif(not TAKES_CONFIG, reason="PoseTracker takes no TrackerConfig yet")
+def test_anchor_free_ablation_keeps_the_first_anchor_pose(calib, segmenter, perception):
+    tracker = make_tracker(calib, segmenter, track_anchor=False)
+    context = new_context(tracker, perception)
+    s0 = step(tracker, context, calib, 0.0, microwave_scene())
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT))
+    d, angle = motion(s0.poses.X_WA, perception.graph.anchor.X_WP)
+    assert np.linalg.norm(d) < 2e-3 and angle < np.radians(0.5)
+    assert s1.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)  # the 3 cm knock is ignored
