@@ -48,7 +48,8 @@ class EpisodeDiagram:
 
     def pipeline_output(self, name: str, root_context):
         """The value of the pipeline's exported output ``name`` (``status``, ``perception``,
-        ``tracked_poses``, ``manifold_plan``, ``X_WE_measured``, ``X_WE_desired``)."""
+        ``tracked_poses``, ``manifold_plan``, ``replanner_status``, ``X_WE_measured``,
+        ``X_WE_desired``)."""
         pipeline = self.diagram.GetSubsystemByName("pipeline")
         return pipeline.GetOutputPort(name).Eval(pipeline.GetMyContextFromRoot(root_context))
 

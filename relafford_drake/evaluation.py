@@ -54,14 +54,14 @@ def axis_errors(
     if graph is None:
         return None, None
     u_true = X_WO.rotation() @ joint.axis_O
-    X_WA = graph.anchor.X_WP
+    X_WA = graph.X_WA
     u_est = X_WA.rotation() @ (graph.axis.u_A / np.linalg.norm(graph.axis.u_A))
     angle = float(np.degrees(np.arccos(np.clip(u_est @ u_true, -1.0, 1.0))))
     if joint.joint == JointType.PRISMATIC:
         return angle, None
     p_true = X_WO @ joint.point_O
     p_est = X_WA @ graph.axis.p_A
-    c = graph.primary.X_WP.translation()
+    c = graph.X_WP.translation()
     p_near = p_est + ((c - p_est) @ u_est) * u_est
     d = np.linalg.norm(np.cross(p_near - p_true, u_true))
     return angle, float(100.0 * d)
@@ -87,7 +87,7 @@ def measure(
     topology = episode.topology
     status: SequencerStatus = episode.pipeline_output("status", root_context)
     graph = episode.pipeline_output("perception", root_context).graph
-    planner = episode.pipeline_output("manifold_plan", root_context)
+    planner = episode.pipeline_output("replanner_status", root_context)
     gt = episode.station.ground_truth
     if gt is not None:
         delta = gt.joint_position(root_context) - initial.q

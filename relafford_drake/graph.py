@@ -112,7 +112,9 @@ class PartObservation:
     """One part as perceived: its SE(3) pose, its box and the world-frame points it came from."""
 
     name: str
-    X_WP: RigidTransform
+    # Pose of the part's frame B in W (for the anchor part, its frame is A: see
+    # RelationalGraph.X_WA).
+    X_WB: RigidTransform
     box: OrientedBox
     points_W: np.ndarray  # (N, 3)
     # Unit vector along the part's longest visible dimension (e.g. a handle's bar), in W.
@@ -145,6 +147,16 @@ class RelationalGraph:
     # Grasp target of the end effector at the primary part, in W.
     X_WG: RigidTransform
     time: float = 0.0
+
+    @property
+    def X_WP(self) -> RigidTransform:
+        """Pose of the primary part P."""
+        return self.primary.X_WB
+
+    @property
+    def X_WA(self) -> RigidTransform:
+        """Pose of the anchor part A (the frame the joint axis is expressed in)."""
+        return self.anchor.X_WB
 
 
 @dataclass(frozen=True)
@@ -255,6 +267,20 @@ class TrackerState:
     # Time since which the anchor has not been seen (None while it is seen).
     anchor_lost_since: float | None = None
     lost: bool = False
+
+
+@dataclass(frozen=True)
+class ManifoldProgress:
+    """Where the ManifoldTrajectorySource is along the current plan."""
+
+    # Total joint coordinate commanded now (the plan's offset included).
+    q_commanded: float = 0.0
+    # Fraction of the current plan's traversal done, in [0, 1].
+    fraction: float = 0.0
+
+    @property
+    def done(self) -> bool:
+        return self.fraction >= 1.0
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,7 @@ MONITOR_PORTS = {
     "perception": ("perception", "perception"),
     "tracked_poses": ("pose_tracker", "tracked_poses"),
     "manifold_plan": ("replanner", "manifold_plan"),
+    "replanner_status": ("replanner", "replanner_status"),
     "X_WE_measured": ("end_effector_pose", "X_WE_measured"),
     "X_WE_desired": ("manifold_trajectory_source", "X_WE_desired"),
 }
@@ -154,7 +155,7 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     # The sequencer watches and selects; it is not in the pose path.
     connect(perception.GetOutputPort("perception"), sequencer.GetInputPort("perception"))
     connect(tracker.GetOutputPort("tracked_poses"), sequencer.GetInputPort("tracked_poses"))
-    connect(replanner.GetOutputPort("manifold_plan"), sequencer.GetInputPort("manifold_plan"))
+    connect(replanner.GetOutputPort("replanner_status"), sequencer.GetInputPort("replanner_status"))
     connect(trajectory.GetOutputPort("progress"), sequencer.GetInputPort("manifold_progress"))
     connect(sequencer.GetOutputPort("status"), replanner.GetInputPort("sequencer_status"))
     connect(sequencer.GetOutputPort("reset_diff_ik"), diff_ik.GetInputPort("use_robot_state"))

@@ -31,7 +31,7 @@ def box_points(size, X_WB: RigidTransform, n: int, faces=(0, 1, 2, 3, 4, 5), see
 
 
 def in_world(anchor, axis) -> tuple[np.ndarray, np.ndarray]:
-    return anchor.X_WP.rotation() @ axis.u_A, anchor.X_WP @ axis.p_A
+    return anchor.X_WB.rotation() @ axis.u_A, anchor.X_WB @ axis.p_A
 
 
 def distance_to_line(x, p, u) -> float:
@@ -40,7 +40,7 @@ def distance_to_line(x, p, u) -> float:
 
 def moved_by(anchor, axis, q: float, x_W: np.ndarray) -> np.ndarray:
     """Where the joint's motion by ``q`` takes the world point ``x_W``."""
-    X_WA = anchor.X_WP
+    X_WA = anchor.X_WB
     return X_WA @ joint_motion_A(axis, q) @ X_WA.inverse() @ x_W
 
 
@@ -56,11 +56,11 @@ def test_own_axis_of_a_faucet_handle_is_the_vertical_through_its_centre(rule):
     axis = estimate_axis(rule, primary, anchor, JointType.REVOLUTE)
     assert axis.joint == JointType.REVOLUTE and axis.pitch == 0.0
     # Normal of the mount face (the top), through the handle's centre.
-    n_A, _ = nearest_face(anchor, primary.X_WP.translation())
+    n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     assert np.allclose(axis.u_A, n_A)
     u_W, p_W = in_world(anchor, axis)
     assert u_W @ UP > 1.0 - 1e-9
-    assert distance_to_line(primary.X_WP.translation(), p_W, u_W) < 1e-9
+    assert distance_to_line(primary.X_WB.translation(), p_W, u_W) < 1e-9
     assert distance_to_line(handle_centre, p_W, u_W) < 5e-3
     # +q opens: counter-clockwise seen from above (the faucet's valve convention).
     arm_tip = handle_centre + X_WO.rotation().matrix()[:, 0] * 0.04
@@ -101,7 +101,7 @@ def test_far_edge_of_a_drop_down_door_is_its_bottom_front_edge():
     hinge_point = X_WO @ np.array([D / 2, 0.0, 0.0])  # bottom edge of the front face
     assert distance_to_line(hinge_point, p_W, u_W) < 0.01
     # +q drops the door: the bar swings out towards the robot and down.
-    c = primary.X_WP.translation()
+    c = primary.X_WB.translation()
     swung = moved_by(anchor, axis, 0.3, c)
     assert (swung - c) @ front_W > 0.0 and swung[2] < c[2]
 
@@ -119,7 +119,7 @@ def test_front_normal_reads_the_face_a_handle_is_in_front_of_in_half_extents():
     axis = estimate_axis(AxisRule.FRONT_NORMAL, primary, anchor, JointType.PRISMATIC)
     u_W, p_W = in_world(anchor, axis)
     assert u_W @ X_WO.rotation().matrix()[:, 0] > 1.0 - 1e-6  # pull straight out of the front
-    assert np.allclose(p_W, primary.X_WP.translation(), atol=1e-9)
+    assert np.allclose(p_W, primary.X_WB.translation(), atol=1e-9)
     # Pulling by +q moves the handle towards the robot by q.
-    c = primary.X_WP.translation()
+    c = primary.X_WB.translation()
     assert np.allclose(moved_by(anchor, axis, 0.1, c) - c, 0.1 * u_W, atol=1e-9)

@@ -88,16 +88,16 @@ def test_far_edge_rule_finds_the_hinge(side):
     primary = observe_part("door handle", handle)
     anchor = observe_anchor("microwave body", body, primary)
     axis = estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
-    u_W = anchor.X_WP.rotation() @ axis.u_A
-    p_W = anchor.X_WP @ axis.p_A
+    u_W = anchor.X_WB.rotation() @ axis.u_A
+    p_W = anchor.X_WB @ axis.p_A
     # The hinge line is vertical, on the far edge of the front face, signed so +q opens.
     assert abs(abs(u_W[2]) - 1.0) < 1e-6
     assert np.linalg.norm(np.cross(p_W - hinge_point, u_W)) < 0.01
     front_normal_W = X_WO.rotation().matrix()[:, 0]
-    c = primary.X_WP.translation()
+    c = primary.X_WB.translation()
     assert np.cross(u_W, c - p_W) @ front_normal_W > 0
     # The grasp approaches along the front normal, onto the handle's outer face.
-    X_WG = grasp_pose(primary, anchor.X_WP.rotation().matrix()[:, 0])
+    X_WG = grasp_pose(primary, anchor.X_WB.rotation().matrix()[:, 0])
     assert X_WG.rotation().matrix()[:, 2] @ front_normal_W < -0.99
     assert abs((X_WG.translation() - handle_centre_of(handle)) @ front_normal_W - 0.01) < 3e-3
 
@@ -111,7 +111,7 @@ def test_front_normal_rule_is_prismatic_pull_direction():
     primary = observe_part("drawer handle", handle)
     anchor = observe_anchor("cabinet body", body, primary)
     axis = estimate_axis(AxisRule.FRONT_NORMAL, primary, anchor, JointType.PRISMATIC)
-    u_W = anchor.X_WP.rotation() @ axis.u_A
+    u_W = anchor.X_WB.rotation() @ axis.u_A
     assert u_W @ X_WO.rotation().matrix()[:, 0] > 0.999
 
 
@@ -123,8 +123,8 @@ def test_shared_edge_rule_for_a_lid():
     primary = observe_part("screen", lid)
     anchor = observe_anchor("base", base, primary)
     axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
-    u_W = anchor.X_WP.rotation() @ axis.u_A
-    p_W = anchor.X_WP @ axis.p_A
+    u_W = anchor.X_WB.rotation() @ axis.u_A
+    p_W = anchor.X_WB @ axis.p_A
     assert abs(abs(u_W[1]) - 1.0) < 1e-6
     assert abs(p_W[0] - 0.45) < 0.01 and abs(p_W[2] - 0.1) < 0.01
 
@@ -172,10 +172,10 @@ def test_shared_edge_rule_for_a_closed_lid_hinges_at_the_back():
     primary = observe_part("lid", lid)
     anchor = observe_anchor("box body", base, primary)
     axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
-    u_W = anchor.X_WP.rotation() @ axis.u_A
-    p_W = anchor.X_WP @ axis.p_A
+    u_W = anchor.X_WB.rotation() @ axis.u_A
+    p_W = anchor.X_WB @ axis.p_A
     assert abs(abs(u_W[1]) - 1.0) < 1e-6  # along the back edge
     assert abs(p_W[0] - 0.75) < 0.01 and abs(p_W[2] - 0.2) < 0.015  # the far top edge
     # Opening lifts the front of the lid.
-    c = primary.X_WP.translation()
+    c = primary.X_WB.translation()
     assert np.cross(u_W, c - p_W)[2] > 0

@@ -81,8 +81,8 @@ def test_perception_finds_the_handle_the_front_and_the_far_hinge(calib, segmente
     # sits 1.4 cm off the bar's centre here (perspective: the bar's upper end is nearer the
     # camera, so denser in pixels; and its top and side faces are seen, its back is not).
     handle_centre = 0.5 * (HANDLE_LO + HANDLE_HI)
-    assert np.linalg.norm(graph.primary.X_WP.translation() - handle_centre) < 0.015
-    assert np.linalg.norm(graph.primary.X_WP.translation()[:2] - handle_centre[:2]) < 0.01
+    assert np.linalg.norm(graph.X_WP.translation() - handle_centre) < 0.015
+    assert np.linalg.norm(graph.X_WP.translation()[:2] - handle_centre[:2]) < 0.01
     # Suction approach: z of G points into the front face, onto the bar's outer face.
     z_G = graph.X_WG.rotation().matrix()[:, 2]
     assert z_G @ -FRONT_NORMAL_W > 0.99
@@ -92,15 +92,15 @@ def test_perception_finds_the_handle_the_front_and_the_far_hinge(calib, segmente
     # swings the handle out of the front face.
     axis = graph.axis
     assert axis.joint == JointType.REVOLUTE
-    u_W = graph.anchor.X_WP.rotation() @ axis.u_A
-    p_W = graph.anchor.X_WP @ axis.p_A
+    u_W = graph.X_WA.rotation() @ axis.u_A
+    p_W = graph.X_WA @ axis.p_A
     assert abs(abs(u_W[2]) - 1.0) < 1e-6
     assert np.hypot(p_W[0] - FRONT_X, p_W[1] - HINGE_Y) < 0.01
-    c = graph.primary.X_WP.translation()
+    c = graph.X_WP.translation()
     assert np.cross(u_W, c - p_W) @ FRONT_NORMAL_W > 0.0
     # Found once, the graph is kept: a later update neither redoes nor counts an attempt.
     again = force_update(system, context)
-    assert again.attempts == 1 and again.graph.primary.X_WP.IsExactlyEqualTo(graph.primary.X_WP)
+    assert again.attempts == 1 and again.graph.X_WP.IsExactlyEqualTo(graph.X_WP)
 
 
 def test_a_part_missing_from_the_images_fails_after_max_attempts(calib, segmenter):

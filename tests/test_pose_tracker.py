@@ -94,18 +94,18 @@ def test_first_frame_registers_and_a_knocked_anchor_is_followed(calib, segmenter
 
     s0 = step(tracker, context, calib, 0.0, microwave_scene())
     assert s0.poses.anchor_visible and s0.poses.primary_visible and not s0.lost
-    d, angle = motion(s0.poses.X_WA, graph.anchor.X_WP)
+    d, angle = motion(s0.poses.X_WA, graph.X_WA)
     assert np.linalg.norm(d) < 2e-3 and angle < np.radians(0.5)
     assert s0.poses.anchor_rmse < 5e-3
 
     s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT))
     assert s1.poses.anchor_visible and not s1.lost and s1.poses.time == pytest.approx(0.1)
-    d, angle = motion(s1.poses.X_WA, graph.anchor.X_WP)
+    d, angle = motion(s1.poses.X_WA, graph.X_WA)
     assert np.linalg.norm(d - SHIFT) < 5e-3, d
     assert angle < np.radians(1.0)
     # The handle went with it: its pose is either registered to the knock or, when its ICP
     # is rejected, held where it was and reported unseen, never a diverged fit.
-    d_P, _ = motion(s1.poses.X_WP, graph.primary.X_WP)
+    d_P, _ = motion(s1.poses.X_WP, graph.X_WP)
     if s1.poses.primary_visible:
         assert np.linalg.norm(d_P - SHIFT) < 0.01, d_P
     else:
@@ -124,7 +124,7 @@ def test_a_knocked_handle_is_registered_where_it_went(calib, segmenter, percepti
     step(tracker, context, calib, 0.0, microwave_scene())
     moved = np.array([0.0, shift, 0.0])
     s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=moved))
-    d_P, _ = motion(s1.poses.X_WP, perception.graph.primary.X_WP)
+    d_P, _ = motion(s1.poses.X_WP, perception.graph.X_WP)
     assert s1.poses.primary_visible
     assert np.linalg.norm(d_P - moved) < 5e-3, d_P
 
@@ -180,14 +180,14 @@ def test_two_contexts_of_one_tracker_track_independently(calib, segmenter, perce
     step(tracker, b, calib, 0.0, microwave_scene(offset=other_place))
     sb = step(tracker, b, calib, 0.1, microwave_scene(offset=other_place + SHIFT))
     sa = step(tracker, a, calib, 0.1, microwave_scene(offset=shift_a))
-    d_a, _ = motion(sa.poses.X_WA, perception.graph.anchor.X_WP)
-    d_b, _ = motion(sb.poses.X_WA, perception_b.graph.anchor.X_WP)
+    d_a, _ = motion(sa.poses.X_WA, perception.graph.X_WA)
+    d_b, _ = motion(sb.poses.X_WA, perception_b.graph.X_WA)
     assert sa.poses.anchor_visible and sb.poses.anchor_visible
     assert np.linalg.norm(d_a - shift_a) < 5e-3, d_a
     assert np.linalg.norm(d_b - SHIFT) < 5e-3, d_b
     # And context a's next update still starts from a's own estimate.
     sa2 = step(tracker, a, calib, 0.2, microwave_scene(offset=shift_a))
-    assert np.linalg.norm(motion(sa2.poses.X_WA, perception.graph.anchor.X_WP)[0] - shift_a) < 5e-3
+    assert np.linalg.norm(motion(sa2.poses.X_WA, perception.graph.X_WA)[0] - shift_a) < 5e-3
 
 
 @pytest.mark.skipif(not TAKES_CONFIG, reason="PoseTracker takes no TrackerConfig yet")
@@ -196,6 +196,6 @@ def test_anchor_free_ablation_keeps_the_first_anchor_pose(calib, segmenter, perc
     context = new_context(tracker, perception)
     s0 = step(tracker, context, calib, 0.0, microwave_scene())
     s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT))
-    d, angle = motion(s0.poses.X_WA, perception.graph.anchor.X_WP)
+    d, angle = motion(s0.poses.X_WA, perception.graph.X_WA)
     assert np.linalg.norm(d) < 2e-3 and angle < np.radians(0.5)
     assert s1.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)  # the 3 cm knock is ignored

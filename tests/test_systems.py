@@ -11,6 +11,7 @@ from relafford_drake.graph import (
     Direction,
     JointType,
     ManifoldPlan,
+    ManifoldProgress,
     PerceptionState,
     Phase,
     ReplannerState,
@@ -171,7 +172,7 @@ def test_manifold_trajectory_source_follows_min_jerk():
     )
     context = system.CreateDefaultContext()
     plan = _plan()
-    system.GetInputPort("manifold_plan").FixValue(context, ReplannerState(plan=plan))
+    system.GetInputPort("manifold_plan").FixValue(context, plan)
     T = system.duration(plan)
     assert abs(T - 1.875 * 1.0 / 0.5) < 1e-12
     context.SetTime(0.0)
@@ -179,8 +180,8 @@ def test_manifold_trajectory_source_follows_min_jerk():
         system.GetOutputPort("X_WE_desired").Eval(context).translation(), [0.7, 0, 0.2]
     )
     context.SetTime(T + 1.0)
-    q, fraction = system.GetOutputPort("progress").Eval(context)
-    assert q == pytest.approx(1.0) and fraction == 1.0
+    progress = system.GetOutputPort("progress").Eval(context)
+    assert progress.q_commanded == pytest.approx(1.0) and progress.done
     X_end = system.GetOutputPort("X_WE_desired").Eval(context)
     # Radius about the axis at (1, 0.3) is preserved.
     r0 = np.hypot(0.7 - 1.0, 0.0 - 0.3)
@@ -207,12 +208,16 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves(robot):
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
     system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.7, 0, 0.2]))
     system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.REACH))
-    system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.0])
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress())
 
     def step():
         state = context.get_mutable_state()
         system.CalcForcedUnrestrictedUpdate(context, state)
-        return system.GetOutputPort("manifold_plan").Eval(context)
+        status = system.GetOutputPort("replanner_status").Eval(context)
+        plan = system.GetOutputPort("manifold_plan").Eval(context)
+        assert (plan is None) == (status.plan is None)
+        assert plan is None or plan.version == status.plan.version
+        return status
 
     assert step().plan is None  # nothing before execution
     system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
@@ -230,7 +235,7 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves(robot):
     assert second.plan.X_WA.translation()[1] == pytest.approx(0.08)
     assert second.plan.q_goal == pytest.approx(TOPOLOGY.q_target)  # nothing achieved yet
     # The traversal ends with the hand where it started: plan the remainder again, twice at most.
-    system.GetInputPort("manifold_progress").FixValue(context, [1.0, 1.0])
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(1.0, 1.0))
     third = step()
     assert third.completions == 1 and third.plan.version == 2 and third.replans == 1
     assert step().completions == 2
@@ -247,8 +252,8 @@ def test_sequencer_fails_with_perception_reason(robot):
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState())
     system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
     system.GetInputPort("vacuum").FixValue(context, [0.0])
-    system.GetInputPort("manifold_plan").FixValue(context, ReplannerState())
-    system.GetInputPort("manifold_progress").FixValue(context, [0.0, 0.0])
+    system.GetInputPort("replanner_status").FixValue(context, ReplannerState())
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress())
     system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
     status = system.GetOutputPort("status").Eval(context)
     assert status.phase == Phase.FAILED

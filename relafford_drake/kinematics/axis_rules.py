@@ -29,7 +29,7 @@ def nearest_face(anchor: PartObservation, point_W: np.ndarray) -> tuple[np.ndarr
     face still picks that face.
     """
     half = 0.5 * np.asarray(anchor.box.extents, float)
-    c_A = anchor.X_WP.inverse() @ np.asarray(point_W, float)
+    c_A = anchor.X_WB.inverse() @ np.asarray(point_W, float)
     scores = np.concatenate([c_A / half, -c_A / half])
     i = int(np.argmax(scores))
     n = _FACE_NORMALS[i]
@@ -37,12 +37,12 @@ def nearest_face(anchor: PartObservation, point_W: np.ndarray) -> tuple[np.ndarr
 
 
 def _primary_centre_A(anchor: PartObservation, primary: PartObservation) -> np.ndarray:
-    return anchor.X_WP.inverse() @ primary.X_WP.translation()
+    return anchor.X_WB.inverse() @ primary.X_WB.translation()
 
 
 def front_normal(primary: PartObservation, anchor: PartObservation, joint: JointType) -> ScrewAxis:
     """Prismatic pull: v = outward normal of the anchor face the primary sits on."""
-    n, _ = nearest_face(anchor, primary.X_WP.translation())
+    n, _ = nearest_face(anchor, primary.X_WB.translation())
     return ScrewAxis(joint=joint, u_A=n.copy(), p_A=_primary_centre_A(anchor, primary))
 
 
@@ -51,9 +51,9 @@ def far_edge_of_front(
 ) -> ScrewAxis:
     """Hinged door: u ∥ the front-face edge parallel to the handle; p on the far such edge."""
     half = 0.5 * np.asarray(anchor.box.extents, float)
-    n, offset = nearest_face(anchor, primary.X_WP.translation())
+    n, offset = nearest_face(anchor, primary.X_WB.translation())
     c = _primary_centre_A(anchor, primary)
-    long_A = anchor.X_WP.rotation().inverse() @ primary.long_axis_W
+    long_A = anchor.X_WB.rotation().inverse() @ primary.long_axis_W
     # The two in-face box axes; the edge direction is the one most parallel to the handle.
     in_face = [k for k in range(3) if abs(n[k]) < 0.5]
     k_edge = max(in_face, key=lambda k: abs(long_A[k]))
@@ -82,15 +82,15 @@ def shared_edge(
     """
     half = 0.5 * np.asarray(anchor.box.extents, float)
     if len(primary.points_W):
-        pts_A = transform_points(anchor.X_WP.inverse(), primary.points_W)
+        pts_A = transform_points(anchor.X_WB.inverse(), primary.points_W)
     else:
         pts_A = _primary_centre_A(anchor, primary)[None]
     c = pts_A.mean(axis=0)
-    n, _ = nearest_face(anchor, primary.X_WP.translation())
+    n, _ = nearest_face(anchor, primary.X_WB.translation())
     ext = np.asarray(primary.box.extents, float)
     lying_flat = ext[2] < 0.3 * max(ext[0], ext[1])
     on_top = n[2] > 0.5 and lying_flat and joint != JointType.PRISMATIC
-    robot_A = anchor.X_WP.inverse() @ (np.zeros(3) if robot_W is None else np.asarray(robot_W))
+    robot_A = anchor.X_WB.inverse() @ (np.zeros(3) if robot_W is None else np.asarray(robot_W))
     best = None
     for k in range(3):  # edge direction along axis k
         a, b = [j for j in range(3) if j != k]
@@ -115,7 +115,7 @@ def shared_edge(
 
 def own_axis(primary: PartObservation, anchor: PartObservation, joint: JointType) -> ScrewAxis:
     """Knob or faucet handle: u = normal of the mount face, through the primary's centre."""
-    n, _ = nearest_face(anchor, primary.X_WP.translation())
+    n, _ = nearest_face(anchor, primary.X_WB.translation())
     return ScrewAxis(joint=joint, u_A=n.copy(), p_A=_primary_centre_A(anchor, primary))
 
 

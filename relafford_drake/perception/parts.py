@@ -68,9 +68,9 @@ def observe_part(name: str, points_W: np.ndarray, min_points: int = 20) -> PartO
             f"part {name!r} not found in the image ({len(points_W)} points; need {min_points})"
         )
     box = gravity_aligned_box(points_W)
-    X_WP = RigidTransform(box.X_WB.rotation(), points_W.mean(axis=0))
+    X_WB = RigidTransform(box.X_WB.rotation(), points_W.mean(axis=0))
     return PartObservation(
-        name=name, X_WP=X_WP, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
+        name=name, X_WB=X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
     )
 
 
@@ -102,9 +102,9 @@ def observe_anchor(
         raise PerceptionError(
             f"anchor part {name!r} not found in the image ({len(points_W)} points)"
         )
-    box = anchor_frame_facing(gravity_aligned_box(points_W, floor_z), primary.X_WP.translation())
+    box = anchor_frame_facing(gravity_aligned_box(points_W, floor_z), primary.X_WB.translation())
     return PartObservation(
-        name=name, X_WP=box.X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
+        name=name, X_WB=box.X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
     )
 
 

@@ -42,8 +42,8 @@ def build_relational_graph(
     primary = observe_part(topology.primary, primary_pts)
     anchor = observe_anchor(topology.anchor, anchor_pts, primary)
     axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint)
-    n_A, _ = nearest_face(anchor, primary.X_WP.translation())
-    approach_W = anchor.X_WP.rotation() @ n_A
+    n_A, _ = nearest_face(anchor, primary.X_WB.translation())
+    approach_W = anchor.X_WB.rotation() @ n_A
     return RelationalGraph(
         topology=topology,
         primary=primary,

@@ -8,13 +8,13 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from relafford_drake.config import TrajectoryConfig
-from relafford_drake.graph import JointType, ReplannerState
+from relafford_drake.graph import JointType, ManifoldProgress
 from relafford_drake.kinematics.manifolds import manifold_pose, plan_coordinate, plan_duration
 from relafford_drake.planning.replanning import path_posture
 
 
 class ManifoldTrajectorySource(LeafSystem):
-    """Min-jerk traversal of the plan's [0, q_goal]; ``progress`` = (q commanded, fraction).
+    """Min-jerk traversal of the plan's [0, q_goal], and how far along it is (``progress``).
 
     .. pydrake_system::
 
@@ -38,21 +38,20 @@ class ManifoldTrajectorySource(LeafSystem):
             JointType.PRISMATIC: config.prismatic_rate,
         }
         self._min_duration = config.min_duration
-        self._plan = self.DeclareAbstractInputPort(
-            "manifold_plan", AbstractValue.Make(ReplannerState())
-        )
+        self._plan = self.DeclareAbstractInputPort("manifold_plan", AbstractValue.Make(None))
         self.DeclareAbstractOutputPort(
             "X_WE_desired", lambda: AbstractValue.Make(RigidTransform()), self._calc_pose
         )
-        # (total joint coordinate commanded, fraction of the current plan's traversal done)
-        self.DeclareVectorOutputPort("progress", 2, self._calc_progress)
+        self.DeclareAbstractOutputPort(
+            "progress", lambda: AbstractValue.Make(ManifoldProgress()), self._calc_progress
+        )
         self.DeclareVectorOutputPort("q_nominal", len(self._q_rest), self._calc_q_nominal)
 
     def duration(self, plan) -> float:
         return plan_duration(plan.q_goal, self._rates[plan.axis.joint], self._min_duration)
 
     def _q(self, context):
-        plan = self._plan.Eval(context).plan
+        plan = self._plan.Eval(context)
         if plan is None:
             return None, 0.0, 0.0
         T = self.duration(plan)
@@ -67,9 +66,10 @@ class ManifoldTrajectorySource(LeafSystem):
             return
         output.set_value(manifold_pose(plan.X_WA, plan.axis, plan.X_WE0, q))
 
-    def _calc_progress(self, context, output: BasicVector) -> None:
+    def _calc_progress(self, context, output) -> None:
         plan, q, fraction = self._q(context)
-        output.SetFromVector([q + (plan.q_offset if plan else 0.0), fraction])
+        offset = plan.q_offset if plan else 0.0
+        output.set_value(ManifoldProgress(q_commanded=q + offset, fraction=fraction))
 
     def _calc_q_nominal(self, context, output: BasicVector) -> None:
         plan, q, _ = self._q(context)

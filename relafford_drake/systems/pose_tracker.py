@@ -111,7 +111,7 @@ class PoseTracker(LeafSystem):
         X_WE: RigidTransform = self._X_WE.Eval(context)
 
         # Anchor: motion of its template since the first frame.
-        T_A_prev = prev.poses.X_WA @ graph.anchor.X_WP.inverse() if prev.poses else RigidTransform()
+        T_A_prev = prev.poses.X_WA @ graph.X_WA.inverse() if prev.poses else RigidTransform()
         anchor_visible, rmse = False, float("inf")
         T_A = T_A_prev
         pts = ()
@@ -123,21 +123,19 @@ class PoseTracker(LeafSystem):
             reg = anchor_tracker.register(pts, T_A_prev)
             if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
                 T_A, rmse, anchor_visible = reg.T, reg.rmse, True
-        X_WA = T_A @ graph.anchor.X_WP
+        X_WA = T_A @ graph.X_WA
 
         # Primary: rigidly in the hand while held, else registered to its template.
         X_EP = prev.X_EP
         primary_visible = False
         if held:
             if X_EP is None:
-                X_WP_last = prev.poses.X_WP if prev.poses else graph.primary.X_WP
+                X_WP_last = prev.poses.X_WP if prev.poses else graph.X_WP
                 X_EP = X_WE.inverse() @ X_WP_last
             X_WP = X_WE @ X_EP
         else:
             X_EP = None
-            T_P_prev = (
-                prev.poses.X_WP @ graph.primary.X_WP.inverse() if prev.poses else RigidTransform()
-            )
+            T_P_prev = prev.poses.X_WP @ graph.X_WP.inverse() if prev.poses else RigidTransform()
             T_P = T_P_prev
             pts_p = part_points(
                 self._segmenter, graph.topology.primary, None, depth, label, self._K, X_WC
@@ -146,7 +144,7 @@ class PoseTracker(LeafSystem):
                 reg = primary_tracker.register(pts_p, T_P_prev)
                 if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
                     T_P, primary_visible = reg.T, True
-            X_WP = T_P @ graph.primary.X_WP
+            X_WP = T_P @ graph.X_WP
 
         if anchor_visible or not self._track_anchor:
             lost_since = None

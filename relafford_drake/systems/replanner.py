@@ -13,6 +13,7 @@ from pydrake.systems.framework import LeafSystem
 from relafford_drake.config import ReplannerConfig
 from relafford_drake.graph import (
     JointType,
+    ManifoldProgress,
     PerceptionState,
     Phase,
     ReplannerState,
@@ -49,6 +50,7 @@ class Replanner(LeafSystem):
         - robot_state
         output_ports:
         - manifold_plan
+        - replanner_status
     """
 
     def __init__(
@@ -86,12 +88,26 @@ class Replanner(LeafSystem):
         self._status = self.DeclareAbstractInputPort(
             "sequencer_status", AbstractValue.Make(SequencerStatus())
         )
-        self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
+        self._progress = self.DeclareAbstractInputPort(
+            "manifold_progress", AbstractValue.Make(ManifoldProgress())
+        )
         self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * self._n)
         self._state = self.DeclareAbstractState(AbstractValue.Make(ReplannerState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
-        self.DeclareStateOutputPort("manifold_plan", self._state)
+        state_only = {self.abstract_state_ticket(self._state)}
+        # The current ManifoldPlan, or None before execution.
+        self.DeclareAbstractOutputPort(
+            "manifold_plan",
+            lambda: AbstractValue.Make(None),
+            lambda context, out: out.set_value(self._current(context).plan),
+            prerequisites_of_calc=state_only,
+        )
+        # Counters, the pipeline's estimate of the achieved coordinate, and a failure.
+        self.DeclareStateOutputPort("replanner_status", self._state)
+
+    def _current(self, context) -> ReplannerState:
+        return context.get_abstract_state(self._state).get_value()
 
     def _update(self, context, state) -> None:
         status: SequencerStatus = self._status.Eval(context)
@@ -100,7 +116,7 @@ class Replanner(LeafSystem):
             return
         graph = self._perception.Eval(context).graph
         tracked: TrackerState = self._tracked.Eval(context)
-        X_WA = tracked.poses.X_WA if tracked.poses else graph.anchor.X_WP
+        X_WA = tracked.poses.X_WA if tracked.poses else graph.X_WA
         X_WE = self._X_WE.Eval(context)
         q_target = graph.topology.q_target
         t = context.get_time()
@@ -116,9 +132,9 @@ class Replanner(LeafSystem):
                 plan = replan(current.plan, X_WA, X_WE, q_target, t)
             new = replace(current, plan=plan, replans=current.replans + 1, stalled_since=None)
         else:
-            q_commanded, fraction = self._progress.Eval(context)
-            new = self._check_stall(current, q_commanded, X_WE, t)
-            if new.plan is current.plan and new.failure is None and fraction >= 1.0:
+            progress: ManifoldProgress = self._progress.Eval(context)
+            new = self._check_stall(current, progress.q_commanded, X_WE, t)
+            if new.plan is current.plan and new.failure is None and progress.done:
                 new = self._complete(new, X_WA, X_WE, q_target, t)
         if new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)

@@ -24,6 +24,7 @@ from pydrake.systems.framework import BasicVector, InputPortIndex, LeafSystem
 from relafford_drake.config import SequencerConfig
 from relafford_drake.errors import UnreachablePoseError
 from relafford_drake.graph import (
+    ManifoldProgress,
     PerceptionState,
     Phase,
     RelationalGraph,
@@ -111,7 +112,7 @@ class Inputs:
     q: np.ndarray
     vacuum: bool
     planner: ReplannerState
-    progress: np.ndarray
+    progress: ManifoldProgress
 
 
 @dataclass(frozen=True)
@@ -136,7 +137,7 @@ class Sequencer(LeafSystem):
         - tracked_poses
         - robot_state
         - vacuum
-        - manifold_plan
+        - replanner_status
         - manifold_progress
         output_ports:
         - q_desired
@@ -170,10 +171,12 @@ class Sequencer(LeafSystem):
         )
         self._robot_state = self.DeclareVectorInputPort("robot_state", 2 * self._n)
         self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
-        self._plan = self.DeclareAbstractInputPort(
-            "manifold_plan", AbstractValue.Make(ReplannerState())
+        self._planner = self.DeclareAbstractInputPort(
+            "replanner_status", AbstractValue.Make(ReplannerState())
         )
-        self._progress = self.DeclareVectorInputPort("manifold_progress", 2)
+        self._progress = self.DeclareAbstractInputPort(
+            "manifold_progress", AbstractValue.Make(ManifoldProgress())
+        )
         self._memory = self.DeclareAbstractState(AbstractValue.Make(SequencerMemory()))
         # The first phase starts at initialization, holding the measured joints.
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
@@ -320,7 +323,7 @@ class Sequencer(LeafSystem):
             tracked=self._tracked.Eval(context),
             q=self._robot_state.Eval(context)[: self._n].copy(),
             vacuum=bool(self._vacuum.Eval(context)[0] > 0.5),
-            planner=self._plan.Eval(context),
+            planner=self._planner.Eval(context),
             progress=self._progress.Eval(context),
         )
 
@@ -369,11 +372,11 @@ class Sequencer(LeafSystem):
     def _reach(self, i: Inputs, m: SequencerMemory) -> ReachData:
         """Plan the reach to the perceived grasp (corrected by the tracked part's motion)."""
         graph: RelationalGraph = i.perception.graph
-        X_WP, X_WG = graph.primary.X_WP, graph.X_WG
+        X_WP, X_WG = graph.X_WP, graph.X_WG
         if isinstance(m.data, ReachData):
             X_WP = self._live_primary(i, graph)
             X_WG = X_WP @ m.data.plan.X_PG
-        X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.anchor.X_WP
+        X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.X_WA
         with self._latency.time("grasp_planning"):
             plan = plan_reach(
                 self._robot,
@@ -390,7 +393,7 @@ class Sequencer(LeafSystem):
 
     @staticmethod
     def _live_primary(i: Inputs, graph: RelationalGraph) -> RigidTransform:
-        return i.tracked.poses.X_WP if i.tracked.poses else graph.primary.X_WP
+        return i.tracked.poses.X_WP if i.tracked.poses else graph.X_WP
 
     def _part_moved(self, i: Inputs, m: SequencerMemory) -> bool:
         """In the approach, whether the live grasp is further than ``regrasp_distance`` from
@@ -400,8 +403,8 @@ class Sequencer(LeafSystem):
             return False
         X_WG_live = self._live_primary(i, i.perception.graph) @ plan.X_PG
         self._robot.SetPositions(self._robot_context, plan.q_grasp)
-        X_WG_planned = self._frame.CalcPoseInWorld(self._robot_context)
-        d = np.linalg.norm(X_WG_live.translation() - X_WG_planned.translation())
+        X_WE_grasp = self._frame.CalcPoseInWorld(self._robot_context)
+        d = np.linalg.norm(X_WG_live.translation() - X_WE_grasp.translation())
         return bool(d > self._config.regrasp_distance)
 
     def _execute(self, i: Inputs, m: SequencerMemory) -> SequencerMemory:
@@ -409,7 +412,7 @@ class Sequencer(LeafSystem):
         if i.planner.plan is None:
             return self._command(m, m.data.q_grasp, suction=True)
         t_done = None
-        if i.progress[1] >= 1.0:
+        if i.progress.done:
             t_done = m.data.t_done if m.data.t_done is not None else i.t
         return replace(
             m,
