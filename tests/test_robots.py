@@ -14,6 +14,7 @@ from relafford_drake.scenes.robots import (
     PANDA,
     RM75,
     effort_limits_in_file,
+    make_robot_plant,
     robot_spec,
     robot_spec_from_file,
 )
@@ -87,3 +88,15 @@ def test_rm75_station_holds_home():
     sim.AdvanceTo(1.0)
     state = st.GetOutputPort("robot.state_estimated").Eval(st.GetMyContextFromRoot(root))
     assert np.allclose(state[:7], q, atol=0.01)
+
+
+def test_rm75_does_not_need_pybullet_data(monkeypatch):
+    """Only the Panda's model comes from pybullet_data; the RM75 is the project's own."""
+    import relafford_drake.scenes.robots as robots
+
+    def missing():
+        raise AssertionError("pybullet_data was looked up for the RM75")
+
+    monkeypatch.setattr(robots, "_pybullet_franka_dir", missing)
+    plant, handles = make_robot_plant(RM75)
+    assert plant.num_positions() == 7 and handles.spec.name == "rm75"

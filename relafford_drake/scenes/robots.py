@@ -194,12 +194,15 @@ def effort_limits_in_file(path: Path) -> dict[str, float]:
     return out
 
 
-def register_robot_packages(parser: Parser) -> None:
-    """Make ``package://relafford_drake``, ``package://franka_panda`` and the Panda URDF's
-    ``package://meshes`` resolvable."""
+def register_robot_packages(parser: Parser, spec: RobotSpec | None = None) -> None:
+    """Make ``package://relafford_drake`` resolvable and, for a model from the Panda's
+    package (or when ``spec`` is None), ``package://franka_panda`` and the Panda URDF's
+    ``package://meshes``. Only the Panda needs ``pybullet_data``."""
     pm = parser.package_map()
     if not pm.Contains("relafford_drake"):
         pm.Add("relafford_drake", str(Path(__file__).resolve().parents[1]))
+    if spec is not None and not spec.url.startswith("package://franka_panda/"):
+        return
     franka = _pybullet_franka_dir()
     if not pm.Contains("franka_panda"):
         pm.Add("franka_panda", str(franka))
@@ -246,7 +249,7 @@ def add_robot(
     actuate: bool = True,
 ) -> RobotHandles:
     """Add the arm, its suction cup and (when ``actuate``) PD-controlled actuators to ``plant``."""
-    register_robot_packages(parser)
+    register_robot_packages(parser, spec)
     if "://" in spec.url:
         (instance,) = parser.AddModels(url=spec.url)
     else:
