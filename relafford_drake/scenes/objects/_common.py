@@ -244,3 +244,107 @@ def hinged_door_object(
         X_LG=X_LG,
         params=params,
     )
+
+
+def drawer_object(
+    category: str,
+    model_name: str,
+    body: Link,
+    anchor: str,
+    drawer: Link,
+    handle: Link,
+    X_LG: RigidTransform,
+    origin: np.ndarray,
+    upper: float,
+    damping: float,
+    X_WO: RigidTransform,
+    footprint: tuple[float, float],
+    params: dict,
+):
+    """A body (part name ``anchor``) with a drawer sliding out along +x from ``origin`` over
+    [0, ``upper``] and a bar handle welded to it: the cabinet drawer and the side table."""
+    from relafford_drake.graph import JointType
+    from relafford_drake.scenes.objects.base import GeneratedObject, JointGroundTruth
+    from relafford_drake.scenes.sdf import Joint, model_text
+
+    joints = [
+        Joint("drawer_slide", "prismatic", body.name, "drawer", (1, 0, 0), 0.0, upper, damping),
+        Joint("handle_weld", "fixed", "drawer", "handle"),
+    ]
+    return GeneratedObject(
+        category=category,
+        model_name=model_name,
+        sdf=model_text(model_name, [body, drawer, handle], joints),
+        root_link=body.name,
+        parts={anchor: (body.name,), "drawer": ("drawer",), "drawer handle": ("handle",)},
+        primary="drawer handle",
+        anchor=anchor,
+        joint=JointGroundTruth(
+            "drawer_slide",
+            JointType.PRISMATIC,
+            np.array([1.0, 0, 0]),
+            origin.copy(),
+            0.0,
+            upper,
+            damping,
+        ),
+        X_WO=X_WO,
+        footprint=footprint,
+        grasp_link="handle",
+        X_LG=X_LG,
+        params=params,
+    )
+
+
+def lid_object(
+    category: str,
+    body: Link,
+    anchor: str,
+    lid: Link,
+    primary: str,
+    joint_name: str,
+    hinge: np.ndarray,
+    upper: float,
+    damping: float,
+    X_WO: RigidTransform,
+    footprint: tuple[float, float],
+    X_LG: RigidTransform,
+    params: dict,
+    extra_links: tuple = (),
+    extra_joints: tuple = (),
+    extra_parts: dict | None = None,
+):
+    """A body (part ``anchor``) with a lid or screen (part ``primary``) hinged along −y at
+    ``hinge`` on its back edge, opening upwards over [0, ``upper``], grasped on its top face:
+    the box, the laptop and the toilet (whose seat is an extra link)."""
+    from relafford_drake.graph import JointType
+    from relafford_drake.scenes.objects.base import GeneratedObject, JointGroundTruth
+    from relafford_drake.scenes.sdf import Joint, model_text
+
+    joints = [
+        *extra_joints,
+        Joint(joint_name, "revolute", body.name, lid.name, (0, -1, 0), 0.0, upper, damping),
+    ]
+    return GeneratedObject(
+        category=category,
+        model_name=category,
+        sdf=model_text(category, [body, *extra_links, lid], joints),
+        root_link=body.name,
+        parts={anchor: (body.name,), **(extra_parts or {}), primary: (lid.name,)},
+        primary=primary,
+        anchor=anchor,
+        joint=JointGroundTruth(
+            joint_name,
+            JointType.REVOLUTE,
+            np.array([0.0, -1.0, 0.0]),
+            hinge.copy(),
+            0.0,
+            upper,
+            damping,
+        ),
+        X_WO=X_WO,
+        footprint=footprint,
+        grasp_link=lid.name,
+        X_LG=X_LG,
+        params=params,
+    )

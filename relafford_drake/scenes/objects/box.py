@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
-from relafford_drake.scenes.objects._common import GAP, METALS, WOODS, pick, top_face_grasp
+from relafford_drake.scenes.objects._common import (
+    GAP,
+    METALS,
+    WOODS,
+    lid_object,
+    pick,
+    top_face_grasp,
+)
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
+from relafford_drake.scenes.sdf import Link, Shape, feet
 
 COUNTER_HEIGHT = 0.15
 _COLOURS = WOODS + [(0.75, 0.15, 0.12, 1), (0.2, 0.35, 0.6, 1)]
@@ -71,28 +76,18 @@ def make_box(rng: np.random.Generator) -> GeneratedObject:
         com=(D / 2, 0, 0),
         shapes=[Shape("panel", "box", (D, W, tl), (D / 2, 0, 0), rgba=rgba), *knuckles],
     )
-    upper = 2.0
-    joints = [Joint("lid_hinge", "revolute", "body", "lid", (0, -1, 0), 0.0, upper, damping)]
-    return GeneratedObject(
-        category="box",
-        model_name="box",
-        sdf=model_text("box", [body, lid], joints),
-        root_link="body",
-        parts={"box body": ("body",), "lid": ("lid",)},
-        primary="lid",
-        anchor="box body",
-        joint=JointGroundTruth(
-            "lid_hinge",
-            JointType.REVOLUTE,
-            np.array([0.0, -1.0, 0.0]),
-            hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return lid_object(
+        "box",
+        body,
+        "box body",
+        lid,
+        "lid",
+        "lid_hinge",
+        hinge,
+        upper=2.0,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT),
         footprint=(D, W),
-        grasp_link="lid",
         X_LG=top_face_grasp([D / 2, 0.0, tl / 2], long_axis="y"),
-        params={"width": W, "depth": D, "height": H, "q_open": upper},
+        params={"width": W, "depth": D, "height": H, "q_open": 2.0},
     )

@@ -10,23 +10,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
 from relafford_drake.scenes.objects._common import (
     GAP,
     METALS,
     WOODS,
     bar_handle,
+    drawer_object,
     hinged_door_object,
     pick,
     shell,
 )
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Link, Shape, model_text
+from relafford_drake.scenes.sdf import Link, Shape
 
 
 @register("cabinet")
@@ -142,30 +141,18 @@ def make_cabinet_drawer(rng: np.random.Generator) -> GeneratedObject:
     )
     upper = 0.85 * dd
     q_open = float(rng.uniform(0.1, 0.6) * upper)
-    joints = [
-        Joint("drawer_slide", "prismatic", "body", "drawer", (1, 0, 0), 0.0, upper, damping),
-        Joint("handle_weld", "fixed", "drawer", "handle"),
-    ]
-    return GeneratedObject(
-        category="cabinet",
-        model_name="cabinet",
-        sdf=model_text("cabinet", [body, drawer, handle], joints),
-        root_link="body",
-        parts={"cabinet body": ("body",), "drawer": ("drawer",), "drawer handle": ("handle",)},
-        primary="drawer handle",
-        anchor="cabinet body",
-        joint=JointGroundTruth(
-            "drawer_slide",
-            JointType.PRISMATIC,
-            np.array([1.0, 0, 0]),
-            origin.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return drawer_object(
+        "cabinet",
+        "cabinet",
+        body,
+        "cabinet body",
+        drawer,
+        handle,
+        X_LG,
+        origin,
+        upper,
+        damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.5, 0.6)),
         footprint=(D, W),
-        grasp_link="handle",
-        X_LG=X_LG,
         params={"width": W, "depth": D, "height": H, "drawer_height": hd, "q_open": q_open},
     )

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
-from relafford_drake.scenes.objects._common import GAP, PLASTICS, pick, top_face_grasp
+from relafford_drake.scenes.objects._common import (
+    GAP,
+    PLASTICS,
+    lid_object,
+    pick,
+    top_face_grasp,
+)
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
+from relafford_drake.scenes.sdf import Link, Shape, feet
 
 # Laptops sit on a desk riser so the Panda's suction tool meets the closed lid from above.
 COUNTER_HEIGHT = 0.15
@@ -73,28 +77,18 @@ def make_laptop(rng: np.random.Generator) -> GeneratedObject:
             ),
         ],
     )
-    upper = 2.35
-    joints = [Joint("screen_hinge", "revolute", "base", "screen", (0, -1, 0), 0.0, upper, damping)]
-    return GeneratedObject(
-        category="laptop",
-        model_name="laptop",
-        sdf=model_text("laptop", [base, screen], joints),
-        root_link="base",
-        parts={"base": ("base",), "screen": ("screen",)},
-        primary="screen",
-        anchor="base",
-        joint=JointGroundTruth(
-            "screen_hinge",
-            JointType.REVOLUTE,
-            np.array([0.0, -1.0, 0.0]),
-            hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return lid_object(
+        "laptop",
+        base,
+        "base",
+        screen,
+        "screen",
+        "screen_hinge",
+        hinge,
+        upper=2.35,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT),
         footprint=(D, W),
-        grasp_link="screen",
         X_LG=top_face_grasp([Ds / 2, 0.0, hs / 2], long_axis="y"),
-        params={"width": W, "depth": D, "q_open": upper},
+        params={"width": W, "depth": D, "q_open": 2.35},
     )

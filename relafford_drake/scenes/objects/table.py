@@ -4,15 +4,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
-from relafford_drake.scenes.objects._common import GAP, METALS, WOODS, bar_handle, pick
+from relafford_drake.scenes.objects._common import (
+    GAP,
+    METALS,
+    WOODS,
+    bar_handle,
+    drawer_object,
+    pick,
+)
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
+from relafford_drake.scenes.sdf import Link, Shape, feet
 
 
 @register("table")
@@ -139,31 +144,20 @@ def make_table(rng: np.random.Generator) -> GeneratedObject:
         mass=0.05,
     )
     upper = 0.8 * dd
-    joints = [
-        Joint("drawer_slide", "prismatic", "top", "drawer", (1, 0, 0), 0.0, upper, damping),
-        Joint("handle_weld", "fixed", "drawer", "handle"),
-    ]
-    return GeneratedObject(
-        category="table",
-        model_name="side_table",
-        sdf=model_text("side_table", [top, drawer, handle], joints),
-        root_link="top",
-        parts={"table top": ("top",), "drawer": ("drawer",), "drawer handle": ("handle",)},
-        primary="drawer handle",
-        anchor="table top",
-        joint=JointGroundTruth(
-            "drawer_slide",
-            JointType.PRISMATIC,
-            np.array([1.0, 0, 0]),
-            origin.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
-        X_WO=place_facing_robot(rng, depth=D, distance=(0.5, 0.58)),
+    X_WO = place_facing_robot(rng, depth=D, distance=(0.5, 0.58))
+    return drawer_object(
+        "table",
+        "side_table",
+        top,
+        "table top",
+        drawer,
+        handle,
+        X_LG,
+        origin,
+        upper,
+        damping,
+        X_WO=X_WO,
         footprint=(D, W),
-        grasp_link="handle",
-        X_LG=X_LG,
         params={
             "width": W,
             "depth": D,

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from relafford_drake.graph import JointType
-from relafford_drake.scenes.objects._common import GAP, METALS, pick, top_face_grasp
+from relafford_drake.scenes.objects._common import (
+    GAP,
+    METALS,
+    lid_object,
+    pick,
+    top_face_grasp,
+)
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
-    JointGroundTruth,
     place_facing_robot,
     register,
 )
-from relafford_drake.scenes.sdf import Joint, Link, Shape, feet, model_text
+from relafford_drake.scenes.sdf import Joint, Link, Shape, feet
 
 _CERAMIC = [(0.96, 0.96, 0.95, 1), (0.9, 0.9, 0.88, 1), (0.2, 0.2, 0.22, 1)]
 _SEAT = [(0.97, 0.97, 0.97, 1), (0.85, 0.8, 0.7, 1), (0.15, 0.15, 0.15, 1)]
@@ -154,30 +158,21 @@ def make_toilet(rng: np.random.Generator) -> GeneratedObject:
         ],
     )
     upper = 1.83
-    joints = [
-        Joint("seat_hinge", "revolute", "body", "seat", (0, -1, 0), 0.0, 1.83, 0.1),
-        Joint("lid_hinge", "revolute", "body", "lid", (0, -1, 0), 0.0, upper, damping),
-    ]
-    return GeneratedObject(
-        category="toilet",
-        model_name="toilet",
-        sdf=model_text("toilet", [body, seat, lid], joints),
-        root_link="body",
-        parts={"toilet body": ("body",), "seat": ("seat",), "seat lid": ("lid",)},
-        primary="seat lid",
-        anchor="toilet body",
-        joint=JointGroundTruth(
-            "lid_hinge",
-            JointType.REVOLUTE,
-            np.array([0.0, -1.0, 0.0]),
-            lid_hinge.copy(),
-            0.0,
-            upper,
-            damping,
-        ),
+    return lid_object(
+        "toilet",
+        body,
+        "toilet body",
+        lid,
+        "seat lid",
+        "lid_hinge",
+        lid_hinge,
+        upper=upper,
+        damping=damping,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.40, 0.46)),
         footprint=(D, W),
-        grasp_link="lid",
         X_LG=top_face_grasp([lid_d / 2, 0.0, tl / 2], long_axis="x"),
         params={"width": W, "depth": D, "seat_height": Hs, "q_open": upper},
+        extra_links=(seat,),
+        extra_joints=(Joint("seat_hinge", "revolute", "body", "seat", (0, -1, 0), 0.0, 1.83, 0.1),),
+        extra_parts={"seat": ("seat",)},
     )
