@@ -38,6 +38,34 @@ class InitialTruth:
     q: float
 
 
+class HeldMotion:
+    """The true joint coordinate when execution (the part held by the sealed cup) begins and
+    ends, observed by the simulator's monitor: a joint that moved by itself (gravity, a
+    knock) before or without a grasp is no success of the robot."""
+
+    def __init__(self, station):
+        self._gt = station.ground_truth
+        self.q_start: float | None = None
+        self.q_end: float | None = None
+
+    def observe(self, phase, root_context) -> None:
+        if self._gt is None:
+            return
+        from relafford_drake.graph import Phase
+
+        if phase == Phase.EXECUTE and self.q_start is None:
+            self.q_start = self._gt.joint_position(root_context)
+        elif phase != Phase.EXECUTE and self.q_start is not None and self.q_end is None:
+            self.q_end = self._gt.joint_position(root_context)
+
+    def delta(self, root_context) -> float | None:
+        """Joint change while held; None when execution never began."""
+        if self.q_start is None:
+            return None
+        end = self.q_end if self.q_end is not None else self._gt.joint_position(root_context)
+        return end - self.q_start
+
+
 def capture_initial_truth(station, root_context) -> InitialTruth | None:
     gt = station.ground_truth
     if gt is None:
@@ -67,10 +95,16 @@ def axis_errors(
     return angle, float(100.0 * d)
 
 
-def judge(delta: float, topology: Topology) -> tuple[bool, bool]:
-    """(success: moved ≥ 0.1 in the asked direction, reached: within 5° / 5 cm of target)."""
+def judge(delta: float, topology: Topology, held_delta: float | None = None) -> tuple[bool, bool]:
+    """(success, reached). Success: the joint moved ≥ 0.1 in the asked direction over the
+    episode and, when ``held_delta`` is given (simulation), also while the robot held the part
+    (sealed, in execution). Reached: it ended within 5° / 5 cm of the target."""
+
+    def moved(d):
+        return bool(d >= SUCCESS_THRESHOLD) if want_open else bool(d <= -SUCCESS_THRESHOLD)
+
     want_open = topology.direction == Direction.OPEN
-    success = bool(delta >= SUCCESS_THRESHOLD) if want_open else bool(delta <= -SUCCESS_THRESHOLD)
+    success = moved(delta) and (held_delta is None or moved(held_delta))
     tol = PRISMATIC_TOLERANCE if topology.joint == JointType.PRISMATIC else REVOLUTE_TOLERANCE
     return success, bool(abs(delta - topology.q_target) <= tol)
 
@@ -81,6 +115,7 @@ def measure(
     initial: InitialTruth | None,
     timed_out: bool,
     wall_time_s: float,
+    held: HeldMotion | None = None,
 ) -> EpisodeResult:
     """The EpisodeResult of ``episode`` (an EpisodeDiagram) at the end of its simulation."""
     scenario = episode.scenario
@@ -91,6 +126,8 @@ def measure(
     gt = episode.station.ground_truth
     if gt is not None:
         delta = gt.joint_position(root_context) - initial.q
+        held_delta = held.delta(root_context) if held is not None else None
+        held_delta = 0.0 if held is not None and held_delta is None else held_delta
         angle, dist = axis_errors(graph, gt.object.joint, initial.X_WO)
         displacement = float(
             np.linalg.norm(gt.root_pose(root_context).translation() - initial.X_WO.translation())
@@ -98,15 +135,24 @@ def measure(
         category = gt.object.category
     else:
         delta = planner.q_achieved or 0.0
+        held_delta = None
         angle = dist = None
         displacement = None
         category = topology.category
-    success, reached = judge(delta, topology)
+    success, reached = judge(delta, topology, held_delta)
     failure = status.failure
     if timed_out and failure is None:
         failure = f"timeout: still in phase '{status.phase.value}' after {scenario.max_sim_time} s"
     if failure is None and not success:
-        failure = f"joint moved {delta:+.3f}, short of the {SUCCESS_THRESHOLD} success threshold"
+        if held_delta is not None and abs(held_delta) < abs(delta):
+            failure = (
+                f"joint moved {delta:+.3f} but {held_delta:+.3f} while held, short of the "
+                f"{SUCCESS_THRESHOLD} success threshold"
+            )
+        else:
+            failure = (
+                f"joint moved {delta:+.3f}, short of the {SUCCESS_THRESHOLD} success threshold"
+            )
     latency = episode.latency
     return EpisodeResult(
         instruction=scenario.instruction,
@@ -117,6 +163,7 @@ def measure(
         reached_target=reached,
         joint_type=topology.joint.value,
         joint_delta=round(float(delta), 4),
+        joint_delta_held=None if held_delta is None else round(float(held_delta), 4),
         q_target=round(float(topology.q_target), 4),
         topology={
             k: v

@@ -241,6 +241,8 @@ class EpisodeResult:
 
     # Replans because the hand stalled behind its command.
     stall_replans: int = 0
+    # The joint change while the robot held the part (sealed, in execution); ground truth.
+    joint_delta_held: float | None = None
     # False on a hardware station: joint_delta is then the pipeline's own estimate.
     ground_truth: bool = True
 

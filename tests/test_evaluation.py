@@ -1,0 +1,89 @@
+"""Evaluation against ground truth: the success rule, held motion and axis errors."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from relafford_drake.evaluation import HeldMotion, axis_errors, judge
+from relafford_drake.graph import (
+    Action,
+    AxisRule,
+    Direction,
+    JointType,
+    OrientedBox,
+    PartObservation,
+    Phase,
+    RelationalGraph,
+    ScrewAxis,
+    Topology,
+)
+from relafford_drake.scenes.objects.base import JointGroundTruth
+
+
+def _topology(direction=Direction.OPEN, q_target=1.0, joint=JointType.REVOLUTE):
+    return Topology(
+        "microwave",
+        "door handle",
+        "microwave body",
+        Action.ROTATE,
+        joint,
+        AxisRule.FAR_EDGE_OF_FRONT,
+        direction,
+        q_target,
+    )
+
+
+def test_success_needs_the_motion_while_held():
+    t = _topology()
+    assert judge(0.5, t) == (True, False)
+    assert judge(1.02, t, held_delta=1.0) == (True, True)
+    # The door swung open by itself (gravity) or was nudged without a seal: no success.
+    assert judge(0.5, t, held_delta=0.02) == (False, False)
+    assert judge(0.5, t, held_delta=0.0)[0] is False
+    # Closing asks for the negative sense.
+    c = _topology(Direction.CLOSE, q_target=-1.0)
+    assert judge(-0.5, c, held_delta=-0.5)[0] and not judge(0.5, c, held_delta=0.5)[0]
+    assert judge(0.04, _topology(joint=JointType.PRISMATIC, q_target=0.05))[1]
+
+
+def test_held_motion_records_the_joint_across_execution():
+    q = {"value": 0.0}
+    gt = SimpleNamespace(joint_position=lambda context: q["value"])
+    held = HeldMotion(SimpleNamespace(ground_truth=gt))
+    for phase, value in [
+        (Phase.REACH, 0.3),  # moved by itself before the grasp: not counted
+        (Phase.EXECUTE, 0.3),
+        (Phase.EXECUTE, 0.9),
+        (Phase.RELEASE, 1.0),
+        (Phase.DONE, 1.4),  # swung on after release: not counted
+    ]:
+        q["value"] = value
+        held.observe(phase, None)
+    assert held.delta(None) == pytest.approx(0.7)
+    never = HeldMotion(SimpleNamespace(ground_truth=gt))
+    never.observe(Phase.GRASP, None)
+    assert never.delta(None) is None
+
+
+def test_axis_errors_angle_and_line_distance():
+    joint = JointGroundTruth(
+        "hinge", JointType.REVOLUTE, np.array([0, 0, 1.0]), np.array([0.2, 0.25, 0.0]), 0, 2, 0
+    )
+    X_WO = RigidTransform(RotationMatrix.MakeZRotation(np.pi), [0.9, 0.0, 0.4])
+    box = OrientedBox(RigidTransform(), np.ones(3))
+    X_WA = RigidTransform([0.9, 0.0, 0.4])
+    anchor = PartObservation("a", X_WA, box, np.zeros((0, 3)))
+    primary = PartObservation("p", RigidTransform([0.6, 0.1, 0.5]), box, np.zeros((0, 3)))
+    # The true hinge in W is at (0.7, -0.25); estimate it 2 cm off and tilted 3°.
+    tilt = RotationMatrix.MakeXRotation(np.radians(3.0))
+    u_A = tilt.matrix() @ np.array([0, 0, 1.0])
+    p_A = np.array([-0.2 + 0.02, -0.25, 0.1])
+    graph = RelationalGraph(
+        _topology(), primary, anchor, ScrewAxis(JointType.REVOLUTE, u_A, p_A), RigidTransform()
+    )
+    angle, dist = axis_errors(graph, joint, X_WO)
+    assert angle == pytest.approx(3.0, abs=1e-6)
+    assert dist == pytest.approx(2.0, abs=0.1)
+    assert axis_errors(None, joint, X_WO) == (None, None)
