@@ -123,3 +123,19 @@ def test_front_normal_reads_the_face_a_handle_is_in_front_of_in_half_extents():
     # Pulling by +q moves the handle towards the robot by q.
     c = primary.X_WB.translation()
     assert np.allclose(moved_by(anchor, axis, 0.1, c) - c, 0.1 * u_W, atol=1e-9)
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_a_sliding_sash_slides_back_across_its_frame(side):
+    """A frame 80 cm wide facing the robot (−x), a sash covering its ``side`` half in front:
+    opening slides the sash towards −side along y, whatever the rotation test would say."""
+    frame = box_points((0.06, 0.8, 0.35), RigidTransform([0.7, 0.0, 0.4]), 4000, faces=(1, 4))
+    sash = box_points(
+        (0.01, 0.38, 0.3), RigidTransform([0.66, side * 0.19, 0.4]), 1500, faces=(1, 4), seed=1
+    )
+    primary = observe_part("sliding window", sash)
+    anchor = observe_anchor("window frame", frame, primary, floor_z=0.225)
+    u_W, _ = in_world(
+        anchor, estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.PRISMATIC)
+    )
+    assert u_W @ np.array([0.0, -side, 0.0]) > 1.0 - 1e-9

@@ -80,6 +80,8 @@ def shared_edge(
     all four top edges; objects face the robot and lids hinge at the back, so the hinge is the top
     edge farthest from the robot (``robot_W``, the world origin by default: the robot's base).
     """
+    if joint == JointType.PRISMATIC:
+        return slide_across(primary, anchor, joint)
     half = 0.5 * np.asarray(anchor.box.extents, float)
     if len(primary.points_W):
         pts_A = transform_points(anchor.X_WB.inverse(), primary.points_W)
@@ -111,6 +113,22 @@ def shared_edge(
     u[k] = 1.0
     # Opening moves the primary away from the anchor's centre (the origin of A): up, for a lid.
     return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
+
+
+def slide_across(primary: PartObservation, anchor: PartObservation, joint: JointType) -> ScrewAxis:
+    """Sliding sash or panel: v in the plane of the anchor face it sits in, along the in-face
+    box axis on which it is most off-centre, pointing back across the centre. A slider covers
+    part of its frame and opens by moving over the part it does not cover; the sign comes
+    from where the part is, not from a rotation test (which means nothing for a prismatic
+    joint)."""
+    half = 0.5 * np.asarray(anchor.box.extents, float)
+    n, _ = nearest_face(anchor, primary.X_WB.translation())
+    c = _primary_centre_A(anchor, primary)
+    in_face = [k for k in range(3) if abs(n[k]) < 0.5]
+    k = max(in_face, key=lambda j: abs(c[j]) / half[j])
+    u = np.zeros(3)
+    u[k] = -1.0 if c[k] > 0 else 1.0
+    return ScrewAxis(joint=joint, u_A=u, p_A=c)
 
 
 def own_axis(primary: PartObservation, anchor: PartObservation, joint: JointType) -> ScrewAxis:

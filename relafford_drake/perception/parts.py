@@ -42,7 +42,8 @@ def min_area_rectangle(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
 
 
 def gravity_aligned_box(points_W: np.ndarray, floor_z: float | None = None) -> OrientedBox:
-    """The yaw-only oriented box of ``points_W``; ``floor_z`` extends it down to the table."""
+    """The yaw-only oriented box of ``points_W``; ``floor_z`` extends it down to the surface it
+    stands on (None: the box ends at the lowest point)."""
     centre_xy, ext_xy, yaw = min_area_rectangle(points_W[:, :2])
     z_lo = points_W[:, 2].min() if floor_z is None else min(floor_z, points_W[:, 2].min())
     z_hi = points_W[:, 2].max()
@@ -94,10 +95,11 @@ def observe_anchor(
     name: str,
     points_W: np.ndarray,
     primary: PartObservation,
-    floor_z: float = 0.0,
+    floor_z: float | None = 0.0,
     min_points: int = 100,
 ) -> PartObservation:
-    """The anchor part: gravity-aligned box down to the table, framed to face the primary."""
+    """The anchor part: gravity-aligned box down to ``floor_z`` (the surface it stands on; the
+    table by default, its lowest point for None), framed to face the primary."""
     if len(points_W) < min_points:
         raise PerceptionError(
             f"anchor part {name!r} not found in the image ({len(points_W)} points)"

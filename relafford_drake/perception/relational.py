@@ -1,4 +1,9 @@
-"""Ψ = instantiate the topology in RGB-D: masks → clouds → part poses → joint axis → grasp."""
+"""Ψ = instantiate the topology in RGB-D: masks → clouds → part poses → joint axis → grasp.
+
+The anchor's box is cut at the surface it stands on, estimated from the same depth image
+(``perception/support.py``): objects stand on counters as well as on the table, and a box
+stretched to the table misplaces every axis on its bottom edge (a drop-down door's hinge).
+"""
 
 from __future__ import annotations
 
@@ -10,6 +15,7 @@ from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
 from relafford_drake.perception.parts import grasp_pose, observe_anchor, observe_part
 from relafford_drake.perception.pointcloud import depth_to_points
 from relafford_drake.perception.segmentation import PartSegmenter
+from relafford_drake.perception.support import SupportParams, estimate_support_from_depth
 
 
 def part_points(
@@ -35,12 +41,34 @@ def build_relational_graph(
     K: np.ndarray,
     X_WC: RigidTransform,
     time: float = 0.0,
+    support: SupportParams | None = None,
 ) -> RelationalGraph:
-    """RelAfford6D's graph for one frame; raises PerceptionError when a part is not seen."""
-    primary_pts = part_points(segmenter, topology.primary, color, depth, label, K, X_WC)
-    anchor_pts = part_points(segmenter, topology.anchor, color, depth, label, K, X_WC)
+    """RelAfford6D's graph for one frame; raises PerceptionError when a part is not seen.
+
+    The anchor box reaches down to the support plane found around it in ``depth``; where none
+    is found, to the anchor's lowest observed point. That fallback, not the table (z = 0), is
+    the safer one: the lowest point is off at most by the height of the object's hidden
+    underside (its feet, a few centimetres), while the table is off by the whole height of
+    whatever the object stands on (20–40 cm for a counter), and it adds no volume that the
+    image does not show to be the anchor's.
+    """
+    primary_mask = segmenter.mask(topology.primary, color, label)
+    anchor_mask = segmenter.mask(topology.anchor, color, label)
+    primary_pts = depth_to_points(depth, K, X_WC, primary_mask)
+    anchor_pts = depth_to_points(depth, K, X_WC, anchor_mask)
     primary = observe_part(topology.primary, primary_pts)
-    anchor = observe_anchor(topology.anchor, anchor_pts, primary)
+    plane = None
+    if len(anchor_pts):
+        plane = estimate_support_from_depth(
+            depth,
+            K,
+            X_WC,
+            anchor_pts,
+            exclude_mask=np.asarray(primary_mask, bool) | np.asarray(anchor_mask, bool),
+            params=support,
+        )
+    floor_z = None if plane is None else plane.height
+    anchor = observe_anchor(topology.anchor, anchor_pts, primary, floor_z=floor_z)
     axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint)
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A
