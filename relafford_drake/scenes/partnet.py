@@ -15,10 +15,39 @@ axis origin and direction, limits, and the named sub-parts), ``meta.json`` (``mo
 - visuals of sub-parts named ``handle`` (their URDF visual names are ``handle-<id>``) move to a
   link of their own, welded to the moving link, so they get their own render label;
 - collision is one convex hull per visual mesh; pairs of bodies whose hulls overlap in the
-  initial configuration are detected with Drake's own query and filtered (concave bodies'
-  hulls swallow their drawers);
+  meshes' own pose or in the start state (the task joint at its lower limit: some meshes were
+  modelled open) are detected with Drake's own query and filtered (concave bodies' hulls
+  swallow their drawers; a closed door's handle hull pokes into the body);
 - the object is scaled to ``size`` (its largest extent, metres), yawed so that the primary
-  part's face points at the robot, and set on the table.
+  part's face points at the robot, and set on the table;
+- a joint other than the task joint whose range excludes 0 has it widened to include 0,
+  where the station starts it;
+- every 1-dof joint gets Coulomb-like friction and viscous damping, so that a part the robot
+  does not touch stays where it is (a drop-down door does not fall open, a lid stays shut, a
+  knob does not spin) while the robot can still open it.
+
+Joint friction and damping. PartNet-Mobility joints have neither, and the dataset gives no
+masses; the numbers come from what each joint carries, with the default inertias above (mass
+``DENSITY`` × the bounding box of the link's meshes, its centre of mass at the box centre):
+
+- friction = ``HOLD`` × the largest gravity load on the joint, m·g·|r⊥|·|a × z| for a hinge
+  (r⊥: the centre of mass off the axis a) or m·g·|a·z| for a slider, plus a bearing term
+  ``BEARING_MU``·m·g (times the radius of gyration about a hinge): the part holds any pose,
+  so it stays put for a whole episode, not only a few seconds;
+- damping = friction / ``VISCOUS_OMEGA`` (/ ``VISCOUS_SPEED`` for a slider): at the robot's
+  slow opening speeds (≲ 0.45 rad/s) it adds a fraction of the friction.
+
+Drake's discrete (SAP) plant simulates joint damping but not joint friction (for URDF
+``<dynamics friction>`` its parser warns that MultibodyPlant "does not currently support
+non-zero joint friction"), and damping alone cannot do both: holding dishwasher
+11700's door (0.69 N·m of gravity when closed) to 0.01 rad over 5 s takes 345 N·m·s/rad, i.e.
+155 N·m at 0.45 rad/s. So the friction is a PD-controlled actuator on the joint
+(``<transmission>`` with ``drake:controller_gains`` p = 0, d = friction / ``STICK_SPEED``) whose
+effort limit is the friction: SAP solves u = clamp(−d·v, ±friction) implicitly, a regularized
+Coulomb friction that sticks below ``STICK_SPEED``. It is armed only while the plant's desired
+state input for the object is connected (zeros; the station does this). Left unconnected in a
+plant with an armed robot, Drake 1.51 aborts (``SapDriver::CalcActuation`` counts disarmed
+controllers); in a plant without any (the object alone) only the damping acts.
 """
 
 from __future__ import annotations
@@ -62,6 +91,15 @@ SIZES = {
     "Window": 0.7,
 }
 DEFAULT_SIZE = 0.5
+# Joint friction and damping (see the module docstring): the friction holds HOLD times the
+# joint's largest gravity load plus a bearing term, BEARING_MU of the weight (at the radius of
+# gyration for a hinge); viscous drag equals the friction at VISCOUS_OMEGA (rad/s) or
+# VISCOUS_SPEED (m/s); the friction sticks below STICK_SPEED (rad/s or m/s).
+HOLD = 1.25
+BEARING_MU = 0.1
+VISCOUS_OMEGA = 2.0
+VISCOUS_SPEED = 0.5
+STICK_SPEED = 1e-4
 
 
 @dataclass
@@ -270,6 +308,7 @@ def load_partnet(
     task_link = next((m for m in moving if relation_for(label_of(m), m) is default), None)
     task_link = task_link or next((m for m in moving if relation_for(label_of(m), m)), moving[0])
     relation = relation_for(label_of(task_link), task_link)
+    _admit_zero_start(model, model.joint_to(task_link))
 
     # Handle sub-parts become their own links.
     handle_links = _split_handles(model, moving)
@@ -311,7 +350,13 @@ def load_partnet(
     text = ET.tostring(model.root, encoding="unicode")
     text = _filter_start_overlaps(text, base)
 
-    gt, X_LG, front_B, bbox = _ground_truth(text, base, task_link, primary_link, anchor_name, parts)
+    built = _plant_from_text(text, base)
+    gt, X_LG, front_B, bbox = _ground_truth(
+        built, base, task_link, primary_link, anchor_name, parts
+    )
+    drag = _joint_drag(built)
+    _add_joint_drag(model, drag)
+    gt = dataclasses.replace(gt, damping=drag[gt.name].damping)
     # Yaw so that the primary's face (front_B, horizontal) points at the robot (−x of world,
     # i.e. +x of the placed frame O), and set the bounding box's bottom on the support.
     yaw_front = np.arctan2(front_B[1], front_B[0]) if np.linalg.norm(front_B[:2]) > 0.5 else 0.0
@@ -337,7 +382,8 @@ def load_partnet(
         if j.find("parent").get("link") == base:
             X = X_OB @ _X(*_origin(j))
             _set_origin(j, X.translation(), RollPitchYaw(X.rotation()).vector())
-    text = _filter_start_overlaps(ET.tostring(model.root, encoding="unicode"), base)
+    text = ET.tostring(model.root, encoding="unicode")
+    text = _filter_start_overlaps(text, base, start={gt.name: gt.lower})
     gt = dataclasses.replace(gt, axis_O=X_OB.rotation() @ gt.axis_O, point_O=X_OB @ gt.point_O)
     return GeneratedObject(
         category=kb["name"] if kb else (partnet_cat.lower() or "partnet"),
@@ -354,7 +400,12 @@ def load_partnet(
         fixed_base=True,
         footprint=(depth, float(hi_O[1] - lo_O[1])),
         q0=gt.lower,
-        params={"folder": str(folder), "scale": s, "partnet_category": partnet_cat},
+        params={
+            "folder": str(folder),
+            "scale": s,
+            "partnet_category": partnet_cat,
+            "joint_drag": {name: dataclasses.asdict(d) for name, d in drag.items()},
+        },
         model_format="urdf",
     )
 
@@ -398,6 +449,23 @@ def _restore_joints(model: _Model, entries: dict[str, _Entry]) -> None:
                     if child.find("parent").get("link") == link:
                         c_xyz, c_rpy = _origin(child)
                         _set_origin(child, c_xyz + shift, c_rpy)
+
+
+_LIMITED = ("revolute", "prismatic")
+
+
+def _admit_zero_start(model: _Model, task_joint) -> None:
+    """Widen a range that excludes 0 to include it, for every joint but the task joint: the
+    station starts those at 0 (the pose the meshes were modelled in), and a start outside the
+    limits would be kicked back into them in one step (window 102801's second sash, 4 mm out,
+    shot off at 1 m/s)."""
+    for joint in model.joints:
+        limit = joint.find("limit")
+        if joint is task_joint or limit is None or joint.get("type") not in _LIMITED:
+            continue
+        lower, upper = float(limit.get("lower", 0.0)), float(limit.get("upper", 0.0))
+        limit.set("lower", f"{min(lower, 0.0):.9g}")
+        limit.set("upper", f"{max(upper, 0.0):.9g}")
 
 
 def _split_handles(model: _Model, moving: list[str]) -> dict[str, str]:
@@ -482,6 +550,75 @@ def _add_inertias(model: _Model) -> None:
         link.insert(0, inertial)
 
 
+@dataclass(frozen=True)
+class JointDrag:
+    """The passive resistance of one object joint: N·m and N·m·s/rad (revolute) or N and
+    N·s/m (prismatic)."""
+
+    gravity: float  # the largest gravity load on the joint, over any pose of what it carries
+    friction: float  # Coulomb: the most the joint resists with while it sticks
+    damping: float  # viscous, on top
+
+
+def _joint_drag(built) -> dict[str, JointDrag]:
+    """Friction and damping of every 1-dof joint, from the mass, centre of mass and inertia
+    of everything the joint carries (the bodies it moves, in the meshes' pose: the largest
+    gravity load does not depend on the joint's own position)."""
+    _, plant, _, instance = built
+    context = plant.CreateDefaultContext()
+    g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
+    out = {}
+    for index in plant.GetJointIndices(instance):
+        joint = plant.get_joint(index)
+        if joint.num_velocities() != 1 or joint.type_name() not in ("revolute", "prismatic"):
+            continue
+        frame = joint.frame_on_child()  # its origin lies on the axis
+        M = plant.CalcSpatialInertia(
+            context, frame, plant.GetBodiesKinematicallyAffectedBy([index])
+        )
+        m = float(M.get_mass())
+        up = frame.CalcRotationMatrixInWorld(context).inverse() @ np.array([0.0, 0.0, 1.0])
+        if joint.type_name() == "revolute":
+            a = np.asarray(joint.revolute_axis())
+            r = np.asarray(M.get_com())
+            lever = float(np.linalg.norm(r - (r @ a) * a))
+            gravity = m * g * lever * float(np.linalg.norm(np.cross(a, up)))
+            I_a = float(a @ M.CalcRotationalInertia().CopyToFullMatrix3() @ a)
+            bearing = BEARING_MU * m * g * np.sqrt(I_a / m)
+            speed = VISCOUS_OMEGA
+        else:
+            a = np.asarray(joint.translation_axis())
+            gravity = m * g * abs(float(a @ up))
+            bearing = BEARING_MU * m * g
+            speed = VISCOUS_SPEED
+        friction = HOLD * gravity + bearing
+        out[joint.name()] = JointDrag(gravity, friction, friction / speed)
+    return out
+
+
+def _add_joint_drag(model: _Model, drag: dict[str, JointDrag]) -> None:
+    """Write ``drag`` into the URDF: ``<dynamics damping>``, and the friction as an actuator
+    on the joint with PD gains (0, friction / STICK_SPEED) and effort limit = friction."""
+    for joint in model.joints:
+        d = drag.get(joint.get("name"))
+        if d is None:
+            continue
+        for el in joint.findall("dynamics"):
+            joint.remove(el)
+        ET.SubElement(joint, "dynamics", damping=f"{d.damping:.6g}")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = ET.SubElement(joint, "limit")
+        limit.set("effort", f"{d.friction:.6g}")
+        transmission = ET.SubElement(model.root, "transmission", name=f"{joint.get('name')}_drag")
+        ET.SubElement(transmission, "type").text = "transmission_interface/SimpleTransmission"
+        ET.SubElement(transmission, "joint", name=joint.get("name"))
+        actuator = ET.SubElement(transmission, "actuator", name=f"{joint.get('name')}_friction")
+        ET.SubElement(
+            actuator, "drake:controller_gains", p="0", d=f"{d.friction / STICK_SPEED:.6g}"
+        )
+
+
 def _add_convex_collisions(model: _Model) -> None:
     """Replace collision elements by one convex hull per visual mesh."""
     for link in model.links.values():
@@ -517,17 +654,25 @@ def _plant_from_text(text: str, base: str):
     return diagram, plant, scene_graph, instance
 
 
-def _filter_start_overlaps(text: str, base: str) -> str:
-    """Collision-filter every body pair whose hulls overlap at the initial configuration."""
+def _filter_start_overlaps(text: str, base: str, start: dict[str, float] | None = None) -> str:
+    """Collision-filter every body pair whose hulls overlap at the meshes' own configuration
+    (all joints at 0) or at the ``start`` one (joint name → position, e.g. the task joint at
+    its closed limit when the meshes were modelled open)."""
     diagram, plant, scene_graph, instance = _plant_from_text(text, base)
     context = diagram.CreateDefaultContext()
-    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
-    inspector = query.inspector()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
     pairs = set()
-    for p in query.ComputePointPairPenetration():
-        a = plant.GetBodyFromFrameId(inspector.GetFrameId(p.id_A)).name()
-        b = plant.GetBodyFromFrameId(inspector.GetFrameId(p.id_B)).name()
-        pairs.add(tuple(sorted((a, b))))
+    for positions in ({}, start or {}):
+        q = plant.GetPositions(plant_context) * 0.0
+        for name, value in positions.items():
+            q[plant.GetJointByName(name, instance).position_start()] = value
+        plant.SetPositions(plant_context, q)
+        query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+        inspector = query.inspector()
+        for p in query.ComputePointPairPenetration():
+            a = plant.GetBodyFromFrameId(inspector.GetFrameId(p.id_A)).name()
+            b = plant.GetBodyFromFrameId(inspector.GetFrameId(p.id_B)).name()
+            pairs.add(tuple(sorted((a, b))))
     if not pairs:
         return text
     groups = []
@@ -541,10 +686,11 @@ def _filter_start_overlaps(text: str, base: str) -> str:
     return text.replace("</robot>", "".join(groups) + "</robot>")
 
 
-def _ground_truth(text, base, task_link, primary_link, anchor_name, parts):
+def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
     """Joint axis and point in the root frame, the nominal grasp frame on the primary link,
-    the primary's outward face normal (root frame) and the object's bounding box."""
-    diagram, plant, scene_graph, instance = _plant_from_text(text, base)
+    the primary's outward face normal (root frame) and the object's bounding box; ``built``
+    is :func:`_plant_from_text`'s plant of the object."""
+    diagram, plant, scene_graph, instance = built
     context = plant.CreateDefaultContext()
     root = plant.GetBodyByName(base, instance)
     child = plant.GetBodyByName(task_link, instance)

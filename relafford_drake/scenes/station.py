@@ -30,6 +30,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.sensors import ApplyCameraConfig
 
 from relafford_drake.errors import ModelLoadError
@@ -188,6 +189,13 @@ def make_simulated_station(
     gravity.set_name("gravity_compensation")
     builder.Connect(plant.get_state_output_port(robot.instance), gravity.get_input_port())
     builder.Connect(gravity.get_output_port(), plant.get_actuation_input_port(robot.instance))
+    # The object's PD-controlled actuators are its joint friction (scenes/partnet.py): gains
+    # (0, Kd) and an effort limit, armed by a zero desired velocity. Left unconnected they
+    # would be disarmed, and Drake 1.51's SAP driver then aborts on the robot's armed ones.
+    if n := plant.num_actuators(obj_instance):
+        still = builder.AddSystem(ConstantVectorSource(np.zeros(2 * n)))
+        still.set_name("object_joint_friction")
+        builder.Connect(still.get_output_port(), plant.get_desired_state_input_port(obj_instance))
 
     suction = builder.AddSystem(
         SuctionCup(

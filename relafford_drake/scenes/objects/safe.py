@@ -41,7 +41,9 @@ def make_safe(rng: np.random.Generator) -> GeneratedObject:
     bar_len = rng.uniform(0.10, 0.15)
     inset = rng.uniform(0.045, 0.06)
     standoff = rng.uniform(0.025, 0.035)
-    damping = float(rng.uniform(4.0, 7.0))  # gasket and hinge drag
+    # Gasket and hinge drag: a free-standing body sags a little towards its heavy door, and
+    # this keeps the door's creep on that tilted hinge under 0.01 rad in 5 s.
+    damping = float(rng.uniform(10.0, 15.0))
     q_open = float(rng.uniform(0.3, 0.9))
     Wd = W - 0.004
     dial = Shape(
