@@ -59,6 +59,29 @@ class ReplannerConfig:
     # stall fails the episode (``stalled``).
     stall_distance: float = 0.04
     stall_time: float = 1.0
+    # Online screw refinement (beyond the paper): while the part is held, fit the joint's
+    # screw to the hand's own motion relative to the tracked anchor and replan the remainder
+    # on it, at most this many times (none when ``enabled`` is false).
+    max_refinements: int = 2
+    # Fit once the hand has turned this much (deg; revolute) or slid this far (m; prismatic)
+    # since the grasp (the n-th refinement waits for n times as much, so that later ones use
+    # a longer arc)...
+    refine_min_rotation_deg: float = 8.0
+    refine_min_translation: float = 0.03
+    # ... and replan on the fit when its direction is this far (deg) from the plan's, or
+    # (revolute) its line passes this far (m) from the plan's at the grasp.
+    refine_angle_deg: float = 3.0
+    refine_distance: float = 0.015
+    # ... in this many consecutive fits (one a tracker period), so that one fit's wobble on
+    # a short arc does not move a right axis.
+    refine_confirmations: int = 3
+    # How far (deg) the hand's orientation may lag the part's (the suction cup twists by
+    # degrees where it moves by millimetres): the fit weighs the hand's rotations against
+    # 1 mm position errors by this, so that on a longer arc the positions decide the hinge.
+    refine_twist_deg: float = 3.0
+    # Distrust a fit whose observed positions lie further than this (m, RMS) from its arc or
+    # line (the hand slipped, the anchor track jumped).
+    refine_max_residual: float = 0.01
 
 
 @dataclass

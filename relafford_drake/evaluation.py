@@ -19,6 +19,7 @@ from relafford_drake.graph import (
     EpisodeResult,
     JointType,
     RelationalGraph,
+    ScrewAxis,
     SequencerStatus,
     Topology,
 )
@@ -81,16 +82,25 @@ def axis_errors(
     at the point of the estimated axis nearest the primary part; None for prismatic joints."""
     if graph is None:
         return None, None
+    return screw_axis_errors(graph.axis, graph.X_WA, graph.X_WP.translation(), joint, X_WO)
+
+
+def screw_axis_errors(
+    axis: ScrewAxis | None, X_WA: RigidTransform | None, near_W: np.ndarray, joint, X_WO
+) -> tuple[float | None, float | None]:
+    """Angle (deg) and line distance (cm) of ``axis`` (in the anchor frame at ``X_WA``) from
+    the true joint, the distance at the point of ``axis`` nearest ``near_W`` (the primary
+    part); (None, None) without an axis, and no distance for a prismatic joint."""
+    if axis is None or X_WA is None:
+        return None, None
     u_true = X_WO.rotation() @ joint.axis_O
-    X_WA = graph.X_WA
-    u_est = X_WA.rotation() @ (graph.axis.u_A / np.linalg.norm(graph.axis.u_A))
+    u_est = X_WA.rotation() @ (axis.u_A / np.linalg.norm(axis.u_A))
     angle = float(np.degrees(np.arccos(np.clip(u_est @ u_true, -1.0, 1.0))))
     if joint.joint == JointType.PRISMATIC:
         return angle, None
     p_true = X_WO @ joint.point_O
-    p_est = X_WA @ graph.axis.p_A
-    c = graph.X_WP.translation()
-    p_near = p_est + ((c - p_est) @ u_est) * u_est
+    p_est = X_WA @ axis.p_A
+    p_near = p_est + ((near_W - p_est) @ u_est) * u_est
     d = np.linalg.norm(np.cross(p_near - p_true, u_true))
     return angle, float(100.0 * d)
 
@@ -129,6 +139,15 @@ def measure(
         held_delta = held.delta(root_context) if held is not None else None
         held_delta = 0.0 if held is not None and held_delta is None else held_delta
         angle, dist = axis_errors(graph, gt.object.joint, initial.X_WO)
+        # The refined axis is in the anchor frame tracked when it was fitted; the truth is
+        # the joint at the episode's start (the object itself moves little: displacement).
+        angle_refined, dist_refined = screw_axis_errors(
+            planner.refined_axis,
+            planner.X_WA_refined,
+            graph.X_WP.translation() if graph is not None else np.zeros(3),
+            gt.object.joint,
+            initial.X_WO,
+        )
         displacement = float(
             np.linalg.norm(gt.root_pose(root_context).translation() - initial.X_WO.translation())
         )
@@ -137,6 +156,7 @@ def measure(
         delta = planner.q_achieved or 0.0
         held_delta = None
         angle = dist = None
+        angle_refined = dist_refined = None
         displacement = None
         category = topology.category
     success, reached = judge(delta, topology, held_delta)
@@ -175,7 +195,15 @@ def measure(
         latency_ms={
             **{
                 stage: latency.mean(stage)
-                for stage in ("init", "topology", "perception", "tracking", "replan", "control")
+                for stage in (
+                    "init",
+                    "topology",
+                    "perception",
+                    "tracking",
+                    "replan",
+                    "refine",
+                    "control",
+                )
             },
             "tracking_hz_sim": round(1.0 / scenario.tracker.period, 2),
             "detail": latency.summary(),
@@ -187,6 +215,9 @@ def measure(
         joint_delta_estimated=planner.q_achieved,
         completion_replans=int(planner.completions),
         stall_replans=int(planner.stall_replans),
+        refinements=int(planner.refinements),
+        axis_error_refined_deg=None if angle_refined is None else round(angle_refined, 3),
+        axis_distance_refined_cm=None if dist_refined is None else round(dist_refined, 3),
         object_displacement_m=None if displacement is None else round(displacement, 4),
         sim_time_s=round(root_context.get_time(), 3),
         wall_time_s=round(wall_time_s, 3),

@@ -245,6 +245,11 @@ class EpisodeResult:
     joint_delta_held: float | None = None
     # False on a hardware station: joint_delta is then the pipeline's own estimate.
     ground_truth: bool = True
+    # Replans onto a screw fitted to the hand's motion, and that refined axis's angle (deg)
+    # and line distance (cm) from the true joint (None without a refinement).
+    refinements: int = 0
+    axis_error_refined_deg: float | None = None
+    axis_distance_refined_cm: float | None = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -302,6 +307,18 @@ class ReplannerState:
     q_achieved: float | None = None
     # Why execution cannot go on (e.g. "stalled: ..."); the sequencer releases and fails.
     failure: str | None = None
+    # Replans onto a screw fitted to the hand's own motion (online refinement), the latest
+    # refined axis (in the anchor frame A, oriented so that the commanded motion is positive)
+    # and the tracked anchor pose X_WA when it was fitted; None until a refinement.
+    refinements: int = 0
+    refined_axis: ScrewAxis | None = None
+    X_WA_refined: RigidTransform | None = None
+    # The hand's poses X_AE in the tracked anchor frame at each update of this execution
+    # (the first at the grasp): what the screw is fitted to.
+    hand_samples: tuple = ()
+    # How many consecutive fits so far departed from the plan's axis (a refinement waits
+    # for ``refine_confirmations`` of them).
+    refine_votes: int = 0
 
 
 @dataclass(frozen=True)

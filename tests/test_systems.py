@@ -323,3 +323,78 @@ def test_joint_path_follows_the_manifold(robot):
     assert np.allclose(path_posture(planned, 0.5), path[2])
     assert np.allclose(path_posture(planned, 0.125), 0.5 * (path[0] + path[1]))
     assert path_posture(plan, 0.5) is None
+
+
+def _replanner_on_arc(robot, config, true_axis, q_steps):
+    """A Replanner in execution whose hand turns about ``true_axis`` (in A) by each q of
+    ``q_steps``, one update each; returns the status after every update."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    plant, handles = robot
+    system = Replanner(0.1, plant, handles.ee_frame(plant), config)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
+    system.GetInputPort("perception").FixValue(context, _graph_state())
+    X_WA, X_WE0 = RigidTransform([1, 0, 0]), RigidTransform([0.7, 0, 0.2])
+    poses = TrackedPoses(0.0, X_WE0, X_WA, True, True)
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
+    statuses = []
+    for k, q in enumerate(q_steps):
+        context.SetTime(0.1 * k)
+        system.GetInputPort("X_WE_measured").FixValue(
+            context, manifold_pose(X_WA, true_axis, X_WE0, q)
+        )
+        # The command runs with the hand (no stall) and is not done.
+        system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(q, 0.5))
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        statuses.append(system.GetOutputPort("replanner_status").Eval(context))
+    return statuses
+
+
+def test_replanner_refines_the_axis_from_the_hands_motion(robot):
+    from relafford_drake.kinematics.manifolds import joint_coordinate
+    from relafford_drake.kinematics.screw_fit import direction_angle, line_distance
+
+    # The plan's hinge (u = z through (0, 0.3) in A) is 10 cm and 5 degrees off the true one.
+    tilt = np.radians(5.0)
+    u_true = np.array([np.sin(tilt), 0.0, np.cos(tilt)])
+    true_axis = ScrewAxis(JointType.REVOLUTE, u_true, np.array([-0.06, 0.38, 0]))
+    plan_axis = _plan().axis
+    grasp_A = np.array([-0.3, 0.0, 0.2])
+    assert line_distance(plan_axis.u_A, plan_axis.p_A, true_axis.u_A, true_axis.p_A, grasp_A) > 0.09
+    q_steps = np.radians(np.arange(0.0, 21.0, 1.0))  # 1 degree per update
+    statuses = _replanner_on_arc(robot, ReplannerConfig(), true_axis, q_steps)
+    refined_at = next(k for k, s in enumerate(statuses) if s.refinements)
+    # Past 8 degrees, the third consecutive fit that departs from the plan (8, 9, 10).
+    assert np.degrees(q_steps[refined_at]) == pytest.approx(10.0)
+    assert [s.refine_votes for s in statuses[7:11]] == [0, 1, 2, 0]
+    last = statuses[-1]
+    assert last.refinements == 1 and last.replans == 0 and last.completions == 0
+    plan = last.plan
+    assert plan.version == 1 and plan.axis is last.refined_axis
+    assert np.degrees(direction_angle(plan.axis.u_A, u_true)) < 1e-6
+    assert line_distance(plan.axis.u_A, plan.axis.p_A, u_true, true_axis.p_A, grasp_A) < 1e-6
+    # The point nearest the plan's, and the anchor pose it was fitted in.
+    p_plan = plan_axis.p_A
+    foot = true_axis.p_A + ((p_plan - true_axis.p_A) @ u_true) * u_true
+    assert np.allclose(plan.axis.p_A, foot, atol=1e-6)
+    assert last.X_WA_refined.IsExactlyEqualTo(RigidTransform([1, 0, 0]))
+    # The remainder: from where the hand was, the coordinate measured on the refined axis.
+    assert plan.q_offset == pytest.approx(np.radians(10.0), abs=1e-6)
+    assert plan.q_offset + plan.q_goal == pytest.approx(TOPOLOGY.q_target)
+    # The achieved coordinate is measured on the refined axis (the plan's would say less).
+    assert last.q_achieved == pytest.approx(q_steps[-1], abs=1e-4)
+    X_AE0, X_AE = last.hand_samples[0], last.hand_samples[-1]
+    assert q_steps[-1] - joint_coordinate(plan_axis, X_AE0, X_AE) > 1e-3
+    assert len(last.hand_samples) == len(q_steps)
+
+
+def test_replanner_keeps_a_right_axis_and_refines_nothing_when_disabled(robot):
+    right = _replanner_on_arc(robot, ReplannerConfig(), _plan().axis, np.radians(np.arange(20.0)))
+    assert right[-1].refinements == 0 and right[-1].plan.version == 0
+    off = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.array([-0.06, 0.38, 0]))
+    steps = np.radians(np.arange(20.0))
+    for config in (ReplannerConfig(enabled=False), ReplannerConfig(max_refinements=0)):
+        last = _replanner_on_arc(robot, config, off, steps)[-1]
+        assert last.refinements == 0 and last.refined_axis is None and last.plan.version == 0

@@ -4,15 +4,28 @@ RelAfford6D re-instantiates the manifold when the anchor drifts more than a thre
 the axis is held in the anchor frame A, a replan only needs the anchor's live pose, the hand's
 current pose and the coordinate achieved so far (measured from the hand's motion relative to
 the anchor, not from the plant).
+
+Beyond the paper, the same relative motion refines the screw itself: the hand's poses in the
+anchor frame while it holds the part trace the real joint, and :func:`refine_screw` fits an
+axis to them (``kinematics/screw_fit.py``) for the replanner to compare with its plan's.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
 import numpy as np
 from pydrake.math import RigidTransform
 
-from relafford_drake.graph import ManifoldPlan, ScrewAxis
+from relafford_drake.graph import JointType, ManifoldPlan, ScrewAxis
 from relafford_drake.kinematics.manifolds import joint_coordinate
+from relafford_drake.kinematics.screw_fit import (
+    direction_angle,
+    fit_prismatic,
+    fit_revolute,
+    line_distance,
+)
 
 
 def initial_plan(
@@ -58,8 +71,13 @@ def replan(
     X_WE_live: RigidTransform,
     q_target: float,
     t: float,
+    axis: ScrewAxis | None = None,
 ) -> ManifoldPlan:
-    """A new plan from the live anchor pose, over what remains of q_target."""
+    """A new plan from the live anchor pose, over what remains of q_target; on ``axis`` (a
+    refined screw, in A) instead of the plan's when given, the achieved coordinate then
+    measured on it from the grasp."""
+    if axis is not None:
+        plan = replace(plan, axis=axis)
     q_done = achieved_coordinate(plan, X_WA_live, X_WE_live)
     return ManifoldPlan(
         X_WA=X_WA_live,
@@ -113,3 +131,50 @@ def hand_lag(plan: ManifoldPlan, q_commanded: float, X_WE_measured: RigidTransfo
 
     X_WE_commanded = manifold_pose(plan.X_WA, plan.axis, plan.X_WE0, q_commanded - plan.q_offset)
     return float(np.linalg.norm(X_WE_commanded.translation() - X_WE_measured.translation()))
+
+
+@dataclass(frozen=True)
+class ScrewRefinement:
+    """A screw fitted to the hand's motion and how it compares with the plan's axis."""
+
+    # The fitted axis in A, oriented like the plan's (positive = the commanded sense).
+    axis: ScrewAxis
+    # The motion it was fitted on (rad or m) and the RMS distance (m) of the observed
+    # positions from the fitted arc or line.
+    motion: float
+    residual: float
+    # Angle (rad) between its direction and the plan's, and (revolute) how far its line is
+    # from the plan's where the plan's passes the grasp (m; 0 for prismatic).
+    angle: float
+    distance: float
+
+
+def refine_screw(
+    axis: ScrewAxis,
+    X_AE: Sequence[RigidTransform],
+    commanded_sign: float = 1.0,
+    twist: float | None = None,
+) -> ScrewRefinement | None:
+    """Fit ``axis.joint``'s screw to the hand poses ``X_AE`` (in A, the first one at the
+    grasp) and compare it with ``axis``. The fit's direction is oriented so that the observed
+    motion has ``commanded_sign`` (the sign of the commanded coordinate change: −1 for a
+    close instruction); ``twist`` (rad) is how far the hand's orientation may lag the part's
+    (``fit_revolute``'s ``rotation_sigma``; None trusts it exactly). The revolute point is the
+    one nearest the plan's. None for a helical joint (its pitch is not refined) or fewer than
+    3 poses."""
+    if axis.joint == JointType.HELICAL or len(X_AE) < 3:
+        return None
+    sign = -1.0 if commanded_sign < 0 else 1.0
+    u_plan = np.asarray(axis.u_A, float) / np.linalg.norm(axis.u_A)
+    if axis.joint == JointType.PRISMATIC:
+        fit = fit_prismatic(X_AE, u_prior=sign * u_plan)
+        refined = ScrewAxis(JointType.PRISMATIC, sign * fit.u, np.asarray(axis.p_A, float))
+        return ScrewRefinement(
+            refined, fit.span, fit.position_residual, direction_angle(u_plan, refined.u_A), 0.0
+        )
+    fit = fit_revolute(X_AE, p_prior=axis.p_A, u_prior=sign * u_plan, rotation_sigma=twist)
+    refined = ScrewAxis(JointType.REVOLUTE, sign * fit.u, fit.p)
+    distance = line_distance(u_plan, axis.p_A, refined.u_A, refined.p_A, X_AE[0].translation())
+    return ScrewRefinement(
+        refined, fit.span, fit.position_residual, direction_angle(u_plan, refined.u_A), distance
+    )

@@ -1,4 +1,11 @@
-"""Replanner: creates the manifold plan at grasp and re-instantiates it when the anchor moves."""
+"""Replanner: creates the manifold plan at grasp and re-instantiates it when the anchor moves,
+when the hand's own motion shows a different screw, when a traversal ends short, or on a stall.
+
+The screw refinement (beyond the paper) exists because an axis rule's hinge line a few
+centimetres off makes the compliant arm fight the door until the seal tears: while the part is
+held, the hand's poses in the tracked anchor frame trace the real joint, so the replanner fits
+the screw to them (``planning.replanning.refine_screw``) and plans the rest of the motion on it.
+"""
 
 from __future__ import annotations
 
@@ -26,6 +33,7 @@ from relafford_drake.planning.replanning import (
     hand_lag,
     initial_plan,
     joint_path,
+    refine_screw,
     replan,
 )
 from relafford_drake.systems.latency import LatencyLog
@@ -33,10 +41,12 @@ from relafford_drake.systems.latency import LatencyLog
 
 class Replanner(LeafSystem):
     """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R
-    (RelAfford6D §3.3), and beyond the paper: at most ``max_completions`` times when a
-    traversal ends with the joint short of its target, and once when the hand stalls behind
-    its command (a second stall is the failure ``stalled``). Each plan carries the IK-chained
-    joint path that guides differential IK's null space.
+    (RelAfford6D §3.3), and beyond the paper: at most ``max_refinements`` times when the screw
+    fitted to the hand's motion (past ``refine_min_rotation_deg`` / ``refine_min_translation``)
+    departs from the plan's axis in ``refine_confirmations`` consecutive updates, at most
+    ``max_completions`` times when a traversal ends with the joint short of its target, and
+    once when the hand stalls behind its command (a second stall is the failure ``stalled``).
+    Each plan carries the IK-chained joint path that guides differential IK's null space.
 
     .. pydrake_system::
 
@@ -75,6 +85,17 @@ class Replanner(LeafSystem):
         self._stall_distance = config.stall_distance
         self._stall_time = config.stall_time
         self._max_stall_replans = 1 if on else 0
+        self._max_refinements = config.max_refinements if on else 0
+        # Least motion before a fit counts: (revolute rad, prismatic m).
+        self._refine_motion = (
+            np.radians(config.refine_min_rotation_deg),
+            config.refine_min_translation,
+        )
+        self._refine_angle = np.radians(config.refine_angle_deg)
+        self._refine_distance = config.refine_distance
+        self._refine_residual = config.refine_max_residual
+        self._refine_twist = np.radians(config.refine_twist_deg)
+        self._refine_confirmations = max(1, config.refine_confirmations)
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
             "perception", AbstractValue.Make(PerceptionState())
@@ -120,22 +141,14 @@ class Replanner(LeafSystem):
         X_WE = self._X_WE.Eval(context)
         q_target = graph.topology.q_target
         t = context.get_time()
-        new = current
+        X_AE = X_WA.inverse() @ X_WE
         if current.plan is None:
-            new = ReplannerState(plan=initial_plan(X_WA, graph.axis, X_WE, q_target, t))
-        elif (
-            tracked.poses
-            and tracked.poses.anchor_visible
-            and anchor_moved(current.plan, X_WA, self._max_translation, self._max_rotation)
-        ):
-            with self._latency.time("replan"):
-                plan = replan(current.plan, X_WA, X_WE, q_target, t)
-            new = replace(current, plan=plan, replans=current.replans + 1, stalled_since=None)
+            plan = initial_plan(X_WA, graph.axis, X_WE, q_target, t)
+            new = ReplannerState(plan=plan, hand_samples=(X_AE,))
         else:
-            progress: ManifoldProgress = self._progress.Eval(context)
-            new = self._check_stall(current, progress.q_commanded, X_WE, t)
-            if new.plan is current.plan and new.failure is None and progress.done:
-                new = self._complete(new, X_WA, X_WE, q_target, t)
+            # Record the hand's pose in the anchor frame, for the screw refinement.
+            current = replace(current, hand_samples=current.hand_samples + (X_AE,))
+            new = self._next(context, current, tracked, X_WA, X_WE, q_target, t)
         if new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
             new = replace(new, q_achieved=q_achieved)
@@ -145,6 +158,69 @@ class Replanner(LeafSystem):
                 q_path = joint_path(self._robot, self._frame, new.plan, q)
             new = replace(new, plan=replace(new.plan, q_path=q_path))
         state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def _next(self, context, current, tracked, X_WA, X_WE, q_target, t) -> ReplannerState:
+        """The replan triggers in order: the anchor moved, the fitted screw departs from the
+        plan's, the hand stalls, the traversal ended short."""
+        if (
+            tracked.poses
+            and tracked.poses.anchor_visible
+            and anchor_moved(current.plan, X_WA, self._max_translation, self._max_rotation)
+        ):
+            with self._latency.time("replan"):
+                plan = replan(current.plan, X_WA, X_WE, q_target, t)
+            return replace(current, plan=plan, replans=current.replans + 1, stalled_since=None)
+        refined = self._refine(current, X_WA, X_WE, q_target, t)
+        if refined.plan is not current.plan:
+            return refined
+        current = refined
+        progress: ManifoldProgress = self._progress.Eval(context)
+        new = self._check_stall(current, progress.q_commanded, X_WE, t)
+        if new.plan is current.plan and new.failure is None and progress.done:
+            new = self._complete(new, X_WA, X_WE, q_target, t)
+        return new
+
+    def _refine(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
+        """Online screw refinement (beyond the paper): once the hand has moved far enough
+        since the grasp, fit the screw to its poses in the anchor frame; when the fit departs
+        from the plan's axis in ``refine_confirmations`` consecutive updates, plan the
+        remainder on it (from the hand's pose, the achieved coordinate measured on the fitted
+        axis from the grasp). Returns ``current`` itself when nothing changes."""
+        plan = current.plan
+        if (
+            current.refinements >= self._max_refinements
+            or plan.axis.joint == JointType.HELICAL
+            or len(current.hand_samples) < 3
+        ):
+            return current
+        prismatic = plan.axis.joint == JointType.PRISMATIC
+        # The n-th refinement waits for n times the least motion: a longer arc, a better fit.
+        least = (current.refinements + 1) * self._refine_motion[prismatic]
+        with self._latency.time("refine"):
+            fit = refine_screw(plan.axis, current.hand_samples, q_target, self._refine_twist)
+        departs = (
+            fit is not None
+            and fit.motion >= least
+            and fit.residual <= self._refine_residual
+            and (
+                fit.angle > self._refine_angle
+                or (not prismatic and fit.distance > self._refine_distance)
+            )
+        )
+        votes = current.refine_votes + 1 if departs else 0
+        if votes < self._refine_confirmations:
+            return (
+                current if votes == current.refine_votes else replace(current, refine_votes=votes)
+            )
+        return replace(
+            current,
+            plan=replan(plan, X_WA, X_WE, q_target, t, axis=fit.axis),
+            refinements=current.refinements + 1,
+            refined_axis=fit.axis,
+            X_WA_refined=X_WA,
+            refine_votes=0,
+            stalled_since=None,
+        )
 
     def _check_stall(
         self, current: ReplannerState, q_commanded: float, X_WE, t: float
