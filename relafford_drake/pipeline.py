@@ -19,6 +19,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscreteDerivative
 
 from relafford_drake.graph import Topology
+from relafford_drake.knowledge.grounding import ground_topology
 from relafford_drake.perception.segmentation import LabelImageSegmenter
 from relafford_drake.systems.differential_ik import (
     GuidedDifferentialIK,
@@ -72,9 +73,12 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     latency = latency or LatencyLog()
     if topology is None:
         with latency.time("topology"):
-            topology_source = TopologySource(scenario.instruction, scenario.reasoner or None)
-    else:
-        topology_source = TopologySource(scenario.instruction, topology=topology)
+            topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
+    # The label image stands in for a text-prompted segmentation model (see segmentation.py).
+    segmenter = LabelImageSegmenter(station.part_labels)
+    # Parts the segmenter cannot find: choose the relation again from those it can.
+    topology = ground_topology(topology, scenario.instruction, segmenter.resolve)
+    topology_source = TopologySource(scenario.instruction, topology=topology)
     spec = station.robot_spec
     robot, handles = make_robot_plant(spec)
     ee = handles.ee_frame(robot)
@@ -82,8 +86,6 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     dt = scenario.control_period
     camera = scenario.perception.camera
     calibration = station.calibrations[camera]
-    # The label image stands in for a text-prompted segmentation model (see segmentation.py).
-    segmenter = LabelImageSegmenter(station.part_labels)
 
     builder = DiagramBuilder()
     add = builder.AddNamedSystem
