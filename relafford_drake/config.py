@@ -82,6 +82,9 @@ class ReplannerConfig:
     # Distrust a fit whose observed positions lie further than this (m, RMS) from its arc or
     # line (the hand slipped, the anchor track jumped).
     refine_max_residual: float = 0.01
+    # Hand poses are recorded for the fit only while the tracked anchor is within this (m) of
+    # where the plan has it; a knock restarts the record (it would fit the knock, not the joint).
+    refine_anchor_quiet: float = 0.01
 
 
 @dataclass

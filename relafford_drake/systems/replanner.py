@@ -94,6 +94,7 @@ class Replanner(LeafSystem):
         self._refine_angle = np.radians(config.refine_angle_deg)
         self._refine_distance = config.refine_distance
         self._refine_residual = config.refine_max_residual
+        self._refine_anchor_quiet = config.refine_anchor_quiet
         self._refine_twist = np.radians(config.refine_twist_deg)
         self._refine_confirmations = max(1, config.refine_confirmations)
         self._latency = latency or LatencyLog()
@@ -146,8 +147,16 @@ class Replanner(LeafSystem):
             plan = initial_plan(X_WA, graph.axis, X_WE, q_target, t)
             new = ReplannerState(plan=plan, hand_samples=(X_AE,))
         else:
-            # Record the hand's pose in the anchor frame, for the screw refinement.
-            current = replace(current, hand_samples=current.hand_samples + (X_AE,))
+            # Record the hand's pose in the anchor frame, for the screw refinement; only while
+            # the anchor stays where the plan has it (within 1 cm): while it is knocked, and
+            # until a replan re-bases the plan, the tracked frame lags the object and the
+            # samples would fit the knock, not the joint. Then the record starts again.
+            quiet = (
+                np.linalg.norm(X_WA.translation() - current.plan.X_WA.translation())
+                <= self._refine_anchor_quiet
+            )
+            samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
+            current = replace(current, hand_samples=samples)
             new = self._next(context, current, tracked, X_WA, X_WE, q_target, t)
         if new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
@@ -169,7 +178,14 @@ class Replanner(LeafSystem):
         ):
             with self._latency.time("replan"):
                 plan = replan(current.plan, X_WA, X_WE, q_target, t)
-            return replace(current, plan=plan, replans=current.replans + 1, stalled_since=None)
+            return replace(
+                current,
+                plan=plan,
+                replans=current.replans + 1,
+                stalled_since=None,
+                hand_samples=(X_WA.inverse() @ X_WE,),
+                refine_votes=0,
+            )
         refined = self._refine(current, X_WA, X_WE, q_target, t)
         if refined.plan is not current.plan:
             return refined
