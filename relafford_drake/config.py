@@ -49,6 +49,9 @@ class ReplannerConfig:
     # Replan when the anchor has moved this far (m) or turned this much (deg) since the plan.
     max_translation: float = 0.05
     max_rotation_deg: float = 10.0
+    # More anchor replans than this in one episode is a failure ("unstable"): the arm is
+    # pushing the object around, or the anchor's tracking slides; release rather than chase.
+    max_anchor_replans: int = 6
     # A traversal that ends further than this from the target (deg / m) is planned again...
     revolute_tolerance_deg: float = 2.0
     prismatic_tolerance: float = 0.01

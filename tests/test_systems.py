@@ -398,3 +398,26 @@ def test_replanner_keeps_a_right_axis_and_refines_nothing_when_disabled(robot):
     for config in (ReplannerConfig(enabled=False), ReplannerConfig(max_refinements=0)):
         last = _replanner_on_arc(robot, config, off, steps)[-1]
         assert last.refinements == 0 and last.refined_axis is None and last.plan.version == 0
+
+
+def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):
+    plant, handles = robot
+    config = ReplannerConfig(max_translation=0.05, max_anchor_replans=2)
+    system = Replanner(0.1, plant, handles.ee_frame(plant), config)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
+    system.GetInputPort("perception").FixValue(context, _graph_state())
+    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress())
+    status = None
+    for k in range(5):  # the anchor jumps 8 cm every update
+        y = 0.08 * k
+        poses = TrackedPoses(
+            0.1 * k, RigidTransform([0.7, y, 0.2]), RigidTransform([1, y, 0]), True, True
+        )
+        system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+        system.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.7, y, 0.2]))
+        context.SetTime(0.1 * k)
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        status = system.GetOutputPort("replanner_status").Eval(context)
+    assert status.replans == 2 and status.failure.startswith("unstable")

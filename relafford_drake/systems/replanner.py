@@ -95,6 +95,7 @@ class Replanner(LeafSystem):
         self._refine_distance = config.refine_distance
         self._refine_residual = config.refine_max_residual
         self._refine_anchor_quiet = config.refine_anchor_quiet
+        self._max_anchor_replans = config.max_anchor_replans
         self._refine_twist = np.radians(config.refine_twist_deg)
         self._refine_confirmations = max(1, config.refine_confirmations)
         self._latency = latency or LatencyLog()
@@ -176,6 +177,14 @@ class Replanner(LeafSystem):
             and tracked.poses.anchor_visible
             and anchor_moved(current.plan, X_WA, self._max_translation, self._max_rotation)
         ):
+            if current.replans >= self._max_anchor_replans:
+                return replace(
+                    current,
+                    failure=(
+                        f"unstable: the anchor kept moving after {current.replans} replans "
+                        "(the object is being pushed, or its tracking slides)"
+                    ),
+                )
             with self._latency.time("replan"):
                 plan = replan(current.plan, X_WA, X_WE, q_target, t)
             return replace(
@@ -191,7 +200,7 @@ class Replanner(LeafSystem):
             return refined
         current = refined
         progress: ManifoldProgress = self._progress.Eval(context)
-        new = self._check_stall(current, progress.q_commanded, X_WE, t)
+        new = self._check_stall(current, progress.q_commanded, X_WA, X_WE, t)
         if new.plan is current.plan and new.failure is None and progress.done:
             new = self._complete(new, X_WA, X_WE, q_target, t)
         return new
@@ -239,7 +248,7 @@ class Replanner(LeafSystem):
         )
 
     def _check_stall(
-        self, current: ReplannerState, q_commanded: float, X_WE, t: float
+        self, current: ReplannerState, q_commanded: float, X_WA, X_WE, t: float
     ) -> ReplannerState:
         """Count how long the hand lags its command (``q_commanded``, the trajectory source's
         total coordinate); replan once, then fail."""
@@ -256,7 +265,9 @@ class Replanner(LeafSystem):
             # Plan the remainder from where the hand is (the next update fills the IK path).
             return replace(
                 current,
-                plan=replan(plan, plan.X_WA, X_WE, plan.q_offset + plan.q_goal, t),
+                # From the live anchor: a knock that has not yet crossed the anchor threshold
+                # also makes the hand lag.
+                plan=replan(plan, X_WA, X_WE, plan.q_offset + plan.q_goal, t),
                 stall_replans=current.stall_replans + 1,
                 stalled_since=None,
             )
