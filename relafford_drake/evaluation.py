@@ -18,6 +18,7 @@ from relafford_drake.graph import (
     Direction,
     EpisodeResult,
     JointType,
+    Phase,
     RelationalGraph,
     ScrewAxis,
     SequencerStatus,
@@ -52,8 +53,6 @@ class HeldMotion:
     def observe(self, phase, root_context) -> None:
         if self._gt is None:
             return
-        from relafford_drake.graph import Phase
-
         if phase == Phase.EXECUTE and self.q_start is None:
             self.q_start = self._gt.joint_position(root_context)
         elif phase != Phase.EXECUTE and self.q_start is not None and self.q_end is None:

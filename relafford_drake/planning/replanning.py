@@ -19,13 +19,14 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from relafford_drake.graph import JointType, ManifoldPlan, ScrewAxis
-from relafford_drake.kinematics.manifolds import joint_coordinate
+from relafford_drake.kinematics.manifolds import joint_coordinate, manifold_pose
 from relafford_drake.kinematics.screw_fit import (
     direction_angle,
     fit_prismatic,
     fit_revolute,
     line_distance,
 )
+from relafford_drake.planning.reach import path_command
 
 
 def initial_plan(
@@ -119,16 +120,12 @@ def path_posture(plan: ManifoldPlan, fraction: float) -> np.ndarray | None:
     waypoints), or None when the plan has no joint path."""
     if not plan.q_path:
         return None
-    from relafford_drake.planning.reach import path_command
-
     return path_command(tuple(np.asarray(plan.q_path)), fraction)
 
 
 def hand_lag(plan: ManifoldPlan, q_commanded: float, X_WE_measured: RigidTransform) -> float:
     """How far (m) the hand is from where the plan commands it at total coordinate
     ``q_commanded`` (offset included): a stalled arm lags more and more behind its command."""
-    from relafford_drake.kinematics.manifolds import manifold_pose
-
     X_WE_commanded = manifold_pose(plan.X_WA, plan.axis, plan.X_WE0, q_commanded - plan.q_offset)
     return float(np.linalg.norm(X_WE_commanded.translation() - X_WE_measured.translation()))
 

@@ -32,6 +32,7 @@ from relafford_drake.graph import (
     SequencerStatus,
     TrackerState,
 )
+from relafford_drake.kinematics.manifolds import min_jerk
 from relafford_drake.planning.reach import (
     ReachPlan,
     path_command,
@@ -278,7 +279,7 @@ class Sequencer(LeafSystem):
             Phase.GRASP: lambda i, m: self._command(m, m.data.q_grasp, suction=True),
             Phase.EXECUTE: self._execute,
             Phase.RELEASE: lambda i, m: self._command(
-                m, path_command(m.data.path, _min_jerk(i.tau / c.release_time))
+                m, path_command(m.data.path, min_jerk(i.tau / c.release_time))
             ),
             Phase.DONE: lambda i, m: self._command(m, m.data.q_hold),
             Phase.FAILED: lambda i, m: self._command(m, m.data.q_hold),
@@ -431,9 +432,3 @@ class Sequencer(LeafSystem):
 def _log(status: SequencerStatus, t: float, phase: Phase | None = None) -> tuple:
     phase = phase or status.phase
     return status.log + ({"phase": phase.value, "t": round(t, 3)},)
-
-
-def _min_jerk(s: float) -> float:
-    from relafford_drake.kinematics.manifolds import min_jerk
-
-    return min_jerk(s)
