@@ -213,6 +213,7 @@ def measure(
         sequencer_failure=status.failure,
         joint_delta_estimated=planner.q_achieved,
         completion_replans=int(planner.completions),
+        placement=gt.object.params.get("placement") if gt is not None else None,
         stall_replans=int(planner.stall_replans),
         refinements=int(planner.refinements),
         axis_error_refined_deg=None if angle_refined is None else round(angle_refined, 3),

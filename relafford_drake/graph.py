@@ -250,6 +250,8 @@ class EpisodeResult:
     refinements: int = 0
     axis_error_refined_deg: float | None = None
     axis_distance_refined_cm: float | None = None
+    # Where scene set-up placed a loaded object and why (scenes/placement.py), else None.
+    placement: dict | None = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -74,7 +74,7 @@ def test_fixture_moves_along_its_ground_truth_and_renders(folder):
         return (X_WO.inverse() @ plant.EvalBodyPoseInWorld(context, link) @ obj.X_LG).translation()
 
     gt, dq = obj.joint, 0.05
-    a, b = p_OG(gt.lower), p_OG(gt.lower + dq * gt.sign)
+    a, b = p_OG(obj.q0), p_OG(obj.q0 + dq * gt.sign)
     if gt.joint == JointType.PRISMATIC:
         assert np.allclose(b - a, dq * gt.axis_O, atol=1e-6)
     else:

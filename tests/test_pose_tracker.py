@@ -199,3 +199,29 @@ def test_anchor_free_ablation_keeps_the_first_anchor_pose(calib, segmenter, perc
     d, angle = motion(s0.poses.X_WA, perception.graph.X_WA)
     assert np.linalg.norm(d) < 2e-3 and angle < np.radians(0.5)
     assert s1.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)  # the 3 cm knock is ignored
+
+
+def test_revealed_surfaces_do_not_drag_the_registration():
+    """A laptop's base seen first around its closed lid: a 4 cm rim strip of its top and its
+    1.5 cm front face. Opening the lid reveals the keyboard, 5 mm below the rim, behind the
+    strip. The registration must stay put: with the current points as the ICP source the
+    keyboard points pulled the base's pose over by 20°; with the template as source they
+    are never matched."""
+    from relafford_drake.perception.tracking import TemplateTracker
+
+    rng = np.random.default_rng(0)
+    n = 3000
+    rim = np.column_stack([rng.uniform(0.0, 0.04, n), rng.uniform(-0.17, 0.17, n), np.zeros(n)])
+    front = np.column_stack([np.zeros(n), rng.uniform(-0.17, 0.17, n), rng.uniform(-0.015, 0.0, n)])
+    template = np.vstack([rim, front])
+    keyboard = np.column_stack(
+        [rng.uniform(0.045, 0.20, 4 * n), rng.uniform(-0.15, 0.15, 4 * n), np.full(4 * n, -0.005)]
+    )
+    tracker = TemplateTracker(template)
+    reg = tracker.register(np.vstack([template, keyboard]), RigidTransform())
+    angle = np.degrees(reg.T.rotation().ToAngleAxis().angle())
+    assert angle < 0.5 and np.linalg.norm(reg.T.translation()) < 0.005
+    # ... and a real motion of the base is still found.
+    moved = RigidTransform(RotationMatrix.MakeZRotation(0.05), [0.02, -0.01, 0.0])
+    reg = tracker.register(moved.multiply(np.vstack([template, keyboard]).T).T, RigidTransform())
+    assert np.linalg.norm(reg.T.translation() - moved.translation()) < 0.005

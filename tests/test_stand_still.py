@@ -36,8 +36,9 @@ OPEN_SPEED = 0.45
 PULL_BUDGET = 60.0  # N
 
 
-def joint_motion(obj: str) -> dict[str, float]:
-    """Largest |q(t) − q(0)| of each 1-dof object joint over DURATION, robot at home."""
+def joint_motion(obj: str, q_task: float | None = None) -> dict[str, float]:
+    """Largest |q(t) − q(0)| of each 1-dof object joint over DURATION, robot at home; the
+    task joint starts at ``q_task`` when given (simulator convention)."""
     station = make_station(Scenario(object=obj))
     builder = DiagramBuilder()
     st = builder.AddSystem(station.diagram)
@@ -54,6 +55,11 @@ def joint_motion(obj: str) -> dict[str, float]:
         for j in plant.GetJointIndices(instance)
         if plant.get_joint(j).num_positions() == 1
     ]
+    if q_task is not None:
+        task = plant.GetJointByName(station.object.joint.name, instance)
+        positions = plant.GetPositions(context)
+        positions[task.position_start()] = q_task
+        plant.SetPositions(context, positions)
     start = {j.name(): j.GetOnePosition(context) for j in joints}
     worst = dict.fromkeys(start, 0.0)
     for t in np.arange(0.25, DURATION + 1e-9, 0.25):
@@ -67,6 +73,13 @@ def joint_motion(obj: str) -> dict[str, float]:
 def test_procedural_object_stands_still(category):
     moved = {k: v for k, v in joint_motion(category).items() if not v <= TOLERANCE}
     assert moved == {}, (category, moved)
+
+
+def test_a_laptop_screen_stays_where_it_is_left():
+    """The laptop's friction hinge holds the screen part-open (0.6 rad), as a real laptop's
+    does; without it gravity closes the screen."""
+    moved = {k: v for k, v in joint_motion("laptop", q_task=0.6).items() if not v <= TOLERANCE}
+    assert moved == {}, moved
 
 
 @pytest.mark.slow

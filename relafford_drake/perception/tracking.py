@@ -1,11 +1,15 @@
 """Model-based part tracking by ICP registration against the first observation's points.
 
-The first frame's points of a part are its template (in world). Each new frame, the part's
-current points are registered to the template with Open3D's point-to-plane ICP, initialised at
-the previous estimate, with a Tukey robust kernel: surfaces the template never saw (the inside
-of a cabinet once its door opens) are outliers rather than pulling the fit. The rigid motion T
-that carries the template onto the current points moves the part's first pose:
-X_WP(t) = T · X_WP(0).
+The first frame's points of a part are its template (in world). Each new frame, the template
+is registered onto the part's current points with Open3D's point-to-plane ICP, initialised at
+the previous estimate, with a Tukey robust kernel. The template is the ICP *source*: every
+template point looks for its nearest current point, so surfaces the template never saw (the
+keyboard a laptop's lid reveals, the inside of a cabinet once its door opens) are simply
+never matched, where registering the current points onto the template would let them pull
+the fit (a revealed keyboard a few millimetres below the base's rim tilted the laptop's base
+22°). Template points the camera no longer sees (the arm in front) find far or no
+correspondences and the robust kernel drops them. The rigid motion T that carries the
+template onto the current points moves the part's first pose: X_WP(t) = T · X_WP(0).
 """
 
 from __future__ import annotations
@@ -28,10 +32,10 @@ class Registration:
 
 
 class TemplateTracker:
-    """ICP of current points onto a fixed template (downsampled, with normals).
+    """ICP of a fixed template (downsampled) onto each frame's current points.
 
-    Holds only numpy arrays (the template points and their normals), so it can live in a
-    Drake context's abstract state and be copied with it.
+    Holds only numpy arrays (the template points), so it can live in a Drake context's
+    abstract state and be copied with it.
     """
 
     def __init__(
@@ -42,23 +46,11 @@ class TemplateTracker:
         robust_scale: float = 0.01,
         coarse_factor: float = 3.0,
     ):
-        import open3d as o3d
-
         self._voxel = voxel
         self._max_distance = max_distance
         self._robust_scale = robust_scale
         self._coarse_factor = coarse_factor
-        target = to_open3d(voxel_downsample(template_W, voxel))
-        target.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30))
-        self._points = np.asarray(target.points).copy()
-        self._normals = np.asarray(target.normals).copy()
-
-    def _target(self):
-        import open3d as o3d
-
-        target = to_open3d(self._points)
-        target.normals = o3d.utility.Vector3dVector(self._normals)
-        return target
+        self._points = np.asarray(voxel_downsample(template_W, voxel)).copy()
 
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
@@ -70,9 +62,12 @@ class TemplateTracker:
         import open3d as o3d
 
         reg = o3d.pipelines.registration
-        source = to_open3d(voxel_downsample(current_W, self._voxel))
-        target = self._target()
-        transform = T_init.inverse().GetAsMatrix4()  # maps current points back onto the template
+        source = to_open3d(self._points)
+        target = to_open3d(voxel_downsample(current_W, self._voxel))
+        target.estimate_normals(
+            o3d.geometry.KDTreeSearchParamHybrid(radius=3 * self._voxel, max_nn=30)
+        )
+        transform = T_init.GetAsMatrix4()  # maps the template onto the current points
         result = None
         for scale in (self._coarse_factor, 1.0):
             result = reg.registration_icp(
@@ -90,7 +85,8 @@ class TemplateTracker:
                 ),
             )
             transform = result.transformation
-        T_inv = RigidTransform(np.asarray(result.transformation))
         return Registration(
-            T=T_inv.inverse(), rmse=float(result.inlier_rmse), fitness=float(result.fitness)
+            T=RigidTransform(np.asarray(result.transformation)),
+            rmse=float(result.inlier_rmse),
+            fitness=float(result.fitness),
         )

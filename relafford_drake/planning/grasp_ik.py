@@ -81,13 +81,35 @@ def plan_grasp_configuration(
 
     A grasp pose has many IK solutions (and, for a suction cup, any roll about the approach
     axis); only some can follow the constraint manifold without running into joint limits.
+    See :func:`search_grasp_configurations`; when no candidate follows the whole path, the one
+    that follows it furthest is returned (differential IK then does what it can and the
+    episode measures it). Returns (q_pre, q_grasp, rolled grasp pose); raises
+    UnreachablePoseError only when the grasp itself has no solution.
+    """
+    _, q_pre, q_grasp, X_WGr = search_grasp_configurations(
+        robot, ee_frame, X_WG, pregrasp_distance, path_for, q_current, candidates, max_step
+    )
+    return q_pre, q_grasp, X_WGr
+
+
+def search_grasp_configurations(
+    robot: MultibodyPlant,
+    ee_frame,
+    X_WG: RigidTransform,
+    pregrasp_distance: float,
+    path_for,
+    q_current: np.ndarray,
+    candidates: int = 12,
+    max_step: float = 0.5,
+) -> tuple[int, np.ndarray, np.ndarray, RigidTransform]:
+    """The grasp candidate that follows the manifold furthest: (waypoints followed, q_pre,
+    q_grasp, rolled grasp pose).
+
     Each candidate (from the current configuration, then fixed-seed random restarts) fixes a
     roll; ``path_for(X_WG_rolled)`` gives the manifold waypoints for that grasp, and the
     candidate is chained through them (each waypoint's IK seeded by the previous one). The
-    first candidate whose chain never jumps more than ``max_step`` rad in a joint wins; when
-    none follows the whole path, the one that follows it furthest is returned (differential
-    IK then does what it can and the episode measures it). Returns (q_pre, q_grasp, rolled
-    grasp pose); raises UnreachablePoseError only when the grasp itself has no solution.
+    first candidate whose chain never jumps more than ``max_step`` rad in a joint wins.
+    Raises UnreachablePoseError when the grasp or its pre-grasp has no solution.
     """
     rng = np.random.default_rng(1)
     lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
@@ -123,4 +145,4 @@ def plan_grasp_configuration(
             f"no IK solution for the grasp at {np.round(X_WG.translation(), 3).tolist()} "
             f"and its pre-grasp ({len(seeds)} starts)"
         )
-    return best[1], best[2], best[3]
+    return best

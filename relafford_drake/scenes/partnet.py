@@ -70,6 +70,7 @@ from relafford_drake.scenes.objects.base import (
     JointGroundTruth,
     place_facing_robot,
 )
+from relafford_drake.scenes.sdf import STICK_SPEED
 
 _KB = Path(__file__).resolve().parents[1] / "knowledge" / "data" / "relations.yaml"
 # Density that turns a link's mesh bounding box into a mass (kg/m³): hollow appliance parts.
@@ -99,7 +100,6 @@ HOLD = 1.25
 BEARING_MU = 0.1
 VISCOUS_OMEGA = 2.0
 VISCOUS_SPEED = 0.5
-STICK_SPEED = 1e-4
 
 
 @dataclass
@@ -351,7 +351,7 @@ def load_partnet(
     text = _filter_start_overlaps(text, base)
 
     built = _plant_from_text(text, base)
-    gt, X_LG, front_B, bbox = _ground_truth(
+    gt, q0, X_LG, front_B, bbox = _ground_truth(
         built, base, task_link, primary_link, anchor_name, parts
     )
     drag = _joint_drag(built)
@@ -383,7 +383,7 @@ def load_partnet(
             X = X_OB @ _X(*_origin(j))
             _set_origin(j, X.translation(), RollPitchYaw(X.rotation()).vector())
     text = ET.tostring(model.root, encoding="unicode")
-    text = _filter_start_overlaps(text, base, start={gt.name: gt.lower})
+    text = _filter_start_overlaps(text, base, start={gt.name: q0})
     gt = dataclasses.replace(gt, axis_O=X_OB.rotation() @ gt.axis_O, point_O=X_OB @ gt.point_O)
     return GeneratedObject(
         category=kb["name"] if kb else (partnet_cat.lower() or "partnet"),
@@ -399,12 +399,15 @@ def load_partnet(
         X_LG=X_LG,
         fixed_base=True,
         footprint=(depth, float(hi_O[1] - lo_O[1])),
-        q0=gt.lower,
+        q0=q0,
         params={
             "folder": str(folder),
             "scale": s,
             "partnet_category": partnet_cat,
             "joint_drag": {name: dataclasses.asdict(d) for name, d in drag.items()},
+            # How far the task opens the part (rad or m), from the knowledge base: what
+            # placement (scenes/placement.py) makes reachable.
+            **({"opening": _opening(relation, gt.joint)} if relation else {}),
         },
         model_format="urdf",
     )
@@ -699,13 +702,11 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
         for j in plant.GetJointIndices(instance)
         if plant.get_joint(j).child_body().index() == child.index()
     )
-    X_BF = joint.frame_on_child().CalcPose(context, root.body_frame())
+    X_BF = joint.frame_on_parent().CalcPose(context, root.body_frame())
     kind = joint.type_name()
     axis_F = np.asarray(joint.revolute_axis() if kind == "revolute" else joint.translation_axis())
     lower = float(joint.position_lower_limits()[0])
     upper = float(joint.position_upper_limits()[0])
-    q0 = lower if np.isfinite(lower) else 0.0
-
     inspector = scene_graph.model_inspector()
 
     def points_of(links):
@@ -719,9 +720,35 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
         return np.vstack(out) if out else np.zeros((0, 3))
 
     anchor_pts = points_of(parts[anchor_name])
+    a_lo, a_hi = anchor_pts.min(axis=0), anchor_pts.max(axis=0)
+
+    def set_task_joint(q):
+        positions = plant.GetPositions(context)
+        positions[joint.position_start()] = q
+        plant.SetPositions(context, positions)
+
+    # The closed pose is the most compact one: where the object's bounding box is smallest (a
+    # door in its frame, a lid on its base, a drawer pushed in). The dataset's zero pose is
+    # not always closed (laptop screens are modelled open; some doors are closed at a limit).
+    # Candidates: the modelled pose where it lies inside the range, then the limits; within
+    # 1 % the first wins. The object starts there; "opening" is the way into the range.
+    limits = [q for q in (lower, upper) if np.isfinite(q)]
+    if not limits or lower < 0.0 < upper:
+        limits.insert(0, 0.0)
+    bodies = [plant.get_body(b).name() for b in plant.GetBodyIndices(instance)]
+
+    def box_volume(q):
+        set_task_joint(q)
+        pts = points_of(bodies)
+        return float(np.prod(pts.max(axis=0) - pts.min(axis=0)))
+
+    volumes = [box_volume(q) for q in limits]
+    q0 = next(q for q, v in zip(limits, volumes) if v <= 1.01 * min(volumes))
+    # From a closed pose strictly inside the range, the way with more room opens.
+    opens_up = q0 == lower or (q0 != upper and upper - q0 >= q0 - lower)
+    set_task_joint(q0)
     primary_pts = points_of([primary_link])
     every = points_of([plant.get_body(b).name() for b in plant.GetBodyIndices(instance)])
-    a_lo, a_hi = anchor_pts.min(axis=0), anchor_pts.max(axis=0)
     c = primary_pts.mean(axis=0)
     half = (a_hi - a_lo) / 2
     rel = (c - (a_lo + a_hi) / 2) / np.maximum(half, 1e-6)
@@ -746,26 +773,27 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
         .CalcPose(context, root.body_frame())
     )
     axis_B = X_BF.rotation() @ axis_F
-    # Positive opens when the grasp point first moves out along n (doors, drawers, lids).
+    # Positive opens: into the range from the closed end.
     p_B = X_BF.translation()
-    if kind == "prismatic":
-        sign = 1.0 if axis_B @ n >= 0 else -1.0
-        jt = JointType.PRISMATIC
-    else:
-        velocity = np.cross(axis_B, origin - p_B)
-        sign = 1.0 if velocity @ n >= -1e-9 else -1.0
-        jt = JointType.REVOLUTE
+    sign = 1.0 if opens_up else -1.0
+    jt = JointType.PRISMATIC if kind == "prismatic" else JointType.REVOLUTE
     gt = JointGroundTruth(
         name=joint.name(),
         joint=jt,
         axis_O=sign * axis_B,
         point_O=p_B,
-        lower=q0,
+        lower=lower if np.isfinite(lower) else q0 - np.pi,
         upper=upper if np.isfinite(upper) else q0 + np.pi,
         damping=float(joint.default_damping_vector()[0]) if joint.num_velocities() else 0.0,
         sign=sign,
     )
-    return gt, X_BP.inverse() @ X_BG, n, (every.min(axis=0), every.max(axis=0))
+    return gt, q0, X_BP.inverse() @ X_BG, n, (every.min(axis=0), every.max(axis=0))
+
+
+def _opening(relation: dict, joint: JointType) -> float:
+    """The knowledge base's default opening (deg for a hinge, m for a slider) in rad or m."""
+    value = float(relation.get("open", 60.0 if joint == JointType.REVOLUTE else 0.2))
+    return float(np.radians(value)) if joint == JointType.REVOLUTE else value
 
 
 def _hull_vertices(inspector, geometry_id) -> np.ndarray:

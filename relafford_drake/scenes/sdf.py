@@ -29,6 +29,10 @@ def box_inertia(mass: float, size) -> tuple[float, float, float]:
     )
 
 
+# A holding joint's friction sticks below this speed (rad/s or m/s).
+STICK_SPEED = 1e-4
+
+
 @dataclass
 class Shape:
     """A box (``size`` = full extents), cylinder (``size`` = (radius, length)) or sphere
@@ -115,6 +119,11 @@ class Joint:
     friction: float = 0.0
     effort: float = 0.0
     xyz: tuple = (0.0, 0.0, 0.0)
+    # Coulomb friction (N·m or N) that holds the joint wherever it is left, like a laptop's
+    # friction hinge. Drake's plant ignores <friction>, so, as for PartNet joints
+    # (scenes/partnet.py), it is a PD actuator with gains (0, holding / STICK_SPEED) whose
+    # effort limit is ``holding``; the station arms it with a zero desired velocity.
+    holding: float = 0.0
 
     def text(self) -> str:
         out = (
@@ -124,12 +133,15 @@ class Joint:
         if self.kind != "fixed":
             axis = np.asarray(self.axis, float)
             axis = axis / np.linalg.norm(axis)
+            effort = self.holding if self.holding > 0 else self.effort
             out += (
                 f"<axis><xyz>{_fmt(axis)}</xyz><limit><lower>{self.lower:.6g}</lower>"
-                f"<upper>{self.upper:.6g}</upper><effort>{self.effort:.6g}</effort></limit>"
+                f"<upper>{self.upper:.6g}</upper><effort>{effort:.6g}</effort></limit>"
                 f"<dynamics><damping>{self.damping:.6g}</damping>"
                 f"<friction>{self.friction:.6g}</friction></dynamics></axis>"
             )
+            if self.holding > 0:
+                out += f'<drake:controller_gains p="0" d="{self.holding / STICK_SPEED:.6g}"/>'
         return out + "</joint>"
 
 

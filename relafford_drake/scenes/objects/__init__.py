@@ -49,6 +49,22 @@ def describe_categories() -> list[dict]:
     return rows
 
 
+def _placed_for_reach(obj: GeneratedObject, scenario) -> GeneratedObject:
+    """A loaded model set up within the scenario robot's reach and its camera's view
+    (scenes/placement.py); the placement is recorded in ``params["placement"]``."""
+    from relafford_drake.scenes.cameras import camera_config
+    from relafford_drake.scenes.placement import place_for_reach
+    from relafford_drake.scenes.robots import robot_spec
+
+    camera = scenario.perception.camera
+    mount = scenario.cameras[camera]
+    calibration = None
+    if mount.parent == "world":
+        _, calibration = camera_config(camera, mount, scenario.renderer)
+    obj, placement = place_for_reach(obj, robot_spec(scenario.robot), calibration)
+    return dataclasses.replace(obj, params={**obj.params, "placement": placement.as_dict()})
+
+
 def load_object(scenario) -> GeneratedObject:
     """The scenario's object: a procedural category by name, or a PartNet-Mobility folder
     (see scenes.partnet), in its closed or partly-open start state."""
@@ -59,6 +75,7 @@ def load_object(scenario) -> GeneratedObject:
         from relafford_drake.scenes.partnet import load_partnet
 
         obj = load_partnet(folder, np.random.default_rng(scenario.random_seed))
+        obj = _placed_for_reach(obj, scenario)
     else:
         obj = generate(scenario.object, scenario.random_seed)
     offset = np.asarray(scenario.object_offset, float)

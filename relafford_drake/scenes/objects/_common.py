@@ -313,17 +313,29 @@ def lid_object(
     extra_links: tuple = (),
     extra_joints: tuple = (),
     extra_parts: dict | None = None,
+    holding: float = 0.0,
 ):
     """A body (part ``anchor``) with a lid or screen (part ``primary``) hinged along −y at
     ``hinge`` on its back edge, opening upwards over [0, ``upper``], grasped on its top face:
-    the box, the laptop and the toilet (whose seat is an extra link)."""
+    the box, the laptop and the toilet (whose seat is an extra link). ``holding`` > 0 makes
+    it a friction hinge that holds that much torque (N·m) wherever it is left."""
     from relafford_drake.graph import JointType
     from relafford_drake.scenes.objects.base import GeneratedObject, JointGroundTruth
     from relafford_drake.scenes.sdf import Joint, model_text
 
     joints = [
         *extra_joints,
-        Joint(joint_name, "revolute", body.name, lid.name, (0, -1, 0), 0.0, upper, damping),
+        Joint(
+            joint_name,
+            "revolute",
+            body.name,
+            lid.name,
+            (0, -1, 0),
+            0.0,
+            upper,
+            damping,
+            holding=holding,
+        ),
     ]
     return GeneratedObject(
         category=category,

@@ -20,6 +20,8 @@ from relafford_drake.scenes.sdf import Link, Shape, feet
 
 # Laptops sit on a desk riser so the Panda's suction tool meets the closed lid from above.
 COUNTER_HEIGHT = 0.15
+# The screen's friction hinge holds this many times the screen's largest gravity torque.
+HINGE_HOLD = 1.5
 
 
 @register("laptop")
@@ -28,7 +30,9 @@ def make_laptop(rng: np.random.Generator) -> GeneratedObject:
 
     The lid is hinged along the base's back edge and starts closed; it is 0.5–1.2 cm shorter
     than the base at the front (the finger lip of real laptops). Opening lifts its front edge,
-    to 135°, beyond vertical, where gravity rests it on its limit (the open state).
+    to 135°, beyond vertical, where gravity rests it on its limit (the open state). The
+    hinge is a friction hinge, as on real laptops: it holds the screen at any angle, with
+    ``HINGE_HOLD`` times the screen's largest gravity torque.
     """
     W = rng.uniform(0.30, 0.38)
     D = rng.uniform(0.21, 0.26)
@@ -38,6 +42,7 @@ def make_laptop(rng: np.random.Generator) -> GeneratedObject:
     f = 0.004
     shell_rgba = pick(rng, PLASTICS)
     damping = float(rng.uniform(0.05, 0.15))
+    screen_mass = 0.5
 
     base = Link(
         "base",
@@ -61,7 +66,7 @@ def make_laptop(rng: np.random.Generator) -> GeneratedObject:
     hinge = np.array([-D / 2, 0.0, f + hb + GAP + hs / 2])
     screen = Link(
         "screen",
-        mass=0.5,
+        mass=screen_mass,
         inertia_size=(Ds, W, hs),
         xyz=tuple(hinge),
         com=(Ds / 2, 0, 0),
@@ -87,6 +92,7 @@ def make_laptop(rng: np.random.Generator) -> GeneratedObject:
         hinge,
         upper=2.35,
         damping=damping,
+        holding=HINGE_HOLD * screen_mass * 9.81 * Ds / 2,
         X_WO=place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT),
         footprint=(D, W),
         X_LG=top_face_grasp([Ds / 2, 0.0, hs / 2], long_axis="y"),

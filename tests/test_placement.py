@@ -1,0 +1,72 @@
+"""Reach-aware placement of loaded objects (scenes/placement.py) and the loader's closed pose."""
+
+import dataclasses
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform
+
+from relafford_drake.scenes.objects import generate, load_object
+from relafford_drake.scenes.partnet import load_partnet
+from relafford_drake.scenes.placement import (
+    DISTANCES,
+    HEIGHTS,
+    follow_fraction,
+    grasp_path_O,
+    place_for_reach,
+)
+from relafford_drake.scenes.robots import home_positions, make_robot_plant, robot_spec
+from relafford_drake.scenes.scenario import Scenario
+
+DOOR = Path(__file__).parent / "fixtures" / "partnet" / "cabinet_door"
+
+
+def _follow(obj, spec):
+    robot, handles = make_robot_plant(spec)
+    q_home = home_positions(spec)[: robot.num_positions()]
+    path = [obj.X_WO @ X for X in grasp_path_O(obj)]
+    return follow_fraction(robot, handles.ee_frame(robot), path, q_home)
+
+
+def test_an_object_out_of_reach_is_brought_within_it():
+    spec = robot_spec("panda")
+    obj = generate("microwave", 0)
+    obj = dataclasses.replace(obj, params={**obj.params, "opening": np.radians(60.0)})
+    far = dataclasses.replace(obj, X_WO=RigidTransform([1.3, 0.0, 0.0]) @ obj.X_WO)
+    assert _follow(far, spec) == 0.0  # 1.3 m further away: the grasp has no IK solution
+    placed, placement = place_for_reach(far, spec)
+    assert placement.followed == 1.0 and placement.checked >= 1
+    assert placement.front_distance in DISTANCES and placement.height in HEIGHTS
+    assert _follow(placed, spec) == 1.0
+    # Yaw kept: only where the object stands changed.
+    assert np.allclose(placed.X_WO.rotation().matrix(), obj.X_WO.rotation().matrix())
+    assert placement.as_dict()["reason"] == "the arm follows the whole opening motion"
+
+
+def test_a_loaded_model_is_placed_and_the_placement_recorded():
+    obj = load_object(Scenario(object=str(DOOR), random_seed=0))
+    placement = obj.params["placement"]
+    assert placement["followed"] == 1.0
+    assert obj.X_WO.translation()[2] == pytest.approx(placement["height"])
+    json.dumps(placement)  # goes into the result record
+
+
+def test_a_door_closed_at_its_upper_limit_starts_there_and_opens_downwards(tmp_path):
+    # The fixture's hinge mirrored: axis +y, range [-100°, 0]. The door is closed at 0, the
+    # upper limit, and opens towards -100°; starting at the lower limit would start it open.
+    folder = tmp_path / "door"
+    shutil.copytree(DOOR, folder)
+    entries = json.loads((folder / "mobility_v2.json").read_text())
+    hinge = next(e for e in entries if e["joint"] == "hinge")
+    hinge["jointData"]["axis"]["direction"] = [0.0, 1.0, 0.0]
+    hinge["jointData"]["limit"].update(a=-100.0, b=0.0)
+    (folder / "mobility_v2.json").write_text(json.dumps(entries))
+    obj = load_partnet(folder, np.random.default_rng(0))
+    assert obj.q0 == pytest.approx(0.0)
+    assert obj.joint.sign == -1.0
+    # Opening (the first few degrees) moves the grasp point towards the robot (+x of O).
+    path = grasp_path_O(obj, samples=20)
+    assert (path[1].translation() - path[0].translation())[0] > 0
