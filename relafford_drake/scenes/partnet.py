@@ -743,7 +743,7 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
         return float(np.prod(pts.max(axis=0) - pts.min(axis=0)))
 
     volumes = [box_volume(q) for q in limits]
-    q0 = next(q for q, v in zip(limits, volumes) if v <= 1.01 * min(volumes))
+    q0 = next(q for q, v in zip(limits, volumes, strict=True) if v <= 1.01 * min(volumes))
     # From a closed pose strictly inside the range, the way with more room opens.
     opens_up = q0 == lower or (q0 != upper and upper - q0 >= q0 - lower)
     set_task_joint(q0)
