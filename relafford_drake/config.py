@@ -62,6 +62,11 @@ class ReplannerConfig:
     # stall fails the episode (``stalled``).
     stall_distance: float = 0.04
     stall_time: float = 1.0
+    # A stall before the part has moved this far (deg / m) from the grasp is a push the wrong
+    # way (a knob's or lever's turning sense is not in its shape): the stall replan then
+    # tries the opposite sense, as a person does.
+    reverse_below_deg: float = 1.0
+    reverse_below: float = 0.005
     # Online screw refinement (beyond the paper): while the part is held, fit the joint's
     # screw to the hand's own motion relative to the tracked anchor and replan the remainder
     # on it, at most this many times (none when ``enabled`` is false).

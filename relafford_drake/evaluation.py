@@ -138,6 +138,10 @@ def measure(
         held_delta = held.delta(root_context) if held is not None else None
         held_delta = 0.0 if held is not None and held_delta is None else held_delta
         angle, dist = axis_errors(graph, gt.object.joint, initial.X_WO)
+        if gt.object.joint.either_way:  # it opens either way: magnitude and line only
+            delta = abs(delta)
+            held_delta = None if held_delta is None else abs(held_delta)
+            angle = None if angle is None else min(angle, 180.0 - angle)
         # The refined axis is in the anchor frame tracked when it was fitted; the truth is
         # the joint at the episode's start (the object itself moves little: displacement).
         angle_refined, dist_refined = screw_axis_errors(

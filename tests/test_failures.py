@@ -45,7 +45,7 @@ def test_timeout_names_the_phase_it_was_in():
 
 
 def test_grasp_failed_when_the_cup_cannot_seal():
-    _, r = _run("{suction: {max_distance: 0.0}}")
+    _, r = _run("{suction: {contact_distance: 0.0}}")
     assert r.failure_reason.startswith("grasp_failed")
     assert _phases(r) == ["perceive", "reach", "grasp", "failed"]
 

@@ -57,16 +57,28 @@ def test_a_loaded_model_is_placed_and_the_placement_recorded():
 def test_a_door_closed_at_its_upper_limit_starts_there_and_opens_downwards(tmp_path):
     # The fixture's hinge mirrored: axis +y, range [-100°, 0]. The door is closed at 0, the
     # upper limit, and opens towards -100°; starting at the lower limit would start it open.
-    folder = tmp_path / "door"
-    shutil.copytree(DOOR, folder)
-    entries = json.loads((folder / "mobility_v2.json").read_text())
-    hinge = next(e for e in entries if e["joint"] == "hinge")
-    hinge["jointData"]["axis"]["direction"] = [0.0, 1.0, 0.0]
-    hinge["jointData"]["limit"].update(a=-100.0, b=0.0)
-    (folder / "mobility_v2.json").write_text(json.dumps(entries))
-    obj = load_partnet(folder, np.random.default_rng(0))
+    obj = _door_with_limits(tmp_path, -100.0, 0.0, direction=(0.0, 1.0, 0.0))
     assert obj.q0 == pytest.approx(0.0)
     assert obj.joint.sign == -1.0
     # Opening (the first few degrees) moves the grasp point towards the robot (+x of O).
     path = grasp_path_O(obj, samples=20)
     assert (path[1].translation() - path[0].translation())[0] > 0
+
+
+def _door_with_limits(tmp_path, a, b, direction=(0.0, -1.0, 0.0)):
+    folder = tmp_path / f"door_{a}_{b}"
+    shutil.copytree(DOOR, folder)
+    entries = json.loads((folder / "mobility_v2.json").read_text())
+    hinge = next(e for e in entries if e["joint"] == "hinge")
+    hinge["jointData"]["axis"]["direction"] = list(direction)
+    hinge["jointData"]["limit"].update(a=a, b=b)
+    (folder / "mobility_v2.json").write_text(json.dumps(entries))
+    return load_partnet(folder, np.random.default_rng(0))
+
+
+def test_a_joint_closed_mid_range_with_room_both_ways_opens_either_way(tmp_path):
+    obj = _door_with_limits(tmp_path, -100.0, 100.0)
+    assert obj.q0 == pytest.approx(0.0) and obj.joint.either_way
+    # Closed at a limit: one way only.
+    obj = _door_with_limits(tmp_path, 0.0, 100.0)
+    assert obj.q0 == pytest.approx(0.0) and not obj.joint.either_way and obj.joint.sign == 1.0

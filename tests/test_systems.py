@@ -421,3 +421,42 @@ def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):
         system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
         status = system.GetOutputPort("replanner_status").Eval(context)
     assert status.replans == 2 and status.failure.startswith("unstable")
+
+
+def _stuck_replanner(robot, q_hand):
+    """A Replanner whose hand stays at ``q_hand`` along the plan while the command runs 0.3
+    rad ahead (a lag of ~10 cm), for 1.5 s of updates; returns the last status."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    plant, handles = robot
+    system = Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig())
+    context = system.CreateDefaultContext()
+    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
+    system.GetInputPort("perception").FixValue(context, _graph_state())
+    X_WA, X_WE0 = RigidTransform([1, 0, 0]), RigidTransform([0.7, 0, 0.2])
+    poses = TrackedPoses(0.0, X_WE0, X_WA, True, True)
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
+    axis = _plan().axis
+    status = None
+    for k in range(16):
+        context.SetTime(0.1 * k)
+        system.GetInputPort("X_WE_measured").FixValue(
+            context, manifold_pose(X_WA, axis, X_WE0, q_hand if k else 0.0)
+        )
+        system.GetInputPort("manifold_progress").FixValue(
+            context, ManifoldProgress(q_hand + 0.3 if k else 0.0, 0.5)
+        )
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        status = system.GetOutputPort("replanner_status").Eval(context)
+    return status, axis
+
+
+def test_a_part_stuck_from_the_start_is_tried_the_other_way(robot):
+    status, axis = _stuck_replanner(robot, 0.0)
+    assert status.stall_replans == 1 and status.failure is None
+    assert np.allclose(status.plan.axis.u_A, -np.asarray(axis.u_A))
+    # Stuck after it moved (a limit, a jam): the same sense, from where it is.
+    status, axis = _stuck_replanner(robot, 0.2)
+    assert status.stall_replans == 1
+    assert np.allclose(status.plan.axis.u_A, np.asarray(axis.u_A))

@@ -46,24 +46,67 @@ def front_normal(primary: PartObservation, anchor: PartObservation, joint: Joint
     return ScrewAxis(joint=joint, u_A=n.copy(), p_A=_primary_centre_A(anchor, primary))
 
 
+# A primary covering at least this fraction of the anchor face along both in-face axes is the
+# door panel itself (the object has no separate handle), not a handle on it.
+PANEL_COVER = 0.5
+# A handle whose in-face extents differ by at least this factor is a bar: the hinge is parallel
+# to it. A squarer one (a knob, a short pull) says nothing by its shape; where it sits does.
+HANDLE_ASPECT = 3.0
+# A position decides the hinge edge when the primary sits at least this far off-centre (in half
+# extents) along one face axis and at least OFF_CENTRE_RATIO times as far as along the other.
+OFF_CENTRE_MIN = 0.1
+OFF_CENTRE_RATIO = 2.0
+
+
 def far_edge_of_front(
     primary: PartObservation, anchor: PartObservation, joint: JointType
 ) -> ScrewAxis:
-    """Hinged door: u ∥ the front-face edge parallel to the handle; p on the far such edge."""
+    """Hinged door: u ∥ a front-face edge; p on the hinge side.
+
+    - A handle bar (elongated in the face): the edge parallel to it, the far one from it.
+    - A short handle or knob: the edge across the face axis along which it sits most
+      off-centre (handles sit by the free edge), the far one from it.
+    - The door panel itself (the primary covers most of the face: the object has no separate
+      handle): the edge across the face axis along which the panel is most off-centre, on the
+      side it is off-centre towards, at the panel's own edge there (a panel is flush with its
+      hinge side; its free side meets the rest of the front, e.g. a microwave's control panel).
+    A shape or position that says nothing (a centred panel, a centred square knob) falls back
+    to the edge parallel to the primary's long axis.
+    """
     half = 0.5 * np.asarray(anchor.box.extents, float)
     n, offset = nearest_face(anchor, primary.X_WB.translation())
     c = _primary_centre_A(anchor, primary)
     long_A = anchor.X_WB.rotation().inverse() @ primary.long_axis_W
-    # The two in-face box axes; the edge direction is the one most parallel to the handle.
     in_face = [k for k in range(3) if abs(n[k]) < 0.5]
-    k_edge = max(in_face, key=lambda k: abs(long_A[k]))
-    k_across = next(k for k in in_face if k != k_edge)
+    if len(primary.points_W):
+        pts_A = transform_points(anchor.X_WB.inverse(), primary.points_W)
+    else:
+        pts_A = c[None]
+    lo, hi = pts_A.min(axis=0), pts_A.max(axis=0)
+    ext, mid = hi - lo, 0.5 * (lo + hi)
+    panel = min(ext[k] / max(2.0 * half[k], 1e-9) for k in in_face) >= PANEL_COVER
+    centre = mid if panel else c
+    off = {k: abs(centre[k]) / max(half[k], 1e-9) for k in in_face}
+    spans = sorted(ext[k] for k in in_face)
+    bar = not panel and spans[1] >= HANDLE_ASPECT * max(spans[0], 1e-9)
+    k_off = max(in_face, key=lambda k: off[k])
+    k_other = next(k for k in in_face if k != k_off)
+    decisive = off[k_off] >= max(OFF_CENTRE_MIN, OFF_CENTRE_RATIO * off[k_other])
+    if bar or not decisive:
+        # The edge direction is the in-face box axis most parallel to the handle.
+        k_edge = max(in_face, key=lambda k: abs(long_A[k]))
+        k_across = next(k for k in in_face if k != k_edge)
+    else:
+        k_across, k_edge = k_off, k_other
     u = np.zeros(3)
     u[k_edge] = 1.0
-    # Of the two edges (±half along k_across), take the one farther from the handle.
-    side = -np.sign(c[k_across]) if abs(c[k_across]) > 1e-9 else 1.0
+    # Of the two edges (±half along k_across): the one farther from a handle, nearer a panel.
+    side = np.sign(centre[k_across]) if abs(centre[k_across]) > 1e-9 else 1.0
     p = n * offset
-    p[k_across] = side * half[k_across]
+    if panel:
+        p[k_across] = hi[k_across] if side > 0 else lo[k_across]
+    else:
+        p[k_across] = -side * half[k_across]
     return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p)
 
 

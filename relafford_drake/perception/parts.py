@@ -1,10 +1,13 @@
 """f_geo: metric SE(3) poses and boxes of parts from their masked point clouds.
 
-Objects stand on a horizontal table, so boxes are gravity-aligned: the footprint is the
-minimum-area rectangle of the points projected on the table plane (rotating calipers over the
-2-D convex hull), the height their vertical extent. A part's long axis is the principal
-direction of its points. The anchor frame A is its box frame with +x the outward normal of the
-vertical face the primary sits on and +z up, so axes expressed in A survive the anchor's motion.
+Objects stand on a surface, so boxes are aligned with its normal, "up": the footprint is the
+minimum-area rectangle of the points projected on the plane normal to up (rotating calipers over
+the 2-D convex hull), the height their extent along up. Up is gravity (+z) by default, a prior;
+perception passes the support plane's normal instead when the plane it found under the object is
+measurably tilted (an object on a wedge or a sloping counter). A part's long axis is the
+principal direction of its points. The anchor frame A is its box frame with +x the outward normal
+of the side face the primary sits on and +z up, so axes expressed in A survive the anchor's
+motion.
 """
 
 from __future__ import annotations
@@ -41,15 +44,44 @@ def min_area_rectangle(xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     return centre, extents, yaw
 
 
+_UP = np.array([0.0, 0.0, 1.0])
+
+
+def up_frame(up_W: np.ndarray | None) -> RotationMatrix:
+    """R_WU: a frame whose z is ``up_W`` (None: +z), its x the world x projected off up."""
+    if up_W is None:
+        return RotationMatrix()
+    z = np.asarray(up_W, float) / np.linalg.norm(up_W)
+    x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    if np.linalg.norm(x) < 1e-6:
+        x = np.array([0.0, 1.0, 0.0]) - z[1] * z
+    x /= np.linalg.norm(x)
+    return RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+
+
+def support_aligned_box(
+    points_W: np.ndarray, up_W: np.ndarray | None = None, floor: float | None = None
+) -> OrientedBox:
+    """The oriented box of ``points_W`` whose z is ``up_W`` (None: gravity, +z), turned about
+    it to the minimum-area footprint. ``floor`` (the support's height along up, i.e. ``up ·
+    p`` of its points) extends the box down to the surface it stands on (None: the box ends at
+    the lowest point)."""
+    R_WU = up_frame(up_W)
+    p_U = points_W @ R_WU.matrix()
+    centre_xy, ext_xy, yaw = min_area_rectangle(p_U[:, :2])
+    z_lo = p_U[:, 2].min() if floor is None else min(floor, p_U[:, 2].min())
+    z_hi = p_U[:, 2].max()
+    R_WB = R_WU @ RotationMatrix.MakeZRotation(yaw)
+    centre_W = R_WU @ np.array([centre_xy[0], centre_xy[1], (z_lo + z_hi) / 2.0])
+    return OrientedBox(
+        X_WB=RigidTransform(R_WB, centre_W), extents=np.array([ext_xy[0], ext_xy[1], z_hi - z_lo])
+    )
+
+
 def gravity_aligned_box(points_W: np.ndarray, floor_z: float | None = None) -> OrientedBox:
     """The yaw-only oriented box of ``points_W``; ``floor_z`` extends it down to the surface it
     stands on (None: the box ends at the lowest point)."""
-    centre_xy, ext_xy, yaw = min_area_rectangle(points_W[:, :2])
-    z_lo = points_W[:, 2].min() if floor_z is None else min(floor_z, points_W[:, 2].min())
-    z_hi = points_W[:, 2].max()
-    R = RotationMatrix.MakeZRotation(yaw)
-    X_WB = RigidTransform(R, [centre_xy[0], centre_xy[1], (z_lo + z_hi) / 2.0])
-    return OrientedBox(X_WB=X_WB, extents=np.array([ext_xy[0], ext_xy[1], z_hi - z_lo]))
+    return support_aligned_box(points_W, None, floor_z)
 
 
 def principal_axis(points_W: np.ndarray) -> np.ndarray:
@@ -62,13 +94,16 @@ def principal_axis(points_W: np.ndarray) -> np.ndarray:
     return a if a[k] >= 0 else -a
 
 
-def observe_part(name: str, points_W: np.ndarray, min_points: int = 20) -> PartObservation:
-    """A part's pose (centroid, axes of its box), box and long axis from its points."""
+def observe_part(
+    name: str, points_W: np.ndarray, min_points: int = 20, up_W: np.ndarray | None = None
+) -> PartObservation:
+    """A part's pose (centroid, axes of its box about ``up_W``), box and long axis from its
+    points."""
     if len(points_W) < min_points:
         raise PerceptionError(
             f"part {name!r} not found in the image ({len(points_W)} points; need {min_points})"
         )
-    box = gravity_aligned_box(points_W)
+    box = support_aligned_box(points_W, up_W)
     X_WB = RigidTransform(box.X_WB.rotation(), points_W.mean(axis=0))
     return PartObservation(
         name=name, X_WB=X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
@@ -76,15 +111,15 @@ def observe_part(name: str, points_W: np.ndarray, min_points: int = 20) -> PartO
 
 
 def anchor_frame_facing(anchor_box: OrientedBox, primary_centre_W: np.ndarray) -> OrientedBox:
-    """Re-express the anchor box so +x is the outward normal of the vertical face nearest the
-    primary (in half-extent units) and +z is up."""
+    """Re-express the anchor box so +x is the outward normal of the side face nearest the
+    primary (in half-extent units) and +z is the box's up (its z)."""
     R = anchor_box.X_WB.rotation().matrix()
     half = anchor_box.extents / 2.0
     c_B = anchor_box.X_WB.inverse() @ primary_centre_W
     scores = [c_B[0] / half[0], c_B[1] / half[1], -c_B[0] / half[0], -c_B[1] / half[1]]
     k = int(np.argmax(scores))
     x = [R[:, 0], R[:, 1], -R[:, 0], -R[:, 1]][k]
-    z = np.array([0.0, 0.0, 1.0])
+    z = R[:, 2]
     y = np.cross(z, x)
     extents = anchor_box.extents[[0, 1, 2]] if k in (0, 2) else anchor_box.extents[[1, 0, 2]]
     X_WA = RigidTransform(RotationMatrix(np.column_stack([x, y, z])), anchor_box.X_WB.translation())
@@ -97,14 +132,18 @@ def observe_anchor(
     primary: PartObservation,
     floor_z: float | None = 0.0,
     min_points: int = 100,
+    up_W: np.ndarray | None = None,
 ) -> PartObservation:
-    """The anchor part: gravity-aligned box down to ``floor_z`` (the surface it stands on; the
-    table by default, its lowest point for None), framed to face the primary."""
+    """The anchor part: box about ``up_W`` (None: gravity) down to ``floor_z`` (the surface it
+    stands on, as its height along up; the table by default, its lowest point for None),
+    framed to face the primary."""
     if len(points_W) < min_points:
         raise PerceptionError(
             f"anchor part {name!r} not found in the image ({len(points_W)} points)"
         )
-    box = anchor_frame_facing(gravity_aligned_box(points_W, floor_z), primary.X_WB.translation())
+    box = anchor_frame_facing(
+        support_aligned_box(points_W, up_W, floor_z), primary.X_WB.translation()
+    )
     return PartObservation(
         name=name, X_WB=box.X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)
     )

@@ -3,6 +3,8 @@
 The anchor's box is cut at the surface it stands on, estimated from the same depth image
 (``perception/support.py``): objects stand on counters as well as on the table, and a box
 stretched to the table misplaces every axis on its bottom edge (a drop-down door's hinge).
+Where that surface is tilted (by more than ``SupportParams.level_below_deg``), both parts'
+boxes stand on it, aligned with its normal instead of with gravity.
 """
 
 from __future__ import annotations
@@ -56,7 +58,6 @@ def build_relational_graph(
     anchor_mask = segmenter.mask(topology.anchor, color, label)
     primary_pts = depth_to_points(depth, K, X_WC, primary_mask)
     anchor_pts = depth_to_points(depth, K, X_WC, anchor_mask)
-    primary = observe_part(topology.primary, primary_pts)
     plane = None
     if len(anchor_pts):
         plane = estimate_support_from_depth(
@@ -67,8 +68,17 @@ def build_relational_graph(
             exclude_mask=np.asarray(primary_mask, bool) | np.asarray(anchor_mask, bool),
             params=support,
         )
-    floor_z = None if plane is None else plane.height
-    anchor = observe_anchor(topology.anchor, anchor_pts, primary, floor_z=floor_z)
+    # Boxes stand on the support: gravity-aligned (the prior) unless the support plane is
+    # measurably tilted, then aligned with its normal.
+    up_W, floor = None, None
+    if plane is not None:
+        tilt_snap = (support or SupportParams()).level_below_deg
+        if plane.tilt_deg > tilt_snap:
+            up_W, floor = plane.normal_W, -plane.offset
+        else:
+            floor = plane.height
+    primary = observe_part(topology.primary, primary_pts, up_W=up_W)
+    anchor = observe_anchor(topology.anchor, anchor_pts, primary, floor_z=floor, up_W=up_W)
     axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint)
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A

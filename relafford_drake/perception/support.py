@@ -9,12 +9,13 @@ high. The visible support around the object gives the bottom instead.
 
 How: back-project the whole depth image, keep the points that are not the object's parts,
 within ``margin`` of the anchor's footprint (its minimum-area rectangle) and no higher than
-``above_tolerance`` over the anchor's lowest point, and fit planes to them by RANSAC (Fischler
-& Bolles, "Random sample consensus", CACM 24(6), 1981), sampling only near-horizontal
-hypotheses (normal within ``max_tilt_deg`` of +z) and refitting each winner by least squares
-on its inliers. Planes are peeled off one after another (sequential RANSAC); of those with at
-least ``min_inliers`` inliers the highest is the one the object stands on (the table beyond a
-counter's edge is lower). The RANSAC is numpy with a fixed seed, so the result is
+``above_tolerance`` over the anchor's bottom nearby (the lowest of its nearest points in xy,
+plus the rise of a support sloping by ``max_tilt_deg`` to them), and fit planes to them by
+RANSAC (Fischler & Bolles, "Random sample consensus", CACM 24(6), 1981), sampling only near-
+horizontal hypotheses (normal within ``max_tilt_deg`` of +z) and refitting each winner by least
+squares on its inliers. Planes are peeled off one after another (sequential RANSAC); of those
+with at least ``min_inliers`` inliers the highest is the one the object stands on (the table
+beyond a counter's edge is lower). The RANSAC is numpy with a fixed seed, so the result is
 deterministic.
 
 When no such plane is found (the support is out of view or occluded), the estimate is None and
@@ -27,12 +28,15 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform
+from scipy.spatial import cKDTree
 
 from relafford_drake.errors import PerceptionError
 from relafford_drake.perception.parts import min_area_rectangle
 from relafford_drake.perception.pointcloud import depth_to_points
 
 _UP = np.array([0.0, 0.0, 1.0])
+# How many of the anchor's points nearest a candidate (in xy) give the anchor's bottom there.
+BOTTOM_NEIGHBOURS = 10
 
 
 @dataclass(frozen=True)
@@ -45,7 +49,9 @@ class SupportParams:
     # the support, so the support is at or below them).
     above_tolerance: float = 0.01
     # The largest angle between a support plane's normal and +z.
-    max_tilt_deg: float = 10.0
+    max_tilt_deg: float = 15.0
+    # A plane tilted less than this is taken as level (boxes keep the gravity prior).
+    level_below_deg: float = 1.0
     # RANSAC inlier distance.
     inlier_threshold: float = 0.004
     # RANSAC hypotheses per plane.
@@ -86,7 +92,9 @@ def support_candidates(
     scene_points_W: np.ndarray, anchor_points_W: np.ndarray, params: SupportParams
 ) -> np.ndarray:
     """The scene points that could be the anchor's support: within ``params.margin`` of its
-    footprint rectangle (in xy) and not above its lowest point (plus the tolerance)."""
+    footprint rectangle (in xy) and not above its bottom nearby: the lowest of the
+    ``BOTTOM_NEIGHBOURS`` anchor points nearest in xy, plus the tolerance and the rise of a
+    support tilted by ``params.max_tilt_deg`` over the distance to them."""
     if len(anchor_points_W) < 3 or len(scene_points_W) == 0:
         return np.zeros((0, 3))
     centre, extents, yaw = min_area_rectangle(anchor_points_W[:, :2])
@@ -94,8 +102,21 @@ def support_candidates(
     R = np.array([[c, s], [-s, c]])  # world → rectangle axes
     local = (scene_points_W[:, :2] - centre) @ R.T
     near = np.all(np.abs(local) <= extents / 2.0 + params.margin, axis=1)
-    low = scene_points_W[:, 2] <= anchor_points_W[:, 2].min() + params.above_tolerance
-    return scene_points_W[near & low]
+    # Not above the anchor's bottom where it is: the lowest of the anchor points nearest in
+    # xy, plus what a support tilted by max_tilt_deg rises over the distance to them (on a
+    # sloping counter the far side of the footprint is higher than the lowest point).
+    slope = np.tan(np.radians(params.max_tilt_deg))
+    span = float(np.linalg.norm(extents)) / 2.0 + params.margin
+    pts = scene_points_W[near]
+    pts = pts[pts[:, 2] <= anchor_points_W[:, 2].min() + params.above_tolerance + 2 * span * slope]
+    if len(pts) == 0:
+        return pts
+    k = min(BOTTOM_NEIGHBOURS, len(anchor_points_W))
+    dist, idx = cKDTree(anchor_points_W[:, :2]).query(pts[:, :2], k=k)
+    dist, idx = dist.reshape(len(pts), k), idx.reshape(len(pts), k)
+    bottom = anchor_points_W[idx, 2].min(axis=1)
+    low = pts[:, 2] <= bottom + params.above_tolerance + dist.min(axis=1) * slope
+    return pts[low]
 
 
 def _refit(points: np.ndarray) -> tuple[np.ndarray, float]:

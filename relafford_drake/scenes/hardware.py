@@ -69,6 +69,36 @@ def can_seal(
     return bool(np.arccos(np.clip(z_T @ z_G, -1.0, 1.0)) <= max_tilt)
 
 
+def can_seal_on_faces(
+    X_WT: RigidTransform,
+    X_WP: RigidTransform,
+    faces,
+    max_distance: float,
+    max_tilt: float,
+    inside_tolerance: float = 0.002,
+) -> bool:
+    """Whether the cup tip T is pressed on a face of the part P anywhere, square to it.
+
+    ``faces``: per convex hull of the part, its facet planes (N (m, 3) outward unit normals,
+    d (m,)) in P, so that N·p + d ≤ 0 inside. The tip seals on the facet its point is nearest
+    (the largest N·p + d) when it is within ``max_distance`` of that plane, its foot on the
+    plane lies on the hull (within ``inside_tolerance``) and the cup axis is within
+    ``max_tilt`` of the facet's inward normal."""
+    X_PT = X_WP.inverse() @ X_WT
+    p = X_PT.translation()
+    z = X_PT.rotation().matrix()[:, 2]
+    cos_tilt = np.cos(max_tilt)
+    for N, d in faces:
+        s = N @ p + d
+        k = int(np.argmax(s))
+        if abs(s[k]) > max_distance or -(N[k] @ z) < cos_tilt:
+            continue
+        foot = p - s[k] * N[k]
+        if np.max(N @ foot + d) <= inside_tolerance:
+            return True
+    return False
+
+
 def suction_wrench(
     X_WT: RigidTransform,
     V_WT: np.ndarray,
@@ -102,8 +132,11 @@ def suction_wrench(
 class SuctionCup(LeafSystem):
     """The simulated suction cup and its vacuum switch.
 
-    Seals when commanded on within reach of the part's grasp face (any roll), capturing the
-    part's pose in the tip frame at that instant; then a stiff spring-damper (the cup's
+    Seals when commanded on with its lip on a face of the part: within
+    ``contact_distance`` of a facet of the part's convex hulls (``part_faces``), square to it
+    within ``max_tilt_deg``, anywhere on it and at any roll (a part without faces: within
+    ``max_distance`` of its nominal grasp frame). It captures the part's pose in the tip
+    frame at that instant, the contact pose; then a stiff spring-damper (the cup's
     bellows) holds the part there, with equal and opposite wrenches on cup and part, until the
     command goes off or the pull exceeds ``max_force`` (the seal tears: vacuum drops).
     Modelling the seal as a compliant wrench rather than a weld constraint means no snap
@@ -132,8 +165,11 @@ class SuctionCup(LeafSystem):
         X_PartG: RigidTransform,
         period: float,
         params: SuctionConfig | None = None,
+        part_faces=None,
     ):
         super().__init__()
+        # Facet planes of the part's convex hulls (see can_seal_on_faces): where the cup seals.
+        self._faces = list(part_faces or [])
         self._cup = cup_body_index
         self._part = part_body_index
         self._X_CupTip = X_CupTip
@@ -192,7 +228,15 @@ class SuctionCup(LeafSystem):
                 new = SuctionState(detached=True)
         elif not current.detached:
             X_WT, _, X_WP, _ = self._tip_and_part(context)
-            if can_seal(X_WT, X_WP @ self._X_PartG, self._params.max_distance, self._max_tilt):
+            if self._faces:
+                sealed = can_seal_on_faces(
+                    X_WT, X_WP, self._faces, self._params.contact_distance, self._max_tilt
+                )
+            else:
+                sealed = can_seal(
+                    X_WT, X_WP @ self._X_PartG, self._params.max_distance, self._max_tilt
+                )
+            if sealed:
                 new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WP)
         if new is not current:
             state.get_mutable_abstract_state(self._state).set_value(new)

@@ -272,6 +272,13 @@ def load_partnet(
         path = Path(mesh.get("filename").removeprefix("file://"))
         mesh.set("filename", (path if path.is_absolute() else folder / path).as_uri())
 
+    # Joints the file itself leaves movable: redistributed copies (GenSim2's) keep the task
+    # joint movable and fix the others, which the dataset's annotations then restore.
+    movable_in_file = {
+        j.find("child").get("link")
+        for j in model.joints
+        if j.get("type") in ("revolute", "continuous", "prismatic")
+    }
     _restore_joints(model, entries)
     base = model.root_link()
     moving = [
@@ -305,8 +312,17 @@ def load_partnet(
         return None
 
     default = kb["relations"][0] if kb else None
-    task_link = next((m for m in moving if relation_for(label_of(m), m) is default), None)
-    task_link = task_link or next((m for m in moving if relation_for(label_of(m), m)), moving[0])
+
+    def task_rank(link: str) -> tuple:
+        """Of several parts the instruction's relation fits (a double door's leaves): one the
+        file leaves movable, then the largest."""
+        pts = [p for _, p in model.mesh_points(link)]
+        size = float(np.ptp(np.vstack(pts), axis=0).prod()) if pts else 0.0
+        return (link not in movable_in_file, -size)
+
+    fits = [m for m in moving if relation_for(label_of(m), m) is default]
+    fits = fits or [m for m in moving if relation_for(label_of(m), m)]
+    task_link = min(fits, key=task_rank) if fits else moving[0]
     relation = relation_for(label_of(task_link), task_link)
     _admit_zero_start(model, model.joint_to(task_link))
 
@@ -357,6 +373,9 @@ def load_partnet(
     drag = _joint_drag(built)
     _add_joint_drag(model, drag)
     gt = dataclasses.replace(gt, damping=drag[gt.name].damping)
+    if relation is not None:
+        room = min(gt.upper - q0, q0 - gt.lower)
+        gt = dataclasses.replace(gt, either_way=bool(room >= _opening(relation, gt.joint)))
     # Yaw so that the primary's face (front_B, horizontal) points at the robot (−x of world,
     # i.e. +x of the placed frame O), and set the bounding box's bottom on the support.
     yaw_front = np.arctan2(front_B[1], front_B[0]) if np.linalg.norm(front_B[:2]) > 0.5 else 0.0
@@ -787,7 +806,18 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
         damping=float(joint.default_damping_vector()[0]) if joint.num_velocities() else 0.0,
         sign=sign,
     )
-    return gt, q0, X_BP.inverse() @ X_BG, n, (every.min(axis=0), every.max(axis=0))
+    # The direction that must face the robot: the primary's outward face, or for a primary on
+    # top (a closed lid or screen, n vertical) the horizontal direction from the hinge line to
+    # the primary, so that the hinge is at the back, where lids and screens have it.
+    facing = n.copy()
+    if np.linalg.norm(n[:2]) <= 0.5 and jt == JointType.REVOLUTE:
+        u = axis_B / np.linalg.norm(axis_B)
+        r = c - p_B
+        r = r - (r @ u) * u
+        r[2] = 0.0
+        if np.linalg.norm(r) > 1e-6:
+            facing = r / np.linalg.norm(r)
+    return gt, q0, X_BP.inverse() @ X_BG, facing, (every.min(axis=0), every.max(axis=0))
 
 
 def _opening(relation: dict, joint: JointType) -> float:

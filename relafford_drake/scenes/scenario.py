@@ -53,6 +53,10 @@ STATIC_CAMERA = "static_camera"
 WRIST_CAMERA = "wrist_camera"
 
 
+# The steepest tilt the scenario may ask for (the support-plane fit finds planes to 15°).
+MAX_OBJECT_TILT_DEG = 10.0
+
+
 @dataclass
 class CameraMount:
     """An RGB-D camera looking from ``position`` at ``target``."""
@@ -105,9 +109,12 @@ class Disturbance:
 class SuctionConfig:
     """The simulated compliant suction cup (hardware model, see scenes/hardware.py)."""
 
-    # Seal when the tip is this close (m) to the part's grasp face and this well aligned (deg).
-    max_distance: float = 0.02
+    # Seal when the cup's lip touches a face of the part: within this distance (m) of the
+    # face and this well aligned with it (deg), anywhere on it (scenes/hardware.py).
+    contact_distance: float = 0.005
     max_tilt_deg: float = 15.0
+    # For a part without hull faces only: within this distance (m) of its nominal grasp frame.
+    max_distance: float = 0.02
     # Translational (N/m, N·s/m) and rotational (N·m/rad, N·m·s/rad) bellows stiffness, damping.
     k: float = 15000.0
     d: float = 150.0
@@ -163,6 +170,9 @@ class Scenario:
     # Shift (m, world frame) added to the object's generated placement, e.g. to put it out of
     # reach; its counter moves with it.
     object_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Tilt the object by a seeded roll and pitch, each uniform in ±object_tilt_deg (≤ 10°), as
+    # if it stood on a wedge: it stands on a counter block tilted with it. 0 keeps it level.
+    object_tilt_deg: float = 0.0
     # Robot: "panda", "rm75", or "PATH.urdf#HAND_FRAME" for another arm.
     robot: str = "panda"
     # Number of random boxes, cylinders and mugs scattered on the table around the object.
@@ -305,6 +315,11 @@ def validate_scenario(s: Scenario) -> None:
         raise ScenarioError(f"object_state must be 'closed' or 'open', got {s.object_state!r}")
     if len(s.object_offset) != 3 or not all(math.isfinite(x) for x in s.object_offset):
         raise ScenarioError("object_offset must be three finite numbers (m)")
+    finite(s.object_tilt_deg, "object_tilt_deg", 0.0)
+    if s.object_tilt_deg > MAX_OBJECT_TILT_DEG:
+        raise ScenarioError(
+            f"object_tilt_deg must be ≤ {MAX_OBJECT_TILT_DEG}, got {s.object_tilt_deg!r}"
+        )
     if s.renderer not in ("vtk", "gl"):
         raise ScenarioError(f"unknown renderer {s.renderer!r}; use 'vtk' or 'gl'")
     finite(s.control_period, "control_period", 0.0, strict=True)

@@ -29,6 +29,7 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.sensors import ApplyCameraConfig
@@ -204,7 +205,10 @@ def make_simulated_station(
             part_body.index(),
             obj.X_LG,
             period=scenario.control_period,
-            params=scenario.suction,
+            params=stable_suction_config(
+                scenario.suction, plant, obj_instance, part_body, obj.X_LG
+            ),
+            part_faces=hull_faces(scene_graph.model_inspector(), plant, part_body),
         )
     )
     suction.set_name("suction_cup")
@@ -261,23 +265,117 @@ def make_simulated_station(
     )
 
 
+# Fractions of the explicit-integration stability bounds (damping d < 2 m / h, stiffness
+# k < 4 m / h^2 for an undamped one) that the cup's bellows may use on a part of effective mass m.
+SUCTION_DAMPING_FRACTION = 0.25
+SUCTION_STIFFNESS_FRACTION = 0.125
+
+
+def part_effective_inertia(
+    plant: MultibodyPlant, instance, body, X_BG: RigidTransform, context=None
+) -> tuple[float, float]:
+    """The least translational mass (kg) and rotational inertia (kg·m²) of ``instance``'s
+    articulated bodies felt at the point G of ``body`` (its operational-space inertia,
+    (J M⁻¹ Jᵀ)⁻¹, over the instance's own velocities), at ``context`` (default: the plant's
+    default state, i.e. the station's start). ``inf`` where the instance cannot move that way."""
+    context = context or plant.CreateDefaultContext()
+    J = plant.CalcJacobianSpatialVelocity(
+        context,
+        JacobianWrtVariable.kV,
+        body.body_frame(),
+        X_BG.translation(),
+        plant.world_frame(),
+        plant.world_frame(),
+    )
+    idx = []
+    for j in plant.GetJointIndices(instance):
+        joint = plant.get_joint(j)
+        idx += range(joint.velocity_start(), joint.velocity_start() + joint.num_velocities())
+    if not idx:
+        return float("inf"), float("inf")
+    M = plant.CalcMassMatrix(context)[np.ix_(idx, idx)]
+    J = J[:, idx]
+    W = J @ np.linalg.solve(M, J.T)  # the inverse operational-space inertia (6×6: ω, v)
+
+    def least(block):
+        top = float(np.max(np.linalg.eigvalsh(0.5 * (block + block.T))))
+        return float("inf") if top <= 1e-12 else 1.0 / top
+
+    return least(W[3:, 3:]), least(W[:3, :3])
+
+
+def stable_suction_config(config, plant, instance, body, X_BG):
+    """``config`` with the bellows' gains capped so that the explicit spring-damper stays
+    stable on the part it holds. The cup's wrench is an externally applied force, evaluated
+    from the state at the start of each plant step (explicit), so a part whose effective mass
+    m (or inertia I) at the grasp is below ~d·h/2 (d_rot·h/2) makes the seal's force grow
+    step after step until it tears the seal: a faucet lever or a box lid of a few tens of
+    grams (PartNet objects) against d = 150 N·s/m at h = 2 ms. Heavier parts keep the
+    configured gains."""
+    import dataclasses
+
+    h = plant.time_step()
+    if h <= 0.0:
+        return config
+    m, inertia = part_effective_inertia(plant, instance, body, X_BG)
+    return dataclasses.replace(
+        config,
+        k=min(config.k, SUCTION_STIFFNESS_FRACTION * 4.0 * m / h**2),
+        d=min(config.d, SUCTION_DAMPING_FRACTION * 2.0 * m / h),
+        k_rot=min(config.k_rot, SUCTION_STIFFNESS_FRACTION * 4.0 * inertia / h**2),
+        d_rot=min(config.d_rot, SUCTION_DAMPING_FRACTION * 2.0 * inertia / h),
+    )
+
+
+def hull_faces(inspector, plant: MultibodyPlant, body) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Facet planes (outward unit normals N, offsets d: N·p + d ≤ 0 inside), in the body
+    frame, of the convex hull of each of ``body``'s collision geometries (meshes, convex
+    meshes and boxes; other shapes are skipped): where the suction cup can seal."""
+    from pydrake.geometry import Box
+    from scipy.spatial import ConvexHull, QhullError
+
+    out = []
+    for gid in plant.GetCollisionGeometriesForBody(body):
+        shape = inspector.GetShape(gid)
+        if isinstance(shape, Box):
+            h = 0.5 * np.array([shape.width(), shape.depth(), shape.height()])
+            verts = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
+        elif hasattr(shape, "GetConvexHull"):
+            hull = shape.GetConvexHull()
+            verts = np.array([hull.vertex(i) for i in range(hull.num_vertices())])
+        else:
+            continue
+        verts = inspector.GetPoseInFrame(gid).multiply(verts.T).T
+        try:
+            eq = ConvexHull(verts).equations
+        except QhullError:  # a flat or degenerate mesh: no face to press on
+            continue
+        out.append((eq[:, :3].copy(), eq[:, 3].copy()))
+    return out
+
+
 def hand_frame_name(spec: RobotSpec) -> str:
     """The scoped name of the frame a hand camera mounts on."""
     return f"{spec.name}::{spec.hand_link}"
 
 
 def _add_counter(plant: MultibodyPlant, parser: Parser, obj: GeneratedObject) -> None:
-    """A block on the table under an object that stands above it (a kitchen counter)."""
+    """A block on the table under an object that stands above it (a kitchen counter); its top
+    is the object's base plane, so under a tilted object it is a wedge reaching into the
+    table."""
     height = float(obj.X_WO.translation()[2])
     if height < 0.005:
         return
     length, width = obj.footprint
-    size = (length + 2 * COUNTER_MARGIN_X, width + 2 * COUNTER_MARGIN_Y, height)
+    length, width = length + 2 * COUNTER_MARGIN_X, width + 2 * COUNTER_MARGIN_Y
+    tilt = float(np.arccos(np.clip(obj.X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
+    depth = height + 0.5 * (length + width) * np.sin(tilt)
+    size = (length, width, depth)
     top = Shape("top", "box", size, rgba=(0.82, 0.8, 0.76, 1.0), mu=0.8)
     (instance,) = parser.AddModelsFromString(
         model_text("counter", [Link("counter", 30.0, size, shapes=[top])], []), "sdf"
     )
-    X_WC = RigidTransform(obj.X_WO.rotation(), obj.X_WO.translation() - [0, 0, height / 2])
+    X_WC = obj.X_WO @ RigidTransform([0.0, 0.0, -depth / 2])
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("counter", instance), X_WC)
 
 

@@ -85,6 +85,7 @@ class Replanner(LeafSystem):
         self._stall_distance = config.stall_distance
         self._stall_time = config.stall_time
         self._max_stall_replans = 1 if on else 0
+        self._reverse_below = (np.radians(config.reverse_below_deg), config.reverse_below)
         self._max_refinements = config.max_refinements if on else 0
         # Least motion before a fit counts: (revolute rad, prismatic m).
         self._refine_motion = (
@@ -251,7 +252,8 @@ class Replanner(LeafSystem):
         self, current: ReplannerState, q_commanded: float, X_WA, X_WE, t: float
     ) -> ReplannerState:
         """Count how long the hand lags its command (``q_commanded``, the trajectory source's
-        total coordinate); replan once, then fail."""
+        total coordinate); replan once (in the opposite sense when the part has not moved at
+        all), then fail."""
         plan = current.plan
         lag = hand_lag(plan, q_commanded, X_WE)
         if lag <= self._stall_distance:
@@ -262,12 +264,17 @@ class Replanner(LeafSystem):
         if t - since < self._stall_time:
             return replace(current, stalled_since=since)
         if current.stall_replans < self._max_stall_replans:
-            # Plan the remainder from where the hand is (the next update fills the IK path).
+            # Plan the remainder from where the hand is (the next update fills the IK path);
+            # stuck from the start, the other way round.
+            axis = None
+            prismatic = plan.axis.joint == JointType.PRISMATIC
+            if abs(achieved_coordinate(plan, X_WA, X_WE)) < self._reverse_below[prismatic]:
+                axis = replace(plan.axis, u_A=-np.asarray(plan.axis.u_A))
             return replace(
                 current,
                 # From the live anchor: a knock that has not yet crossed the anchor threshold
                 # also makes the hand lag.
-                plan=replan(plan, X_WA, X_WE, plan.q_offset + plan.q_goal, t),
+                plan=replan(plan, X_WA, X_WE, plan.q_offset + plan.q_goal, t, axis=axis),
                 stall_replans=current.stall_replans + 1,
                 stalled_since=None,
             )

@@ -65,6 +65,36 @@ def _placed_for_reach(obj: GeneratedObject, scenario) -> GeneratedObject:
     return dataclasses.replace(obj, params={**obj.params, "placement": placement.as_dict()})
 
 
+def tilted(obj: GeneratedObject, max_deg: float, seed: int) -> GeneratedObject:
+    """``obj`` tilted by a seeded roll and pitch (each uniform in ±``max_deg``) about the
+    centre of its footprint, and raised so that its footprint clears the table: it then
+    stands on a counter block tilted with it (the station's counter follows X_WO), a wedge.
+    The angles are in ``params["tilt_rpy_deg"]``."""
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    rng = np.random.default_rng([seed, 0x711])  # its own stream: the object is unchanged
+    roll, pitch = np.radians(rng.uniform(-max_deg, max_deg, size=2))
+    R_tilt = RollPitchYaw(roll, pitch, 0.0).ToRotationMatrix()
+    R = R_tilt @ obj.X_WO.rotation()
+    length, width = obj.footprint
+    corners = np.array([[sx * length / 2, sy * width / 2, 0.0] for sx in (-1, 1) for sy in (-1, 1)])
+    lowest = float(np.min((R.matrix() @ corners.T)[2]))
+    p = obj.X_WO.translation().copy()
+    p[2] = max(p[2], 0.0) + max(0.0, -lowest) + TILT_CLEARANCE
+    return dataclasses.replace(
+        obj,
+        X_WO=RigidTransform(RotationMatrix(R.matrix()), p),
+        params={
+            **obj.params,
+            "tilt_rpy_deg": [round(float(np.degrees(roll)), 3), round(float(np.degrees(pitch)), 3)],
+        },
+    )
+
+
+# How far a tilted object's lowest footprint corner stands above the table (m).
+TILT_CLEARANCE = 0.02
+
+
 def load_object(scenario) -> GeneratedObject:
     """The scenario's object: a procedural category by name, or a PartNet-Mobility folder
     (see scenes.partnet), in its closed or partly-open start state."""
@@ -81,6 +111,8 @@ def load_object(scenario) -> GeneratedObject:
     offset = np.asarray(scenario.object_offset, float)
     if np.any(offset):
         obj = dataclasses.replace(obj, X_WO=RigidTransform(offset) @ obj.X_WO)
+    if scenario.object_tilt_deg > 0:
+        obj = tilted(obj, scenario.object_tilt_deg, scenario.random_seed)
     if scenario.object_state == "open":
         q_open = obj.params.get("q_open")
         if q_open is None:

@@ -31,6 +31,10 @@ class JointGroundTruth:
     damping: float
     # Sign that maps the simulator's joint coordinate to "positive opens".
     sign: float = 1.0
+    # The joint starts mid-range with room for the task's opening both ways (a mixer tap's
+    # lever, a swing door): it opens either way, so evaluation counts the joint's change by
+    # its magnitude and the axis by its line, not its sense.
+    either_way: bool = False
 
 
 @dataclass(frozen=True)
