@@ -77,13 +77,14 @@ def can_seal_on_faces(
     max_tilt: float,
     inside_tolerance: float = 0.002,
 ) -> bool:
-    """Whether the cup tip T is pressed on a face of the part P anywhere, square to it.
+    """Whether the cup tip T touches the part P, square to the surface there.
 
-    ``faces``: per convex hull of the part, its facet planes (N (m, 3) outward unit normals,
-    d (m,)) in P, so that N·p + d ≤ 0 inside. The tip seals on the facet its point is nearest
-    (the largest N·p + d) when it is within ``max_distance`` of that plane, its foot on the
-    plane lies on the hull (within ``inside_tolerance``) and the cup axis is within
-    ``max_tilt`` of the facet's inward normal."""
+    ``faces``: per convex hull of the part, its facets in P (outward unit normals N (m, 3),
+    offsets d (m,) with N·p + d ≤ 0 inside). The tip
+    touches a hull when it is within ``max_distance`` of its nearest facet plane (the largest
+    N·p + d), the foot of the tip on that plane lies on the hull (within
+    ``inside_tolerance``), and the cup axis is within ``max_tilt`` of that facet's inward
+    normal."""
     X_PT = X_WP.inverse() @ X_WT
     p = X_PT.translation()
     z = X_PT.rotation().matrix()[:, 2]
@@ -132,15 +133,15 @@ def suction_wrench(
 class SuctionCup(LeafSystem):
     """The simulated suction cup and its vacuum switch.
 
-    Seals when commanded on with its lip on a face of the part: within
-    ``contact_distance`` of a facet of the part's convex hulls (``part_faces``), square to it
-    within ``max_tilt_deg``, anywhere on it and at any roll (a part without faces: within
-    ``max_distance`` of its nominal grasp frame). It captures the part's pose in the tip
-    frame at that instant, the contact pose; then a stiff spring-damper (the cup's
-    bellows) holds the part there, with equal and opposite wrenches on cup and part, until the
-    command goes off or the pull exceeds ``max_force`` (the seal tears: vacuum drops).
-    Modelling the seal as a compliant wrench rather than a weld constraint means no snap
-    when the cup seals a few millimetres off the nominal grasp point.
+    Seals when commanded on with its lip on the part: within ``contact_distance`` of a facet of
+    the part's convex hulls (``part_faces``), square within ``max_tilt_deg`` to the facet
+    it touches, anywhere on the part and at any roll (a part without faces:
+    within ``max_distance`` of its nominal grasp frame). It captures the part's pose in the tip
+    frame at that instant, the contact pose; then a stiff spring-damper (the cup's bellows)
+    holds the part there, with equal and opposite wrenches on cup and part, until the command
+    goes off or the pull exceeds ``max_force`` (the seal tears: vacuum drops). Modelling the
+    seal as a compliant wrench rather than a weld constraint means no snap when the cup seals a
+    few millimetres off the nominal grasp point.
 
     This is hardware simulation: it reads the bodies' true poses and velocities. The pipeline
     sees only ``vacuum``.
@@ -230,7 +231,11 @@ class SuctionCup(LeafSystem):
             X_WT, _, X_WP, _ = self._tip_and_part(context)
             if self._faces:
                 sealed = can_seal_on_faces(
-                    X_WT, X_WP, self._faces, self._params.contact_distance, self._max_tilt
+                    X_WT,
+                    X_WP,
+                    self._faces,
+                    self._params.contact_distance,
+                    self._max_tilt,
                 )
             else:
                 sealed = can_seal(

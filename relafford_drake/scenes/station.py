@@ -328,9 +328,9 @@ def stable_suction_config(config, plant, instance, body, X_BG):
 
 
 def hull_faces(inspector, plant: MultibodyPlant, body) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Facet planes (outward unit normals N, offsets d: N·p + d ≤ 0 inside), in the body
-    frame, of the convex hull of each of ``body``'s collision geometries (meshes, convex
-    meshes and boxes; other shapes are skipped): where the suction cup can seal."""
+    """Per convex hull of ``body``'s collision geometries (meshes, convex meshes and boxes;
+    other shapes are skipped), in the body frame: its facets' outward unit normals N and
+    offsets d (N·p + d ≤ 0 inside): where the suction cup can seal."""
     from pydrake.geometry import Box
     from scipy.spatial import ConvexHull, QhullError
 
@@ -347,10 +347,10 @@ def hull_faces(inspector, plant: MultibodyPlant, body) -> list[tuple[np.ndarray,
             continue
         verts = inspector.GetPoseInFrame(gid).multiply(verts.T).T
         try:
-            eq = ConvexHull(verts).equations
+            hull = ConvexHull(verts)
         except QhullError:  # a flat or degenerate mesh: no face to press on
             continue
-        out.append((eq[:, :3].copy(), eq[:, 3].copy()))
+        out.append((hull.equations[:, :3].copy(), hull.equations[:, 3].copy()))
     return out
 
 
