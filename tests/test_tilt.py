@@ -50,3 +50,15 @@ def test_boxes_on_a_tilted_support_keep_the_hinge_axis():
     assert tilted["failure"] is None and tilted["axis_error_deg"] < 1.0
     prior = measure_axis("microwave", 1, 10.0, gravity_prior=True)
     assert prior["axis_error_deg"] > 5.0
+
+
+def test_the_axis_benchmark_writes_one_row_per_case_and_resumes(tmp_path, capsys):
+    from relafford_drake.bench.axes import main
+
+    out = tmp_path / "axes.jsonl"
+    args = ["--objects", "microwave", "--seeds", "0", "--tilt", "0", "--out", str(out)]
+    assert main(args) == 0
+    rows = out.read_text().splitlines()
+    assert len(rows) == 1 and '"axis_error_deg": 0.0' in rows[0]
+    assert main(args) == 0 and out.read_text().splitlines() == rows  # nothing run again
+    assert "microwave" in capsys.readouterr().out

@@ -17,14 +17,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import statistics
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from relafford_drake.bench.episodes import parse_seeds
 
+# Cases per worker process before it is replaced (see ``main``).
+CASES_PER_WORKER = 20
 # One instruction per procedural category (the README's category table uses the same).
 CATEGORY_INSTRUCTIONS = {
     "microwave": "open the microwave door",
@@ -106,6 +110,10 @@ def measure_axis(category: str, seed: int, tilt_deg: float, gravity_prior: bool 
     return row
 
 
+def _measure(case: tuple) -> dict:
+    return measure_axis(*case)
+
+
 def _key(row: dict) -> tuple:
     return (row["category"], row["seed"], float(row["tilt_deg"]), bool(row["gravity_prior"]))
 
@@ -131,18 +139,24 @@ def main(argv=None) -> int:
                 continue  # a line cut by a kill: that case runs again
             done[_key(row)] = row
     tilts = [float(t) for t in args.tilt.split(",")]
-    for category in args.objects.split(","):
-        for tilt in tilts:
-            for seed in parse_seeds(args.seeds):
-                key = (category, seed, tilt, args.gravity_prior)
-                if key in done:
-                    continue
-                row = measure_axis(category, seed, tilt, args.gravity_prior)
-                with open(out, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                    f.flush()
-                    os.fsync(f.fileno())
-                done[key] = row
+    todo = [
+        (category, seed, tilt, args.gravity_prior)
+        for category in args.objects.split(",")
+        for tilt in tilts
+        for seed in parse_seeds(args.seeds)
+        if (category, seed, tilt, args.gravity_prior) not in done
+    ]
+    # Each station leaves about a dozen file descriptors open after it is gone (the render
+    # engine's), so a long run in one process ends in "FD_SETSIZE" aborts: the cases run in a
+    # worker process that is replaced every CASES_PER_WORKER cases.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=context, max_tasks_per_child=CASES_PER_WORKER) as pool:
+        for key, row in zip(todo, pool.map(_measure, todo), strict=True):
+            with open(out, "a") as f:
+                f.write(json.dumps(row) + "\n")
+                f.flush()
+                os.fsync(f.fileno())
+            done[key] = row
     print(f"{'category':15s} {'tilt':>5s}  {'n':>3s}  median angle  median dist  failures")
     for category in args.objects.split(","):
         for tilt in tilts:
