@@ -28,7 +28,7 @@ import numpy as np
 from relafford_drake.bench.episodes import parse_seeds
 
 # Cases per worker process before it is replaced (see ``main``).
-CASES_PER_WORKER = 20
+CASES_PER_WORKER = 10
 # One instruction per procedural category (the README's category table uses the same).
 CATEGORY_INSTRUCTIONS = {
     "microwave": "open the microwave door",
@@ -148,15 +148,18 @@ def main(argv=None) -> int:
     ]
     # Each station leaves about a dozen file descriptors open after it is gone (the render
     # engine's), so a long run in one process ends in "FD_SETSIZE" aborts: the cases run in a
-    # worker process that is replaced every CASES_PER_WORKER cases.
+    # fresh worker process per CASES_PER_WORKER cases (not ``max_tasks_per_child``, with
+    # which Python 3.11's pool hung when its first worker retired).
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(1, mp_context=context, max_tasks_per_child=CASES_PER_WORKER) as pool:
-        for key, row in zip(todo, pool.map(_measure, todo), strict=True):
-            with open(out, "a") as f:
-                f.write(json.dumps(row) + "\n")
-                f.flush()
-                os.fsync(f.fileno())
-            done[key] = row
+    for start in range(0, len(todo), CASES_PER_WORKER):
+        chunk = todo[start : start + CASES_PER_WORKER]
+        with ProcessPoolExecutor(1, mp_context=context) as pool:
+            for key, row in zip(chunk, pool.map(_measure, chunk), strict=True):
+                with open(out, "a") as f:
+                    f.write(json.dumps(row) + "\n")
+                    f.flush()
+                    os.fsync(f.fileno())
+                done[key] = row
     print(f"{'category':15s} {'tilt':>5s}  {'n':>3s}  median angle  median dist  failures")
     for category in args.objects.split(","):
         for tilt in tilts:
