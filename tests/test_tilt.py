@@ -62,3 +62,11 @@ def test_the_axis_benchmark_writes_one_row_per_case_and_resumes(tmp_path, capsys
     assert len(rows) == 1 and '"axis_error_deg": 0.0' in rows[0]
     assert main(args) == 0 and out.read_text().splitlines() == rows  # nothing run again
     assert "microwave" in capsys.readouterr().out
+
+
+def test_a_body_under_its_lid_takes_its_turn_from_the_whole_object():
+    """Seed 12's box: its body is seen only as slivers of its walls under the lid, whose own
+    footprint rectangle is 45° off; turned with the whole object's footprint the lid's hinge
+    is right."""
+    row = measure_axis("box", 12, 0.0)
+    assert row["failure"] is None and row["axis_error_deg"] < 1.0

@@ -60,15 +60,26 @@ def up_frame(up_W: np.ndarray | None) -> RotationMatrix:
 
 
 def support_aligned_box(
-    points_W: np.ndarray, up_W: np.ndarray | None = None, floor: float | None = None
+    points_W: np.ndarray,
+    up_W: np.ndarray | None = None,
+    floor: float | None = None,
+    yaw_points_W: np.ndarray | None = None,
 ) -> OrientedBox:
     """The oriented box of ``points_W`` whose z is ``up_W`` (None: gravity, +z), turned about
-    it to the minimum-area footprint. ``floor`` (the support's height along up, i.e. ``up ·
-    p`` of its points) extends the box down to the surface it stands on (None: the box ends at
-    the lowest point)."""
+    it to the minimum-area footprint (of ``yaw_points_W`` when given: a part seen only in
+    slivers takes its turn from the whole object). ``floor`` (the support's height along up,
+    i.e. ``up · p`` of its points) extends the box down to the surface it stands on (None:
+    the box ends at the lowest point)."""
     R_WU = up_frame(up_W)
     p_U = points_W @ R_WU.matrix()
     centre_xy, ext_xy, yaw = min_area_rectangle(p_U[:, :2])
+    if yaw_points_W is not None:
+        _, _, yaw = min_area_rectangle((yaw_points_W @ R_WU.matrix())[:, :2])
+        c, s = np.cos(yaw), np.sin(yaw)
+        local = p_U[:, :2] @ np.array([[c, -s], [s, c]])  # into the rectangle's axes
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        ext_xy = hi - lo
+        centre_xy = np.array([[c, -s], [s, c]]) @ ((lo + hi) / 2.0)
     z_lo = p_U[:, 2].min() if floor is None else min(floor, p_U[:, 2].min())
     z_hi = p_U[:, 2].max()
     R_WB = R_WU @ RotationMatrix.MakeZRotation(yaw)
@@ -133,16 +144,17 @@ def observe_anchor(
     floor_z: float | None = 0.0,
     min_points: int = 100,
     up_W: np.ndarray | None = None,
+    yaw_points_W: np.ndarray | None = None,
 ) -> PartObservation:
     """The anchor part: box about ``up_W`` (None: gravity) down to ``floor_z`` (the surface it
     stands on, as its height along up; the table by default, its lowest point for None),
-    framed to face the primary."""
+    turned to the footprint of ``yaw_points_W`` when given, framed to face the primary."""
     if len(points_W) < min_points:
         raise PerceptionError(
             f"anchor part {name!r} not found in the image ({len(points_W)} points)"
         )
     box = anchor_frame_facing(
-        support_aligned_box(points_W, up_W, floor_z), primary.X_WB.translation()
+        support_aligned_box(points_W, up_W, floor_z, yaw_points_W), primary.X_WB.translation()
     )
     return PartObservation(
         name=name, X_WB=box.X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)

@@ -78,7 +78,16 @@ def build_relational_graph(
         else:
             floor = plane.height
     primary = observe_part(topology.primary, primary_pts, up_W=up_W)
-    anchor = observe_anchor(topology.anchor, anchor_pts, primary, floor_z=floor, up_W=up_W)
+    # The anchor's turn from the whole object's footprint (anchor and primary): a body under
+    # a lid is seen only as slivers of its walls, whose own footprint can be 45° off.
+    anchor = observe_anchor(
+        topology.anchor,
+        anchor_pts,
+        primary,
+        floor_z=floor,
+        up_W=up_W,
+        yaw_points_W=np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None,
+    )
     axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint)
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A
