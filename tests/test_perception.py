@@ -9,11 +9,11 @@ from relafford_drake.graph import AxisRule, JointType
 from relafford_drake.kinematics.axis_rules import estimate_axis
 from relafford_drake.perception.parts import (
     grasp_pose,
-    gravity_aligned_box,
     min_area_rectangle,
     observe_anchor,
     observe_part,
     principal_axis,
+    support_aligned_box,
 )
 from relafford_drake.perception.pointcloud import depth_to_points
 from relafford_drake.perception.segmentation import LabelImageSegmenter
@@ -138,7 +138,7 @@ def test_principal_axis_sign_convention():
 
 def test_gravity_box_extends_to_floor():
     pts = box_surface((0.2, 0.2, 0.2), RigidTransform([0, 0, 0.3]), faces=(4,))
-    box = gravity_aligned_box(pts, floor_z=0.0)
+    box = support_aligned_box(pts, floor=0.0)
     assert abs(box.extents[2] - 0.4) < 1e-9
 
 

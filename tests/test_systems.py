@@ -325,11 +325,9 @@ def test_joint_path_follows_the_manifold(robot):
     assert path_posture(plan, 0.5) is None
 
 
-def _replanner_on_arc(robot, config, true_axis, q_steps):
-    """A Replanner in execution whose hand turns about ``true_axis`` (in A) by each q of
-    ``q_steps``, one update each; returns the status after every update."""
-    from relafford_drake.kinematics.manifolds import manifold_pose
-
+def _executing_replanner(robot, config):
+    """A Replanner in execution, the anchor at X_WA and the hand grasped at X_WE0 (tracked);
+    returns (system, context, X_WA, X_WE0)."""
     plant, handles = robot
     system = Replanner(0.1, plant, handles.ee_frame(plant), config)
     context = system.CreateDefaultContext()
@@ -339,6 +337,15 @@ def _replanner_on_arc(robot, config, true_axis, q_steps):
     poses = TrackedPoses(0.0, X_WE0, X_WA, True, True)
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
     system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
+    return system, context, X_WA, X_WE0
+
+
+def _replanner_on_arc(robot, config, true_axis, q_steps):
+    """A Replanner in execution whose hand turns about ``true_axis`` (in A) by each q of
+    ``q_steps``, one update each; returns the status after every update."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    system, context, X_WA, X_WE0 = _executing_replanner(robot, config)
     statuses = []
     for k, q in enumerate(q_steps):
         context.SetTime(0.1 * k)
@@ -428,15 +435,7 @@ def _stuck_replanner(robot, q_hand):
     rad ahead (a lag of ~10 cm), for 1.5 s of updates; returns the last status."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
-    plant, handles = robot
-    system = Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig())
-    context = system.CreateDefaultContext()
-    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
-    system.GetInputPort("perception").FixValue(context, _graph_state())
-    X_WA, X_WE0 = RigidTransform([1, 0, 0]), RigidTransform([0.7, 0, 0.2])
-    poses = TrackedPoses(0.0, X_WE0, X_WA, True, True)
-    system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
-    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(Phase.EXECUTE))
+    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig())
     axis = _plan().axis
     status = None
     for k in range(16):

@@ -72,8 +72,9 @@ def support_aligned_box(
     the box ends at the lowest point)."""
     R_WU = up_frame(up_W)
     p_U = points_W @ R_WU.matrix()
-    centre_xy, ext_xy, yaw = min_area_rectangle(p_U[:, :2])
-    if yaw_points_W is not None:
+    if yaw_points_W is None:
+        centre_xy, ext_xy, yaw = min_area_rectangle(p_U[:, :2])
+    else:
         _, _, yaw = min_area_rectangle((yaw_points_W @ R_WU.matrix())[:, :2])
         c, s = np.cos(yaw), np.sin(yaw)
         local = p_U[:, :2] @ np.array([[c, -s], [s, c]])  # into the rectangle's axes
@@ -87,12 +88,6 @@ def support_aligned_box(
     return OrientedBox(
         X_WB=RigidTransform(R_WB, centre_W), extents=np.array([ext_xy[0], ext_xy[1], z_hi - z_lo])
     )
-
-
-def gravity_aligned_box(points_W: np.ndarray, floor_z: float | None = None) -> OrientedBox:
-    """The yaw-only oriented box of ``points_W``; ``floor_z`` extends it down to the surface it
-    stands on (None: the box ends at the lowest point)."""
-    return support_aligned_box(points_W, None, floor_z)
 
 
 def principal_axis(points_W: np.ndarray) -> np.ndarray:

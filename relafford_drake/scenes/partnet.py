@@ -767,7 +767,7 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
     opens_up = q0 == lower or (q0 != upper and upper - q0 >= q0 - lower)
     set_task_joint(q0)
     primary_pts = points_of([primary_link])
-    every = points_of([plant.get_body(b).name() for b in plant.GetBodyIndices(instance)])
+    every = points_of(bodies)
     c = primary_pts.mean(axis=0)
     half = (a_hi - a_lo) / 2
     rel = (c - (a_lo + a_hi) / 2) / np.maximum(half, 1e-6)
