@@ -36,13 +36,26 @@ def test_door_fixture_restores_the_hinge_and_names_parts():
     assert np.allclose(sorted(obj.footprint), [0.48, 0.483], atol=1e-3)
 
 
-def test_drawer_fixture_filters_start_overlaps():
+def test_drawer_fixture_keeps_its_body_hollow():
+    """The body is one concave mesh: split into convex pieces it keeps the drawer's opening
+    (one hull per mesh was a solid box: a hand could not reach into it, and the handle's
+    posts overlapped it at the start, so that pair had to be filtered)."""
     obj = load_partnet(DRAWER, np.random.default_rng(0))
     assert obj.joint.joint == JointType.PRISMATIC and obj.primary == "drawer handle"
     assert obj.joint.axis_O[0] == pytest.approx(1.0)  # pulls out towards the robot
-    assert "start_overlap" in obj.sdf  # handle hull vs the single-hull body
-    diagram, plant, scene_graph, instance, *_ = object_plant(obj)
+    assert obj.sdf.count('name="link_1_piece') >= 3
+    assert "start_overlap" not in obj.sdf
+    diagram, plant, scene_graph, instance, root, joint = object_plant(obj)
     assert _object_pairs_in_contact(plant, scene_graph, diagram, instance) == []
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, instance, [obj.joint.upper])
+    body = plant.GetBodyByName("link_1", instance)
+    centre = plant.EvalBodyPoseInWorld(plant_context, body).translation()  # mesh origin
+    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+    ids = set(plant.GetCollisionGeometriesForBody(body))
+    inside = [d for d in query.ComputeSignedDistanceToPoint(centre) if d.id_G in ids]
+    assert inside and min(d.distance for d in inside) > 0.1  # the cavity is free
 
 
 @pytest.mark.parametrize("folder", [DOOR, DRAWER])

@@ -14,10 +14,10 @@ import hashlib
 import os
 import threading
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
+from relafford_drake.cache import cache_dir
 from relafford_drake.knowledge.kb import KnowledgeBase, RelationEntry, load_knowledge_base
 
 _RECIPE_VERSION = "v1"
@@ -30,11 +30,6 @@ _VERB_OF = {
     "slide": "slide open",
     "twist": "twist open",
 }
-
-
-def cache_dir() -> Path:
-    d = os.environ.get("RELAFFORD_CACHE_DIR")
-    return Path(d) if d else Path.home() / ".cache" / "relafford_drake"
 
 
 def describe_entry(entry: RelationEntry, kb: KnowledgeBase) -> list[str]:

@@ -14,10 +14,11 @@ axis origin and direction, limits, and the named sub-parts), ``meta.json`` (``mo
   (``/work/shared/knowledge/README.md``); labels map to the knowledge base's part names;
 - visuals of sub-parts named ``handle`` (their URDF visual names are ``handle-<id>``) move to a
   link of their own, welded to the moving link, so they get their own render label;
-- collision is one convex hull per visual mesh; pairs of bodies whose hulls overlap in the
-  meshes' own pose or in the start state (the task joint at its lower limit: some meshes were
-  modelled open) are detected with Drake's own query and filtered (concave bodies' hulls
-  swallow their drawers; a closed door's handle hull pokes into the body);
+- collision is each link's meshes split into convex pieces (CoACD, cached on disk:
+  ``scenes/convex.py``), so a cabinet body keeps its drawers' openings; pairs of bodies whose
+  pieces still overlap in the meshes' own pose or in the start state (the task joint closed:
+  some meshes were modelled open) are detected with Drake's own query and filtered (a closed
+  door's handle pokes into the body; a piece bulges a little past a concave surface);
 - the object is scaled to ``size`` (its largest extent, metres), yawed so that the primary
   part's face points at the robot, and set on the table;
 - a joint other than the task joint whose range excludes 0 has it widened to include 0,
@@ -52,7 +53,6 @@ controllers); in a plant without any (the object alone) only the damping acts.
 
 from __future__ import annotations
 
-import copy
 import dataclasses
 import json
 import xml.etree.ElementTree as ET
@@ -65,6 +65,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from relafford_drake.errors import ModelLoadError, UnknownObjectError
 from relafford_drake.graph import JointType
+from relafford_drake.scenes.convex import MeshInstance, convex_pieces, mesh_vertices
 from relafford_drake.scenes.objects.base import (
     GeneratedObject,
     JointGroundTruth,
@@ -188,17 +189,6 @@ def _set_origin(el, xyz, rpy=None) -> None:
         o.set("rpy", " ".join(f"{v:.9g}" for v in rpy))
 
 
-def _obj_vertices(path: Path) -> np.ndarray:
-    verts = [
-        [float(x) for x in line.split()[1:4]]
-        for line in path.read_text(errors="ignore").splitlines()
-        if line.startswith("v ")
-    ]
-    if not verts:
-        raise ModelLoadError(f"mesh {str(path)!r} has no vertices")
-    return np.asarray(verts)
-
-
 def _X(xyz, rpy) -> RigidTransform:
     return RigidTransform(RollPitchYaw(rpy), xyz)
 
@@ -245,7 +235,7 @@ class _Model:
             if mesh is None:
                 continue
             scale = np.array([float(s) for s in mesh.get("scale", "1 1 1").split()])
-            pts = _obj_vertices(Path(mesh.get("filename").removeprefix("file://"))) * scale
+            pts = mesh_vertices(_mesh_path(mesh)) * scale
             out.append((v, _X(*_origin(v)).multiply(pts.T).T))
         return out
 
@@ -641,21 +631,30 @@ def _add_joint_drag(model: _Model, drag: dict[str, JointDrag]) -> None:
         )
 
 
+def _mesh_path(mesh) -> Path:
+    return Path(mesh.get("filename").removeprefix("file://"))
+
+
 def _add_convex_collisions(model: _Model) -> None:
-    """Replace collision elements by one convex hull per visual mesh."""
+    """Replace each link's collision elements by the convex pieces of its visual meshes
+    (``scenes/convex.py``: CoACD, cached), in the link frame."""
     for link in model.links.values():
         for c in link.findall("collision"):
             link.remove(c)
-        for k, v in enumerate(link.findall("visual")):
+        instances = []
+        for v in link.findall("visual"):
             mesh = v.find("geometry/mesh")
             if mesh is None:
                 continue
-            c = ET.SubElement(link, "collision", name=f"{link.get('name')}_hull{k}")
-            if v.find("origin") is not None:
-                c.append(copy.deepcopy(v.find("origin")))
+            scale = tuple(float(x) for x in mesh.get("scale", "1 1 1").split())
+            X = _X(*_origin(v)).GetAsMatrix4()
+            instances.append(MeshInstance(_mesh_path(mesh), scale, X))
+        if not instances:
+            continue
+        for k, piece in enumerate(convex_pieces(instances)):
+            c = ET.SubElement(link, "collision", name=f"{link.get('name')}_piece{k}")
             geometry = ET.SubElement(c, "geometry")
-            m = ET.SubElement(geometry, "mesh", filename=mesh.get("filename"))
-            m.set("scale", mesh.get("scale", "1 1 1"))
+            m = ET.SubElement(geometry, "mesh", filename=piece.as_uri())
             ET.SubElement(m, "drake:declare_convex")
 
 
