@@ -194,3 +194,43 @@ def test_parse_seeds():
     assert bench.parse_seeds("0-2,5,7-8") == [0, 1, 2, 5, 7, 8]
     with pytest.raises(relafford_drake.errors.RelaffordError):
         bench.parse_seeds("a-b")
+
+
+def test_category_table_counts_rates_and_prefers_the_refined_axis(tmp_path):
+    from relafford_drake.bench.categories import failures, read_done, table
+
+    rows = [
+        {
+            "category": "oven",
+            "seed": 0,
+            "tilt_deg": 0.0,
+            "success": True,
+            "reached_target": True,
+            "axis_error_deg": 4.0,
+            "axis_distance_cm": 2.0,
+            "axis_error_refined_deg": 1.0,
+            "axis_distance_refined_cm": 0.5,
+            "refinements": 1,
+            "wall_time_s": 30.0,
+        },
+        {
+            "category": "oven",
+            "seed": 1,
+            "tilt_deg": 0.0,
+            "success": False,
+            "reached_target": False,
+            "axis_error_deg": 2.0,
+            "axis_distance_cm": 1.0,
+            "refinements": 0,
+            "failure_reason": "stalled",
+            "joint_delta": 0.0,
+            "wall_time_s": 40.0,
+        },
+    ]
+    text = table(rows)
+    assert "| oven | 1/2 | 1/2 | 3.00° / 1.50 cm | 1.50° / 0.75 cm | 1/2 | 35 s |" in text
+    assert "**0.50**" in text
+    assert failures(rows) == ["oven seed 1: stalled (moved 0.0)"]
+    out = tmp_path / "c.jsonl"
+    out.write_text("\n".join(json.dumps(r) for r in rows) + '\n{"category": "ov')
+    assert sorted(read_done(out)) == [("oven", 0, 0.0), ("oven", 1, 0.0)]
