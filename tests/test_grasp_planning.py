@@ -106,3 +106,25 @@ def test_grasp_out_of_reach_is_a_named_error(robot):
 
     with pytest.raises(UnreachablePoseError, match="grasp"):
         plan_grasp_configuration(plant, ee, far, PREGRASP, path_for, np.array(PANDA.q_home))
+
+
+def test_a_low_grasp_square_out_of_reach_is_taken_tilted_within_the_cone(robot):
+    """A safe's handle 36 cm high and 52 cm out, approached horizontally: no square solution
+    from any start, so the cup's axis turns (within the cone, inside the suction's 30°)."""
+    plant, ee = robot
+    X = RigidTransform(X_WG.rotation(), [0.516, 0.014, 0.363])
+    home = np.asarray(PANDA.q_home)
+    with pytest.raises(UnreachablePoseError):
+        plan_grasp_configuration(plant, ee, X, PREGRASP, lambda X: [], home, cone=0.0)
+    q_pre, q_grasp, X_tilted = plan_grasp_configuration(plant, ee, X, PREGRASP, lambda X: [], home)
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q_grasp)
+    X_WE = ee.CalcPoseInWorld(context)
+    assert np.allclose(X_WE.translation(), X.translation(), atol=3 * POSITION_TOL)
+    z_E, z_G = X_WE.rotation().matrix()[:, 2], X.rotation().matrix()[:, 2]
+    tilt = np.degrees(np.arccos(np.clip(z_E @ z_G, -1.0, 1.0)))
+    assert 1.0 < tilt <= 15.0 + 0.5
+    # The pre-grasp backs off along the tilted axis.
+    plant.SetPositions(context, q_pre)
+    back = X_WE.translation() - ee.CalcPoseInWorld(context).translation()
+    assert np.allclose(back, PREGRASP * z_E, atol=0.01)

@@ -61,6 +61,12 @@ def solve_pose_ik(
     return result.GetSolution(q)
 
 
+# How far (rad) the cup's approach axis may tilt from the perceived face normal when the square
+# approach has no IK solution: a suction cup seals up to ``SuctionConfig.max_tilt_deg`` (30°)
+# off square, and a low or close grasp is often reachable only turned a little.
+APPROACH_CONE = np.radians(15.0)
+
+
 def rolled_to(X_WG: RigidTransform, X_WE: RigidTransform) -> RigidTransform:
     """``X_WG`` turned about its own z axis to the roll of the end-effector pose ``X_WE``."""
     x = (X_WG.rotation().inverse() @ X_WE.rotation()).matrix()[:, 0]
@@ -76,6 +82,7 @@ def plan_grasp_configuration(
     q_current: np.ndarray,
     candidates: int = 12,
     max_step: float = 0.5,
+    cone: float = APPROACH_CONE,
 ) -> tuple[np.ndarray, np.ndarray, RigidTransform]:
     """Pre-grasp and grasp configurations from which the whole manifold is reachable.
 
@@ -87,7 +94,7 @@ def plan_grasp_configuration(
     UnreachablePoseError only when the grasp itself has no solution.
     """
     _, q_pre, q_grasp, X_WGr = search_grasp_configurations(
-        robot, ee_frame, X_WG, pregrasp_distance, path_for, q_current, candidates, max_step
+        robot, ee_frame, X_WG, pregrasp_distance, path_for, q_current, candidates, max_step, cone
     )
     return q_pre, q_grasp, X_WGr
 
@@ -101,6 +108,7 @@ def search_grasp_configurations(
     q_current: np.ndarray,
     candidates: int = 12,
     max_step: float = 0.5,
+    cone: float = APPROACH_CONE,
 ) -> tuple[int, np.ndarray, np.ndarray, RigidTransform]:
     """The grasp candidate that follows the manifold furthest: (waypoints followed, q_pre,
     q_grasp, rolled grasp pose).
@@ -108,7 +116,10 @@ def search_grasp_configurations(
     Each candidate (from the current configuration, then fixed-seed random restarts) fixes a
     roll; ``path_for(X_WG_rolled)`` gives the manifold waypoints for that grasp, and the
     candidate is chained through them (each waypoint's IK seeded by the previous one). The
-    first candidate whose chain never jumps more than ``max_step`` rad in a joint wins.
+    first candidate whose chain never jumps more than ``max_step`` rad in a joint wins. The
+    starts are tried with the square approach (the cup's axis along the grasp's z) first;
+    when none follows the whole path, again with the axis free within ``cone`` rad of it (the
+    grasp pose then takes the tilt). Of equal candidates a square one wins.
     Raises UnreachablePoseError when the grasp or its pre-grasp has no solution.
     """
     rng = np.random.default_rng(1)
@@ -116,30 +127,48 @@ def search_grasp_configurations(
     seeds = [np.asarray(q_current, float)] + [rng.uniform(lower, upper) for _ in range(candidates)]
     context = robot.CreateDefaultContext()
     best = None  # (waypoints followed, q_pre, q_grasp, rolled grasp pose)
-    for seed in seeds:
-        try:
-            q_grasp = solve_pose_ik(robot, ee_frame, X_WG, seed, what="grasp", free_roll=True)
-            robot.SetPositions(context, q_grasp)
-            X_WGr = rolled_to(X_WG, ee_frame.CalcPoseInWorld(context))
-            q_grasp = solve_pose_ik(robot, ee_frame, X_WGr, q_grasp)
-            X_WPre = X_WGr @ RigidTransform([0.0, 0.0, -pregrasp_distance])
-            q_pre = solve_pose_ik(robot, ee_frame, X_WPre, q_grasp, what="pre-grasp")
-        except UnreachablePoseError:
-            continue
-        path = path_for(X_WGr)
-        followed, q = 0, q_grasp
-        for X in path:
+    # Square approaches first; turned ones only when no square one follows the whole path.
+    for tilt in (0.0, cone) if cone > 0.0 else (0.0,):
+        for seed in seeds:
             try:
-                q_next = solve_pose_ik(robot, ee_frame, X, q)
+                if tilt == 0.0:
+                    q_grasp = solve_pose_ik(
+                        robot, ee_frame, X_WG, seed, what="grasp", free_roll=True
+                    )
+                    robot.SetPositions(context, q_grasp)
+                    X_WGr = rolled_to(X_WG, ee_frame.CalcPoseInWorld(context))
+                else:
+                    q_grasp = solve_pose_ik(
+                        robot,
+                        ee_frame,
+                        X_WG,
+                        seed,
+                        angle_tolerance=tilt,
+                        what="grasp",
+                        free_roll=True,
+                    )
+                    robot.SetPositions(context, q_grasp)
+                    R_WE = ee_frame.CalcPoseInWorld(context).rotation()
+                    X_WGr = RigidTransform(R_WE, X_WG.translation())
+                q_grasp = solve_pose_ik(robot, ee_frame, X_WGr, q_grasp)
+                X_WPre = X_WGr @ RigidTransform([0.0, 0.0, -pregrasp_distance])
+                q_pre = solve_pose_ik(robot, ee_frame, X_WPre, q_grasp, what="pre-grasp")
             except UnreachablePoseError:
-                break
-            if np.max(np.abs(q_next - q)) > max_step:
-                break
-            followed, q = followed + 1, q_next
-        if best is None or followed > best[0]:
-            best = (followed, q_pre, q_grasp, X_WGr)
-        if followed == len(path):
-            break
+                continue
+            path = path_for(X_WGr)
+            followed, q = 0, q_grasp
+            for X in path:
+                try:
+                    q_next = solve_pose_ik(robot, ee_frame, X, q)
+                except UnreachablePoseError:
+                    break
+                if np.max(np.abs(q_next - q)) > max_step:
+                    break
+                followed, q = followed + 1, q_next
+            if best is None or followed > best[0]:
+                best = (followed, q_pre, q_grasp, X_WGr)
+            if followed == len(path):
+                return best
     if best is None:
         raise UnreachablePoseError(
             f"no IK solution for the grasp at {np.round(X_WG.translation(), 3).tolist()} "
