@@ -30,3 +30,15 @@ def test_the_cup_does_not_seal_across_a_gap_off_the_part_or_askew():
     assert not seals([0.13, 0.0, 0.021])  # beyond the edge
     assert not seals([0.0, 0.0, 0.021], DOWN @ RotationMatrix.MakeXRotation(np.radians(40.0)))
     assert not seals([0.0, 0.0, 0.021], RotationMatrix())  # facing away
+
+
+def test_the_cup_seals_pressed_into_a_face_near_its_edge():
+    # Pressed 1.1 mm into the top, 1 mm in from the side face (x = 0.1): the side's plane is
+    # the nearer one, yet the cup is square on, and touching, the top (7119's door handle).
+    assert seals([0.099, 0.0, 0.0189])
+    # Square to the side instead (tool z along -x), at the same point: it touches the side.
+    side = RotationMatrix(RollPitchYaw(0.0, -np.pi / 2, 0.0))
+    assert seals([0.099, 0.0, 0.0189], side)
+    # Over the edge in the air: 3 mm beyond the side, level with the top.
+    assert not seals([0.103, 0.0, 0.0189])
+    assert not seals([0.0, 0.0, -0.0189])  # inside, pressed in from the far (bottom) face

@@ -81,22 +81,24 @@ def can_seal_on_faces(
 
     ``faces``: per convex hull of the part, its facets in P (outward unit normals N (m, 3),
     offsets d (m,) with N·p + d ≤ 0 inside). The tip
-    touches a hull when it is within ``max_distance`` of its nearest facet plane (the largest
-    N·p + d), the foot of the tip on that plane lies on the hull (within
-    ``inside_tolerance``), and the cup axis is within ``max_tilt`` of that facet's inward
-    normal."""
+    touches a hull when it is within ``max_distance`` of a facet plane, the foot of the tip
+    on that plane lies on the hull (within ``inside_tolerance``), and the cup axis is within
+    ``max_tilt`` of that facet's inward normal.
+
+    Any facet qualifies, not only the nearest plane: a compliant lip pressed a millimetre into
+    a face near its edge is closer to the side face's plane than to the face it presses on
+    (both within a millimetre), and it is still square on, and touching, the face it pressed.
+    The foot test keeps it honest: a tip beyond an edge has its foot off the hull."""
     X_PT = X_WP.inverse() @ X_WT
     p = X_PT.translation()
     z = X_PT.rotation().matrix()[:, 2]
     cos_tilt = np.cos(max_tilt)
     for N, d in faces:
         s = N @ p + d
-        k = int(np.argmax(s))
-        if abs(s[k]) > max_distance or -(N[k] @ z) < cos_tilt:
-            continue
-        foot = p - s[k] * N[k]
-        if np.max(N @ foot + d) <= inside_tolerance:
-            return True
+        for k in np.flatnonzero((np.abs(s) <= max_distance) & (-(N @ z) >= cos_tilt)):
+            foot = p - s[k] * N[k]
+            if np.max(N @ foot + d) <= inside_tolerance:
+                return True
     return False
 
 

@@ -358,7 +358,13 @@ def load_partnet(
 
     built = _plant_from_text(text, base)
     gt, q0, X_LG, front_B, bbox = _ground_truth(
-        built, base, task_link, primary_link, anchor_name, parts
+        built,
+        base,
+        task_link,
+        primary_link,
+        anchor_name,
+        parts,
+        slides_out=bool(relation) and relation.get("axis_rule") == "front_normal",
     )
     drag = _joint_drag(built)
     _add_joint_drag(model, drag)
@@ -707,10 +713,11 @@ def _filter_start_overlaps(text: str, base: str, start: dict[str, float] | None 
     return text.replace("</robot>", "".join(groups) + "</robot>")
 
 
-def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
+def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slides_out=False):
     """Joint axis and point in the root frame, the nominal grasp frame on the primary link,
     the primary's outward face normal (root frame) and the object's bounding box; ``built``
-    is :func:`_plant_from_text`'s plant of the object."""
+    is :func:`_plant_from_text`'s plant of the object. ``slides_out``: a slider that opens
+    out through its face (a drawer), not across it (a sliding window or door)."""
     diagram, plant, scene_graph, instance = built
     context = plant.CreateDefaultContext()
     root = plant.GetBodyByName(base, instance)
@@ -773,6 +780,16 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
     k = int(np.argmax(np.abs(rel)))
     n = np.zeros(3)
     n[k] = np.sign(rel[k]) or 1.0
+    # A drawer's face follows from its axis, not from where its centroid sits in the anchor's
+    # box: a drawer as deep as its table sits near the box's middle, nearest the top face, and
+    # the object was left turned at random (20279 and 22241 stood with their drawers facing
+    # away from the robot and the camera). A drawer opens out through its front, so that face
+    # is normal to its (horizontal) slide, on the side it opens to.
+    axis_B = X_BF.rotation() @ axis_F
+    sign = 1.0 if opens_up else -1.0
+    v = sign * axis_B / np.linalg.norm(axis_B)
+    if kind == "prismatic" and slides_out and np.linalg.norm(v[:2]) > 0.5:
+        n = np.array([v[0], v[1], 0.0]) / np.linalg.norm(v[:2])
     front = np.percentile(primary_pts @ n, 99.0)
     face = primary_pts[primary_pts @ n >= front - 0.005]
     origin = face.mean(axis=0)
@@ -790,10 +807,8 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts):
         .body_frame()
         .CalcPose(context, root.body_frame())
     )
-    axis_B = X_BF.rotation() @ axis_F
     # Positive opens: into the range from the closed end.
     p_B = X_BF.translation()
-    sign = 1.0 if opens_up else -1.0
     jt = JointType.PRISMATIC if kind == "prismatic" else JointType.REVOLUTE
     gt = JointGroundTruth(
         name=joint.name(),
