@@ -134,9 +134,16 @@ class SequencerConfig:
     approach_time: float = 1.2
     # The reach is planned again when the part moved this far (m) since it was planned.
     regrasp_distance: float = 0.02
-    # Hold the grasp at least this long (s) before moving, and fail after ``grasp_timeout``.
+    # Hold the grasp at least this long (s) after the seal before moving, and fail after
+    # ``grasp_timeout`` without one.
     grasp_hold_time: float = 0.2
-    grasp_timeout: float = 1.5
+    grasp_timeout: float = 2.0
+    # With no seal ``seal_settle`` (s) after reaching the grasp, press on along the cup's axis
+    # at ``seal_advance_speed`` (m/s), up to ``seal_advance`` (m), until the vacuum reads a
+    # seal (the perceived face can be a few mm off; 0 turns it off).
+    seal_settle: float = 0.2
+    seal_advance: float = 0.02
+    seal_advance_speed: float = 0.02
     # Stay at the end of the traversal this long (s) before releasing.
     settle_time: float = 0.3
     # Back off this far (m) along the approach axis, in this long (s), after releasing.

@@ -459,3 +459,65 @@ def test_a_part_stuck_from_the_start_is_tried_the_other_way(robot):
     status, axis = _stuck_replanner(robot, 0.2)
     assert status.stall_replans == 1
     assert np.allclose(status.plan.axis.u_A, np.asarray(axis.u_A))
+
+
+def test_sequencer_presses_on_until_the_vacuum_seals_then_holds(robot):
+    """In the grasp, no seal: the command presses along the cup's axis (after the settle, at
+    the advance speed, up to the advance); the first seal freezes the command, and execution
+    starts from it after the hold time."""
+    from dataclasses import replace
+
+    from relafford_drake.config import SequencerConfig
+    from relafford_drake.graph import Phase, SequencerStatus
+    from relafford_drake.planning.reach import ReachPlan
+    from relafford_drake.systems.sequencer import ReachData, SequencerMemory
+
+    plant, handles = robot
+    ee = handles.ee_frame(plant)
+    config = SequencerConfig()
+    system = Sequencer(plant, ee, period=0.01, config=config)
+    context = system.CreateDefaultContext()
+    q0 = np.array(PANDA.q_home)
+    pc = plant.CreateDefaultContext()
+    plant.SetPositions(pc, q0)
+    X0 = ee.CalcPoseInWorld(pc)
+    plan = ReachPlan(q_start=q0, q_pre=q0, q_grasp=q0, T_transit=0.0, X_PG=RigidTransform())
+    # In the grasp since t = 0 (its data as the reach's end gives it).
+    data = system._grasp(None, SequencerMemory(data=ReachData(plan=plan)))
+    memory = SequencerMemory(
+        status=SequencerStatus(phase=Phase.GRASP, t_phase=0.0), data=data, q_command=q0
+    )
+    context.get_mutable_abstract_state(0).set_value(memory)
+    system.GetInputPort("perception").FixValue(context, PerceptionState())
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState())
+    system.GetInputPort("robot_state").FixValue(context, np.r_[q0, np.zeros(9)])
+    system.GetInputPort("replanner_status").FixValue(context, ReplannerState())
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress())
+
+    def step(t, vacuum):
+        system.GetInputPort("vacuum").FixValue(context, [1.0 if vacuum else 0.0])
+        context.SetTime(t)
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        plant.SetPositions(pc, system.GetOutputPort("q_desired").Eval(context))
+        pressed = X0.inverse() @ ee.CalcPoseInWorld(pc)
+        return system.GetOutputPort("status").Eval(context).phase, pressed.translation()
+
+    t0 = 0.0
+    phase, p = step(t0, False)
+    assert phase == Phase.GRASP and np.allclose(p, 0.0, atol=1e-6)
+    assert np.allclose(step(t0 + config.seal_settle, False)[1], 0.0, atol=1e-6)
+    _, p = step(t0 + config.seal_settle + 0.5, False)  # 0.5 s at 2 cm/s: 1 cm in along z
+    assert np.allclose(p, [0.0, 0.0, 0.5 * config.seal_advance_speed], atol=2e-3)
+    _, p = step(t0 + config.seal_settle + 1.5, False)  # no further than the advance
+    assert np.allclose(p, [0.0, 0.0, config.seal_advance], atol=2e-3)
+    memory = system.memory(context)
+    context.get_mutable_abstract_state(0).set_value(  # back to 1 cm, where it then seals
+        replace(memory, status=replace(memory.status, t_phase=t0))
+    )
+    step(t0 + config.seal_settle + 0.5, False)
+    phase, sealed = step(t0 + config.seal_settle + 0.51, True)
+    assert phase == Phase.GRASP and 0.008 < sealed[2] < 0.012
+    assert np.allclose(step(t0 + 1.5, True)[1], sealed, atol=1e-9)  # held, not pressed on
+    phase, _ = step(t0 + config.seal_settle + 0.51 + config.grasp_hold_time, True)
+    assert phase == Phase.EXECUTE
+    assert np.allclose(system.memory(context).data.q_grasp, system.memory(context).q_command)

@@ -33,6 +33,7 @@ from relafford_drake.graph import (
     TrackerState,
 )
 from relafford_drake.kinematics.manifolds import min_jerk
+from relafford_drake.planning.grasp_ik import solve_pose_ik
 from relafford_drake.planning.reach import (
     ReachPlan,
     path_command,
@@ -62,6 +63,11 @@ class ReachData:
 @dataclass(frozen=True)
 class GraspData:
     q_grasp: np.ndarray
+    # The grasp pushed ``seal_advance`` further along the cup's axis (None: no IK for it).
+    q_advanced: np.ndarray | None = None
+    # The command when the vacuum first read a seal (None: not yet), and when.
+    q_sealed: np.ndarray | None = None
+    t_sealed: float | None = None
 
 
 @dataclass(frozen=True)
@@ -223,14 +229,18 @@ class Sequencer(LeafSystem):
                 Transition(
                     lambda i, m: i.tau >= m.data.plan.T_transit + c.approach_time,
                     Phase.GRASP,
-                    lambda i, m: GraspData(q_grasp=m.data.plan.q_grasp),
+                    self._grasp,
                 ),
             ),
             Phase.GRASP: (
                 Transition(
-                    lambda i, m: i.vacuum and i.tau >= c.grasp_hold_time,
+                    lambda i, m: (
+                        i.vacuum
+                        and m.data.t_sealed is not None
+                        and i.t - m.data.t_sealed >= c.grasp_hold_time
+                    ),
                     Phase.EXECUTE,
-                    lambda i, m: ExecuteData(q_grasp=m.data.q_grasp),
+                    lambda i, m: ExecuteData(q_grasp=m.data.q_sealed),
                 ),
                 Transition(
                     lambda i, m: (
@@ -276,7 +286,7 @@ class Sequencer(LeafSystem):
             Phase.REACH: lambda i, m: self._command(
                 m, reach_command(m.data.plan, i.tau, c.approach_time)
             ),
-            Phase.GRASP: lambda i, m: self._command(m, m.data.q_grasp, suction=True),
+            Phase.GRASP: self._press,
             Phase.EXECUTE: self._execute,
             Phase.RELEASE: lambda i, m: self._command(
                 m, path_command(m.data.path, min_jerk(i.tau / c.release_time))
@@ -391,6 +401,38 @@ class Sequencer(LeafSystem):
                 self._config,
             )
         return ReachData(plan=plan)
+
+    def _grasp(self, i: Inputs, m: SequencerMemory) -> GraspData:
+        """At the grasp pose, with the configuration that presses ``seal_advance`` further."""
+        plan = m.data.plan
+        q_advanced = None
+        if self._config.seal_advance > 0.0:
+            self._robot.SetPositions(self._robot_context, plan.q_grasp)
+            X_WE = self._frame.CalcPoseInWorld(self._robot_context)
+            X_WEa = X_WE @ RigidTransform([0.0, 0.0, self._config.seal_advance])
+            try:
+                q_advanced = solve_pose_ik(
+                    self._robot, self._frame, X_WEa, plan.q_grasp, what="seal advance"
+                )
+            except UnreachablePoseError:
+                q_advanced = None  # press no further than the grasp
+        return GraspData(q_grasp=plan.q_grasp, q_advanced=q_advanced)
+
+    def _press(self, i: Inputs, m: SequencerMemory) -> SequencerMemory:
+        """Hold the grasp with the vacuum on; with no seal after ``seal_settle``, press on along
+        the cup's axis at ``seal_advance_speed`` (up to ``seal_advance``), as a suction
+        gripper's controller advances until its vacuum sensor reads a seal; then hold there."""
+        c, d = self._config, m.data
+        if d.q_sealed is not None:
+            return self._command(m, d.q_sealed, suction=True)
+        q = d.q_grasp
+        if d.q_advanced is not None and i.tau > c.seal_settle:
+            s = min(1.0, (i.tau - c.seal_settle) * c.seal_advance_speed / c.seal_advance)
+            q = d.q_grasp + s * (d.q_advanced - d.q_grasp)
+        if i.vacuum:
+            m = replace(m, data=replace(d, q_sealed=np.asarray(m.q_command, float), t_sealed=i.t))
+            return self._command(m, m.data.q_sealed, suction=True)
+        return self._command(m, q, suction=True)
 
     @staticmethod
     def _live_primary(i: Inputs, graph: RelationalGraph) -> RigidTransform:
