@@ -147,6 +147,14 @@ class RelationalGraph:
     # Grasp target of the end effector at the primary part, in W.
     X_WG: RigidTransform
     time: float = 0.0
+    # Other grasp targets on the primary's face, tried when X_WG cannot be followed along the
+    # manifold or does not seal (in W, best first).
+    grasp_alternatives: tuple[RigidTransform, ...] = ()
+
+    @property
+    def grasps(self) -> tuple[RigidTransform, ...]:
+        """Every grasp candidate: X_WG, then the alternatives."""
+        return (self.X_WG, *self.grasp_alternatives)
 
     @property
     def X_WP(self) -> RigidTransform:

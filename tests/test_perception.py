@@ -179,3 +179,26 @@ def test_shared_edge_rule_for_a_closed_lid_hinges_at_the_back():
     # Opening lifts the front of the lid.
     c = primary.X_WB.translation()
     assert np.cross(u_W, c - p_W)[2] > 0
+
+
+def test_grasp_alternatives_lie_on_the_face_and_the_one_far_from_the_hinge_comes_first():
+    from pydrake.math import RigidTransform, RotationMatrix
+
+    from relafford_drake.graph import OrientedBox, PartObservation
+    from relafford_drake.perception.parts import grasp_alternatives
+
+    # A door's front face at x = 0.5 (seen from −x), 40 cm wide in y, 30 cm high; hinge at
+    # y = −0.2 (vertical). G: z into the door (+x), x along the long axis (y).
+    ys, zs = np.meshgrid(np.linspace(-0.2, 0.2, 41), np.linspace(0.3, 0.6, 31))
+    pts = np.column_stack([np.full(ys.size, 0.5), ys.ravel(), zs.ravel()])
+    part = PartObservation("door", RigidTransform(), OrientedBox(RigidTransform(), np.ones(3)), pts)
+    R = RotationMatrix(np.column_stack([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]]))
+    X_WG = RigidTransform(R, [0.5, 0.0, 0.45])
+    alts = grasp_alternatives(part, X_WG, (np.array([0.5, -0.2, 0.0]), np.array([0.0, 0, 1])))
+    assert len(alts) == 2
+    far, near = (X.translation() for X in alts)
+    assert far[1] == pytest.approx(0.108, abs=0.01) and near[1] == pytest.approx(-0.108, abs=0.01)
+    assert far[0] == pytest.approx(0.5) and near[0] == pytest.approx(0.5)  # on the face
+    assert all(np.allclose(X.rotation().matrix(), R.matrix()) for X in alts)
+    small = PartObservation("knob", part.X_WB, part.box, pts[np.abs(pts[:, 1]) < 0.015])
+    assert grasp_alternatives(small, X_WG) == ()

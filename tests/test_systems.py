@@ -521,3 +521,57 @@ def test_sequencer_presses_on_until_the_vacuum_seals_then_holds(robot):
     phase, _ = step(t0 + config.seal_settle + 0.51 + config.grasp_hold_time, True)
     assert phase == Phase.EXECUTE
     assert np.allclose(system.memory(context).data.q_grasp, system.memory(context).q_command)
+
+
+def test_sequencer_reaches_for_the_next_grasp_candidate_when_the_cup_does_not_seal(robot):
+    from relafford_drake.config import SequencerConfig
+    from relafford_drake.graph import OrientedBox, PartObservation, RelationalGraph, SequencerStatus
+    from relafford_drake.systems.sequencer import GraspData, SequencerMemory
+
+    plant, handles = robot
+    ee = handles.ee_frame(plant)
+    config = SequencerConfig()
+    system = Sequencer(plant, ee, period=0.01, config=config)
+    context = system.CreateDefaultContext()
+    R = RotationMatrix(np.column_stack([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]))
+    X_WG, X_alt = RigidTransform(R, [0.62, -0.1, 0.5]), RigidTransform(R, [0.62, -0.1, 0.56])
+    box = OrientedBox(RigidTransform([0.62, 0, 0.5]), np.array([0.02, 0.3, 0.3]))
+    part = PartObservation("p", RigidTransform([0.62, 0, 0.5]), box, np.zeros((0, 3)))
+    anchor = PartObservation("a", RigidTransform([0.9, 0, 0.4]), box, np.zeros((0, 3)))
+    axis = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, 1.0]), np.array([-0.26, -0.35, 0.1]))
+    graph = RelationalGraph(TOPOLOGY, part, anchor, axis, X_WG, grasp_alternatives=(X_alt,))
+    q0 = np.array(PANDA.q_home)
+    memory = SequencerMemory(
+        status=SequencerStatus(phase=Phase.GRASP, t_phase=0.0),
+        data=GraspData(q_grasp=q0, candidate=0, candidates=2),
+        q_command=q0,
+    )
+    context.get_mutable_abstract_state(0).set_value(memory)
+    system.GetInputPort("perception").FixValue(context, PerceptionState(graph=graph))
+    system.GetInputPort("tracked_poses").FixValue(context, TrackerState())
+    system.GetInputPort("robot_state").FixValue(context, np.r_[q0, np.zeros(9)])
+    system.GetInputPort("vacuum").FixValue(context, [0.0])
+    system.GetInputPort("replanner_status").FixValue(context, ReplannerState())
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress())
+    context.SetTime(config.grasp_timeout + 0.01)
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    m = system.memory(context)
+    assert m.status.phase == Phase.REACH and m.data.plan.candidate == 1
+    pc = plant.CreateDefaultContext()
+    plant.SetPositions(pc, m.data.plan.q_grasp)
+    assert np.allclose(ee.CalcPoseInWorld(pc).translation(), X_alt.translation(), atol=5e-3)
+    # The last candidate does not seal either: the episode fails, naming how many it tried.
+    context.get_mutable_abstract_state(0).set_value(
+        SequencerMemory(
+            status=SequencerStatus(phase=Phase.GRASP, t_phase=0.0),
+            data=GraspData(q_grasp=q0, candidate=1, candidates=2),
+            q_command=q0,
+        )
+    )
+    context.SetTime(config.grasp_timeout + 0.01)
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    status = system.GetOutputPort("status").Eval(context)
+    assert status.phase == Phase.FAILED
+    assert status.failure == (
+        "grasp_failed: the suction cup did not seal on the primary part (2 grasp candidates)"
+    )

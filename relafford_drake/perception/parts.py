@@ -177,3 +177,46 @@ def grasp_pose(primary: PartObservation, approach_W: np.ndarray) -> RigidTransfo
     x /= np.linalg.norm(x)
     y = np.cross(z, x)
     return RigidTransform(RotationMatrix(np.column_stack([x, y, z])), c)
+
+
+def grasp_alternatives(
+    primary: PartObservation,
+    X_WG: RigidTransform,
+    hinge_W: tuple[np.ndarray, np.ndarray] | None = None,
+    min_span: float = 0.04,
+) -> tuple[RigidTransform, ...]:
+    """Other grasps on the face ``X_WG`` is on: a fifth of the way in from each end of the
+    face along G's x (the part's long axis), each at the local front-most surface, with G's
+    orientation. None for a face shorter than ``min_span``. With ``hinge_W`` (a point and the
+    direction of a revolute axis), the one further from it comes first (more leverage)."""
+    R = X_WG.rotation().matrix()
+    x, n = R[:, 0], -R[:, 2]
+    c = X_WG.translation()
+    pts = primary.points_W
+    height = pts @ n
+    face = pts[height >= np.percentile(height, 95.0) - 0.004]
+    u = (face - c) @ x
+    lo, hi = np.percentile(u, 5.0), np.percentile(u, 95.0)
+    if hi - lo < min_span:
+        return ()
+    out = []
+    for target in (lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo)):
+        near = pts[np.abs((pts - c) @ x - target) <= 0.01]
+        if len(near) < 5:
+            continue
+        h = near @ n
+        front = np.percentile(h, 95.0)
+        local = near[h >= front - 0.004]
+        p = local.mean(axis=0)
+        p = p + (front - p @ n) * n
+        out.append(RigidTransform(X_WG.rotation(), p))
+    if hinge_W is not None:
+        a, u_axis = np.asarray(hinge_W[0], float), np.asarray(hinge_W[1], float)
+        u_axis = u_axis / np.linalg.norm(u_axis)
+
+        def lever(X):
+            r = X.translation() - a
+            return -np.linalg.norm(r - (r @ u_axis) * u_axis)
+
+        out.sort(key=lever)
+    return tuple(out)

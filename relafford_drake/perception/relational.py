@@ -12,9 +12,14 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RigidTransform
 
-from relafford_drake.graph import RelationalGraph, Topology
+from relafford_drake.graph import JointType, RelationalGraph, Topology
 from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
-from relafford_drake.perception.parts import grasp_pose, observe_anchor, observe_part
+from relafford_drake.perception.parts import (
+    grasp_alternatives,
+    grasp_pose,
+    observe_anchor,
+    observe_part,
+)
 from relafford_drake.perception.pointcloud import depth_to_points
 from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.perception.support import SupportParams, estimate_support_from_depth
@@ -91,11 +96,16 @@ def build_relational_graph(
     axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint)
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A
+    X_WG = grasp_pose(primary, approach_W)
+    hinge_W = None
+    if axis.joint == JointType.REVOLUTE:
+        hinge_W = (anchor.X_WB @ np.asarray(axis.p_A), anchor.X_WB.rotation() @ axis.u_A)
     return RelationalGraph(
         topology=topology,
         primary=primary,
         anchor=anchor,
         axis=axis,
-        X_WG=grasp_pose(primary, approach_W),
+        X_WG=X_WG,
         time=time,
+        grasp_alternatives=grasp_alternatives(primary, X_WG, hinge_W),
     )

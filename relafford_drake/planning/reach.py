@@ -6,7 +6,7 @@ publishes the joint commands they give.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.math import RigidTransform
@@ -16,7 +16,7 @@ from relafford_drake.config import SequencerConfig
 from relafford_drake.errors import UnreachablePoseError
 from relafford_drake.graph import ScrewAxis
 from relafford_drake.kinematics.manifolds import manifold_pose, min_jerk
-from relafford_drake.planning.grasp_ik import plan_grasp_configuration, solve_pose_ik
+from relafford_drake.planning.grasp_ik import search_grasp_configurations, solve_pose_ik
 
 
 @dataclass(frozen=True)
@@ -29,6 +29,10 @@ class ReachPlan:
     q_grasp: np.ndarray
     T_transit: float
     X_PG: RigidTransform
+    # Fraction of the manifold's waypoints the grasp configuration was followed through by IK,
+    # and which of the perceived grasp candidates it is for.
+    followed: float = 1.0
+    candidate: int = 0
 
 
 def plan_reach(
@@ -56,7 +60,7 @@ def plan_reach(
         ]
 
     q_current = np.asarray(q_current, float)
-    q_pre, q_grasp, X_WG_rolled = plan_grasp_configuration(
+    followed, q_pre, q_grasp, X_WG_rolled = search_grasp_configurations(
         robot, ee_frame, X_WG, config.pregrasp_distance, path_for, q_current
     )
     # Min-jerk peak speed is 1.875× the mean: keep the peak at the transit speed.
@@ -70,7 +74,44 @@ def plan_reach(
         q_grasp=q_grasp,
         T_transit=T,
         X_PG=X_WP.inverse() @ X_WG_rolled,
+        followed=followed / samples,
     )
+
+
+def plan_reach_to_candidates(
+    robot: MultibodyPlant,
+    ee_frame,
+    grasps: tuple[RigidTransform, ...],
+    X_WP: RigidTransform,
+    X_WA: RigidTransform,
+    axis: ScrewAxis,
+    q_target: float,
+    q_current: np.ndarray,
+    config: SequencerConfig,
+    first: int = 0,
+) -> ReachPlan:
+    """:func:`plan_reach` for the grasp candidates ``grasps[first:]`` in their order: the
+    first whose configuration follows the whole manifold, else the one followed furthest (the
+    earlier of equals). Raises UnreachablePoseError when none has an IK solution."""
+    best, error = None, None
+    for k in range(first, len(grasps)):
+        try:
+            plan = plan_reach(
+                robot, ee_frame, grasps[k], X_WP, X_WA, axis, q_target, q_current, config
+            )
+        except UnreachablePoseError as e:
+            error = error or e
+            continue
+        plan = replace(plan, candidate=k)
+        if best is None or plan.followed > best.followed:
+            best = plan
+        if plan.followed >= 1.0:
+            break
+    if best is None:
+        if error is None:
+            raise UnreachablePoseError("no grasp candidate left to try")
+        raise error
+    return best
 
 
 def reach_command(plan: ReachPlan, tau: float, approach_time: float) -> np.ndarray:

@@ -37,7 +37,7 @@ from relafford_drake.planning.grasp_ik import solve_pose_ik
 from relafford_drake.planning.reach import (
     ReachPlan,
     path_command,
-    plan_reach,
+    plan_reach_to_candidates,
     plan_release,
     reach_command,
 )
@@ -68,6 +68,9 @@ class GraspData:
     # The command when the vacuum first read a seal (None: not yet), and when.
     q_sealed: np.ndarray | None = None
     t_sealed: float | None = None
+    # Which of the perceived grasp candidates this is, and how many there are.
+    candidate: int = 0
+    candidates: int = 1
 
 
 @dataclass(frozen=True)
@@ -242,10 +245,23 @@ class Sequencer(LeafSystem):
                     Phase.EXECUTE,
                     lambda i, m: ExecuteData(q_grasp=m.data.q_sealed),
                 ),
+                # No seal: reach for the next grasp candidate, if there is one.
+                Transition(
+                    lambda i, m: (
+                        i.tau > c.grasp_timeout and m.data.candidate + 1 < m.data.candidates
+                    ),
+                    Phase.REACH,
+                    lambda i, m: self._reach(i, m, first=m.data.candidate + 1),
+                ),
                 Transition(
                     lambda i, m: (
                         i.tau > c.grasp_timeout
                         and "grasp_failed: the suction cup did not seal on the primary part"
+                        + (
+                            f" ({m.data.candidates} grasp candidates)"
+                            if m.data.candidates > 1
+                            else ""
+                        )
                     ),
                     Phase.FAILED,
                 ),
@@ -380,25 +396,32 @@ class Sequencer(LeafSystem):
         )
 
     # -- phase entries and actions ---------------------------------------------------------
-    def _reach(self, i: Inputs, m: SequencerMemory) -> ReachData:
-        """Plan the reach to the perceived grasp (corrected by the tracked part's motion)."""
+    def _reach(self, i: Inputs, m: SequencerMemory, first: int = 0) -> ReachData:
+        """Plan the reach to the perceived grasp candidates from ``first`` on (corrected by the
+        tracked part's motion): the first the arm can follow along the whole manifold; when
+        the part moved during the approach, to the same grasp on it again."""
         graph: RelationalGraph = i.perception.graph
-        X_WP, X_WG = graph.X_WP, graph.X_WG
-        if isinstance(m.data, ReachData):
-            X_WP = self._live_primary(i, graph)
-            X_WG = X_WP @ m.data.plan.X_PG
+        X_WP = self._live_primary(i, graph)
         X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.X_WA
+        if isinstance(m.data, ReachData):
+            k = m.data.plan.candidate
+            grasps = (None,) * k + (X_WP @ m.data.plan.X_PG,)
+            first = k
+        else:
+            moved = X_WP @ graph.X_WP.inverse()
+            grasps = tuple(moved @ X for X in graph.grasps)
         with self._latency.time("grasp_planning"):
-            plan = plan_reach(
+            plan = plan_reach_to_candidates(
                 self._robot,
                 self._frame,
-                X_WG,
+                grasps,
                 X_WP,
                 X_WA,
                 graph.axis,
                 graph.topology.q_target,
                 i.q,
                 self._config,
+                first=first,
             )
         return ReachData(plan=plan)
 
@@ -416,7 +439,13 @@ class Sequencer(LeafSystem):
                 )
             except UnreachablePoseError:
                 q_advanced = None  # press no further than the grasp
-        return GraspData(q_grasp=plan.q_grasp, q_advanced=q_advanced)
+        graph = i.perception.graph if i is not None else None
+        return GraspData(
+            q_grasp=plan.q_grasp,
+            q_advanced=q_advanced,
+            candidate=plan.candidate,
+            candidates=len(graph.grasps) if graph is not None else 1,
+        )
 
     def _press(self, i: Inputs, m: SequencerMemory) -> SequencerMemory:
         """Hold the grasp with the vacuum on; with no seal after ``seal_settle``, press on along
