@@ -67,6 +67,16 @@ class ReplannerConfig:
     # tries the opposite sense, as a person does.
     reverse_below_deg: float = 1.0
     reverse_below: float = 0.005
+    # Regrasping (beyond the paper): a long arc often leaves the arm's reach from one grasp
+    # (a wrist joint reaches its limit half-way round a door). When the hand stalls with an
+    # arm joint within ``limit_fraction`` of its range from a limit, or after its stall
+    # replan, and the part has moved at least this much (deg / m) since the grasp, the
+    # sequencer releases, grasps the part again where it now is and goes on, at most
+    # ``max_regrasps`` times (none when ``enabled`` is false).
+    max_regrasps: int = 2
+    regrasp_min_rotation_deg: float = 5.0
+    regrasp_min_translation: float = 0.02
+    limit_fraction: float = 0.02
     # Online screw refinement (beyond the paper): while the part is held, fit the joint's
     # screw to the hand's own motion relative to the tracked anchor and replan the remainder
     # on it, at most this many times (none when ``enabled`` is false).

@@ -329,6 +329,16 @@ class ReplannerState:
     # How many consecutive fits so far departed from the plan's axis (a refinement waits
     # for ``refine_confirmations`` of them).
     refine_votes: int = 0
+    # Regrasping (beyond the paper): the arm cannot follow the manifold further from this
+    # grasp (it stalled at its joint limits, or after its stall replan) although the part has
+    # moved; ``regrasp`` asks the sequencer to release, grasp the part again where it now is
+    # and go on from ``q_achieved``. ``regrasps`` counts the requests; ``t_execute`` is the
+    # start (the sequencer's ``t_phase``) of the execution the current plan belongs to, and
+    # ``q_at_grasp`` the coordinate achieved when that grasp began.
+    regrasp: bool = False
+    regrasps: int = 0
+    t_execute: float | None = None
+    q_at_grasp: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -46,3 +46,17 @@ def test_progress_is_measured_from_the_grasp_not_accumulated():
     mid = replan(plan, lagging, hand_at(moved, 0.2), 1.0, 1.0)
     # ...does not bias the progress measured later from a correct anchor estimate.
     assert abs(achieved_coordinate(mid, moved, hand_at(moved, 0.6)) - 0.6) < 1e-9
+
+
+def test_a_resumed_plan_after_a_regrasp_keeps_counting_the_total_coordinate():
+    from relafford_drake.planning.replanning import resumed_plan
+
+    plan = initial_plan(X_WA0, AXIS, X_WE0, 1.0, 0.0)
+    # The door was left at 0.4; the new grasp holds it elsewhere (a turned, shifted hand).
+    X_WE_new = hand_at(X_WA0, 0.4) @ RigidTransform(RotationMatrix.MakeZRotation(1.0), [0, 0.05, 0])
+    new = resumed_plan(plan, X_WA0, X_WE_new, 1.0, 0.4, 3.0)
+    assert new.version == 1 and abs(new.q_offset - 0.4) < 1e-9 and abs(new.q_goal - 0.6) < 1e-9
+    assert abs(achieved_coordinate(new, X_WA0, X_WE_new) - 0.4) < 1e-9
+    # Moving the new grasp on by 0.35 counts 0.75 in all.
+    X_later = manifold_pose(new.X_WA, new.axis, new.X_WE0, 0.35)
+    assert abs(achieved_coordinate(new, X_WA0, X_later) - 0.75) < 1e-9

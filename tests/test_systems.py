@@ -575,3 +575,98 @@ def test_sequencer_reaches_for_the_next_grasp_candidate_when_the_cup_does_not_se
     assert status.failure == (
         "grasp_failed: the suction cup did not seal on the primary part (2 grasp candidates)"
     )
+
+
+def test_a_stall_at_a_joint_limit_after_motion_asks_for_a_regrasp(robot):
+    """Half-way round, the arm's wrist at its limit: release and grasp again (no stall
+    replan), then the next execution goes on from the coordinate achieved."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    plant, _ = robot
+    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig())
+    q_limit = np.array(PANDA.q_home, float)
+    q_limit[4] = plant.GetPositionLowerLimits()[4] + 0.01  # joint 5 at its limit
+    system.GetInputPort("robot_state").FixValue(context, np.r_[q_limit, np.zeros(9)])
+    axis = _plan().axis
+    status = None
+    for k in range(16):
+        context.SetTime(0.1 * k)
+        system.GetInputPort("X_WE_measured").FixValue(
+            context, manifold_pose(X_WA, axis, X_WE0, 0.3 if k else 0.0)
+        )
+        system.GetInputPort("manifold_progress").FixValue(
+            context, ManifoldProgress(0.6 if k else 0.0, 0.5)
+        )
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        status = system.GetOutputPort("replanner_status").Eval(context)
+    assert status.regrasp and status.regrasps == 1
+    assert status.stall_replans == 0 and status.failure is None
+    assert status.q_achieved == pytest.approx(0.3, abs=1e-4)
+    old = status.plan
+    # While the sequencer is still in that execution, nothing changes.
+    context.SetTime(1.7)
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    waiting = system.GetOutputPort("replanner_status").Eval(context)
+    assert waiting.regrasp and waiting.plan.version == old.version
+    # A new execution (a new grasp, elsewhere): a plan over the rest, counting from 0.3.
+    system.GetInputPort("sequencer_status").FixValue(
+        context, SequencerStatus(Phase.EXECUTE, t_phase=5.0)
+    )
+    X_WE_new = manifold_pose(X_WA, axis, X_WE0, 0.3) @ RigidTransform([0, 0.03, 0])
+    system.GetInputPort("X_WE_measured").FixValue(context, X_WE_new)
+    system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
+    context.SetTime(5.1)
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    status = system.GetOutputPort("replanner_status").Eval(context)
+    assert not status.regrasp and status.t_execute == 5.0
+    assert status.plan.version == old.version + 1
+    assert status.plan.q_offset == pytest.approx(0.3, abs=1e-4)
+    assert status.plan.q_offset + status.plan.q_goal == pytest.approx(TOPOLOGY.q_target)
+    assert status.q_achieved == pytest.approx(0.3, abs=1e-4)
+
+
+def test_a_stall_at_a_joint_limit_before_the_part_moved_is_not_a_regrasp(robot):
+    plant, _ = robot
+    status, _ = _stuck_replanner(robot, 0.0)
+    assert not status.regrasp and status.regrasps == 0
+
+
+def test_sequencer_releases_and_reaches_again_on_a_regrasp_request(robot):
+    from dataclasses import replace
+
+    from relafford_drake.planning.replanning import initial_plan
+    from relafford_drake.systems.sequencer import ExecuteData, Inputs, ReleaseData, SequencerMemory
+
+    plant, handles = robot
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
+    q = np.r_[PANDA.q_home]
+    X_WA, X_WE = RigidTransform([1, 0, 0]), RigidTransform([0.7, 0, 0.2])
+    plan = initial_plan(X_WA, _plan().axis, X_WE, TOPOLOGY.q_target, 2.0)
+    planner = ReplannerState(plan=plan, regrasp=True, t_execute=2.0, q_achieved=0.3)
+    poses = TrackedPoses(3.0, X_WE, X_WA, True, True)
+    memory = SequencerMemory(
+        status=SequencerStatus(Phase.EXECUTE, t_phase=2.0), data=ExecuteData(q_grasp=q), q_command=q
+    )
+
+    def inputs(t, tau, vacuum, planner):
+        return Inputs(
+            t,
+            tau,
+            _graph_state(),
+            TrackerState(poses=poses),
+            q,
+            vacuum,
+            planner,
+            ManifoldProgress(),
+        )
+
+    # A request from an earlier execution (another t_execute) is not this one's.
+    stale = system._step(inputs(3.0, 1.0, True, replace(planner, t_execute=1.0)), memory)
+    assert stale.status.phase == Phase.EXECUTE and stale.suction_on
+    released = system._step(inputs(3.0, 1.0, True, planner), memory)
+    assert released.status.phase == Phase.RELEASE and not released.suction_on
+    assert isinstance(released.data, ReleaseData) and released.data.regrasp
+    assert released.data.failure is None
+    after = system._step(inputs(4.1, 1.1, False, planner), released)
+    assert after.status.phase != Phase.DONE
+    assert [p["phase"] for p in after.status.log][-2:] == ["release", after.status.phase.value]

@@ -19,7 +19,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from relafford_drake.graph import JointType, ManifoldPlan, ScrewAxis
-from relafford_drake.kinematics.manifolds import joint_coordinate, manifold_pose
+from relafford_drake.kinematics.manifolds import joint_coordinate, joint_motion_A, manifold_pose
 from relafford_drake.kinematics.screw_fit import (
     direction_angle,
     fit_prismatic,
@@ -89,6 +89,31 @@ def replan(
         t_start=t,
         version=plan.version + 1,
         X_AE_grasp=plan.X_AE_grasp,
+    )
+
+
+def resumed_plan(
+    plan: ManifoldPlan,
+    X_WA: RigidTransform,
+    X_WE: RigidTransform,
+    q_target: float,
+    q_done: float,
+    t: float,
+) -> ManifoldPlan:
+    """A plan for a new grasp of a part already moved by ``q_done`` (a regrasp): from the
+    hand's pose ``X_WE`` over what remains of ``q_target``, on ``plan``'s axis. Its grasp
+    reference is where this hand would have been with the joint at 0 (the hand's pose in A
+    moved back by ``q_done``), so that :func:`achieved_coordinate` keeps counting the total."""
+    X_AE = X_WA.inverse() @ X_WE
+    return ManifoldPlan(
+        X_WA=X_WA,
+        axis=plan.axis,
+        X_WE0=X_WE,
+        q_goal=q_target - q_done,
+        q_offset=q_done,
+        t_start=t,
+        version=plan.version + 1,
+        X_AE_grasp=joint_motion_A(plan.axis, -q_done) @ X_AE,
     )
 
 

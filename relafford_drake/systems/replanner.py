@@ -15,6 +15,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.config import ReplannerConfig
@@ -35,6 +36,7 @@ from relafford_drake.planning.replanning import (
     joint_path,
     refine_screw,
     replan,
+    resumed_plan,
 )
 from relafford_drake.systems.latency import LatencyLog
 
@@ -87,6 +89,30 @@ class Replanner(LeafSystem):
         self._max_stall_replans = 1 if on else 0
         self._reverse_below = (np.radians(config.reverse_below_deg), config.reverse_below)
         self._max_refinements = config.max_refinements if on else 0
+        self._max_regrasps = config.max_regrasps if on else 0
+        self._regrasp_motion = (
+            np.radians(config.regrasp_min_rotation_deg),
+            config.regrasp_min_translation,
+        )
+        # The joints that move the hand (the fingers do not): their limits bound the reach.
+        context = robot.CreateDefaultContext()
+        J = robot.CalcJacobianSpatialVelocity(
+            context,
+            JacobianWrtVariable.kQDot,
+            ee_frame,
+            np.zeros(3),
+            robot.world_frame(),
+            robot.world_frame(),
+        )
+        self._arm = np.linalg.norm(J, axis=0) > 1e-9
+        lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
+        finite = np.isfinite(lower) & np.isfinite(upper) & self._arm
+        self._limits = (
+            lower,
+            upper,
+            finite,
+            config.limit_fraction * np.where(finite, upper - lower, 0.0),
+        )
         # Least motion before a fit counts: (revolute rad, prismatic m).
         self._refine_motion = (
             np.radians(config.refine_min_rotation_deg),
@@ -145,9 +171,24 @@ class Replanner(LeafSystem):
         q_target = graph.topology.q_target
         t = context.get_time()
         X_AE = X_WA.inverse() @ X_WE
+        if current.regrasp and status.t_phase == current.t_execute:
+            return  # the sequencer has not let go yet
         if current.plan is None:
             plan = initial_plan(X_WA, graph.axis, X_WE, q_target, t)
-            new = ReplannerState(plan=plan, hand_samples=(X_AE,))
+            new = ReplannerState(plan=plan, hand_samples=(X_AE,), t_execute=status.t_phase)
+        elif current.regrasp:
+            # A new grasp after a regrasp: go on from the coordinate achieved before it.
+            q_done = current.q_achieved or 0.0
+            new = replace(
+                current,
+                plan=resumed_plan(current.plan, X_WA, X_WE, q_target, q_done, t),
+                regrasp=False,
+                t_execute=status.t_phase,
+                q_at_grasp=q_done,
+                hand_samples=(X_AE,),
+                stalled_since=None,
+                refine_votes=0,
+            )
         else:
             # Record the hand's pose in the anchor frame, for the screw refinement; only while
             # the anchor stays where the plan has it (within 1 cm): while it is knocked, and
@@ -201,7 +242,8 @@ class Replanner(LeafSystem):
             return refined
         current = refined
         progress: ManifoldProgress = self._progress.Eval(context)
-        new = self._check_stall(current, progress.q_commanded, X_WA, X_WE, t)
+        q = self._robot_state.Eval(context)[: self._n]
+        new = self._check_stall(current, progress.q_commanded, X_WA, X_WE, t, q)
         if new.plan is current.plan and new.failure is None and progress.done:
             new = self._complete(new, X_WA, X_WE, q_target, t)
         return new
@@ -248,12 +290,28 @@ class Replanner(LeafSystem):
             stalled_since=None,
         )
 
+    def at_joint_limit(self, q: np.ndarray) -> bool:
+        """Whether an arm joint of ``q`` is within ``limit_fraction`` of its range from a
+        limit (the fingers do not count)."""
+        lower, upper, finite, tol = self._limits
+        q = np.asarray(q, float)
+        near = (q - lower <= tol) | (upper - q <= tol)
+        return bool(np.any(near & finite))
+
     def _check_stall(
-        self, current: ReplannerState, q_commanded: float, X_WA, X_WE, t: float
+        self,
+        current: ReplannerState,
+        q_commanded: float,
+        X_WA,
+        X_WE,
+        t: float,
+        q: np.ndarray | None = None,
     ) -> ReplannerState:
         """Count how long the hand lags its command (``q_commanded``, the trajectory source's
         total coordinate); replan once (in the opposite sense when the part has not moved at
-        all), then fail."""
+        all), then fail. Beyond the paper: when the part has moved since the grasp and the
+        arm stalls at a joint limit (or stalls again after its replan), ask for a regrasp
+        instead (at most ``max_regrasps`` times)."""
         plan = current.plan
         lag = hand_lag(plan, q_commanded, X_WE)
         if lag <= self._stall_distance:
@@ -261,7 +319,27 @@ class Replanner(LeafSystem):
                 current if current.stalled_since is None else replace(current, stalled_since=None)
             )
         since = t if current.stalled_since is None else current.stalled_since
-        if t - since < self._stall_time:
+        prismatic = plan.axis.joint == JointType.PRISMATIC
+        q_done = achieved_coordinate(plan, X_WA, X_WE)
+        limited = q is not None and self.at_joint_limit(q)
+        can_regrasp = (
+            current.regrasps < self._max_regrasps
+            and abs(q_done - current.q_at_grasp) >= self._regrasp_motion[prismatic]
+        )
+        # An arm at its joint limit cannot catch up: regrasp without waiting (the longer it
+        # strains against the part there, the likelier the seal tears).
+        waited = t - since >= self._stall_time
+        if can_regrasp and (
+            limited or (waited and current.stall_replans >= self._max_stall_replans)
+        ):
+            return replace(
+                current,
+                regrasp=True,
+                regrasps=current.regrasps + 1,
+                stalled_since=None,
+                q_achieved=round(float(q_done), 4),
+            )
+        if not waited:
             return replace(current, stalled_since=since)
         if current.stall_replans < self._max_stall_replans:
             # Plan the remainder from where the hand is (the next update fills the IK path);

@@ -86,6 +86,8 @@ class ReleaseData:
     path: tuple
     # The failure to report once the arm has backed off (None: the episode is done).
     failure: str | None = None
+    # Grasp the part again once the arm has backed off (the replanner asked for a regrasp).
+    regrasp: bool = False
 
 
 @dataclass(frozen=True)
@@ -275,6 +277,12 @@ class Sequencer(LeafSystem):
                     lambda i, m: i.tracked.lost and "tracking_lost: anchor not seen",
                     Phase.FAILED,
                 ),
+                # The arm cannot follow further from this grasp: release, back off, regrasp.
+                Transition(
+                    self._regrasp_requested,
+                    Phase.RELEASE,
+                    lambda i, m: self._release(i, regrasp=True),
+                ),
                 # Execution cannot go on (the hand stalled twice): release, back off, fail.
                 Transition(
                     lambda i, m: i.planner.failure is not None,
@@ -291,6 +299,11 @@ class Sequencer(LeafSystem):
                 Transition(
                     lambda i, m: i.tau >= c.release_time and m.data.failure,
                     Phase.FAILED,
+                ),
+                Transition(
+                    lambda i, m: i.tau >= c.release_time and m.data.regrasp,
+                    Phase.REACH,
+                    self._reach,
                 ),
                 Transition(lambda i, m: i.tau >= c.release_time, Phase.DONE),
             ),
@@ -399,9 +412,16 @@ class Sequencer(LeafSystem):
     def _reach(self, i: Inputs, m: SequencerMemory, first: int = 0) -> ReachData:
         """Plan the reach to the perceived grasp candidates from ``first`` on (corrected by the
         tracked part's motion): the first the arm can follow along the whole manifold; when
-        the part moved during the approach, to the same grasp on it again."""
+        the part moved during the approach, to the same grasp on it again.
+
+        For a regrasp (the replanner asked for one), the manifold checked is what remains of
+        the motion, on the replanner's current axis."""
         graph: RelationalGraph = i.perception.graph
         X_WP = self._live_primary(i, graph)
+        axis, q_goal = graph.axis, graph.topology.q_target
+        if i.planner.regrasp and i.planner.plan is not None:
+            axis = i.planner.plan.axis
+            q_goal = q_goal - (i.planner.q_achieved or 0.0)
         X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.X_WA
         if isinstance(m.data, ReachData):
             k = m.data.plan.candidate
@@ -417,8 +437,8 @@ class Sequencer(LeafSystem):
                 grasps,
                 X_WP,
                 X_WA,
-                graph.axis,
-                graph.topology.q_target,
+                axis,
+                q_goal,
                 i.q,
                 self._config,
                 first=first,
@@ -479,9 +499,19 @@ class Sequencer(LeafSystem):
         d = np.linalg.norm(X_WG_live.translation() - X_WE_grasp.translation())
         return bool(d > self._config.regrasp_distance)
 
+    def _plan_is_current(self, i: Inputs, m: SequencerMemory) -> bool:
+        """Whether the replanner's plan belongs to this execution (after a regrasp, the
+        previous grasp's plan stays out until the replanner plans from the new grasp)."""
+        return i.planner.plan is not None and (
+            i.planner.t_execute is None or i.planner.t_execute == m.status.t_phase
+        )
+
+    def _regrasp_requested(self, i: Inputs, m: SequencerMemory) -> bool:
+        return bool(i.planner.regrasp and self._plan_is_current(i, m))
+
     def _execute(self, i: Inputs, m: SequencerMemory) -> SequencerMemory:
         """Differential IK on the manifold once there is a plan; note when it completes."""
-        if i.planner.plan is None:
+        if not self._plan_is_current(i, m):
             return self._command(m, m.data.q_grasp, suction=True)
         t_done = None
         if i.progress.done:
@@ -495,9 +525,9 @@ class Sequencer(LeafSystem):
             suction_on=True,
         )
 
-    def _release(self, i: Inputs, failure: str | None = None) -> ReleaseData:
+    def _release(self, i: Inputs, failure: str | None = None, regrasp: bool = False) -> ReleaseData:
         path = plan_release(self._robot, self._frame, i.q, self._config.release_distance)
-        return ReleaseData(path=path, failure=failure)
+        return ReleaseData(path=path, failure=failure, regrasp=regrasp)
 
 
 def _log(status: SequencerStatus, t: float, phase: Phase | None = None) -> tuple:
