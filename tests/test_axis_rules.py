@@ -139,3 +139,129 @@ def test_a_sliding_sash_slides_back_across_its_frame(side):
         anchor, estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.PRISMATIC)
     )
     assert u_W @ np.array([0.0, -side, 0.0]) > 1.0 - 1e-9
+
+
+# A double-door refrigerator facing the robot: body D × W × H, the task leaf covering the −y
+# half of the front, its vertical bar handle by the leaf's inner (free) edge, near the middle
+# of the front. The hinge is the leaf's outer edge; measured from the whole front, the handle
+# sits just off-centre towards −y and the far edge would be the other leaf's (+y) hinge.
+def double_door():
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi + 0.1), [0.8, 0.05, 0.0])
+    D, W, H = 0.40, 0.60, 0.80
+    body = box_points((D, W, H), X_WO @ RigidTransform([0, 0, H / 2]), 6000, (0, 2, 3, 4))
+    leaf = box_points(
+        (0.03, 0.29, 0.78), X_WO @ RigidTransform([D / 2 + 0.015, -0.15, 0.40]), 3000, (0, 2, 3, 4)
+    )
+    bar = box_points(
+        (0.02, 0.015, 0.12), X_WO @ RigidTransform([D / 2 + 0.05, -0.04, 0.45]), 500, seed=2
+    )
+    hinge_point = X_WO @ np.array([D / 2, -0.295, 0.4])
+    return X_WO, body, leaf, bar, hinge_point
+
+
+def test_the_hinge_of_a_double_door_leaf_is_the_leafs_far_edge_from_its_handle():
+    X_WO, body, leaf, bar, hinge_point = double_door()
+    primary = observe_part("door handle", bar)
+    anchor = observe_anchor("refrigerator body", body, primary)
+    panel = observe_part("door", leaf)
+    axis = estimate_axis(
+        AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE, panel=panel
+    )
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(u_W[2]) > 1.0 - 1e-6
+    assert distance_to_line(hinge_point, p_W, u_W) < 0.015
+    # +q swings the handle out towards the robot.
+    c = primary.X_WB.translation()
+    assert (moved_by(anchor, axis, 0.3, c) - c) @ X_WO.rotation().matrix()[:, 0] > 0.0
+    # Without the leaf, the front's far edge from the handle is the other leaf's side.
+    axis = estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
+    assert distance_to_line(hinge_point, p_W, u_W) > 0.4
+
+
+def test_a_panel_that_does_not_hold_the_handle_is_ignored():
+    # The other leaf (the +y half) is no reference for this handle.
+    X_WO, body, leaf, bar, hinge_point = double_door()
+    other = leaf + (X_WO.rotation().matrix()[:, 1] * 0.30)
+    primary = observe_part("door handle", bar)
+    anchor = observe_anchor("refrigerator body", body, primary)
+    with_other = estimate_axis(
+        AxisRule.FAR_EDGE_OF_FRONT,
+        primary,
+        anchor,
+        JointType.REVOLUTE,
+        panel=observe_part("door", other),
+    )
+    alone = estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    assert np.allclose(with_other.u_A, alone.u_A) and np.allclose(with_other.p_A, alone.p_A)
+
+
+def test_a_lower_oven_door_hinges_at_its_own_bottom_not_under_the_handle_at_mid_height():
+    # A double oven: the task (lower) door's bar runs along its top, at the body's mid-height,
+    # a little below the middle: the front's far edge from it would be the top.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi - 0.2), [0.75, 0.0, 0.1])
+    D, W, H = 0.30, 0.34, 0.55
+    body = box_points((D, W, H), X_WO @ RigidTransform([0, 0, H / 2]), 6000, (0, 2, 3, 4))
+    door = box_points(
+        (0.03, 0.32, 0.26), X_WO @ RigidTransform([D / 2 + 0.015, 0.0, 0.135]), 3000, (0, 2, 3, 4)
+    )
+    bar = box_points(
+        (0.02, 0.30, 0.012), X_WO @ RigidTransform([D / 2 + 0.04, 0.0, 0.26]), 500, seed=3
+    )
+    primary = observe_part("door handle", bar)
+    anchor = observe_anchor("oven body", body, primary, floor_z=0.1)
+    axis = estimate_axis(
+        AxisRule.FAR_EDGE_OF_FRONT,
+        primary,
+        anchor,
+        JointType.REVOLUTE,
+        panel=observe_part("door", door),
+    )
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(u_W @ X_WO.rotation().matrix()[:, 1]) > 1.0 - 1e-6
+    assert distance_to_line(X_WO @ np.array([D / 2, 0.0, 0.005]), p_W, u_W) < 0.015
+    c = primary.X_WB.translation()
+    swung = moved_by(anchor, axis, 0.3, c)
+    assert swung[2] < c[2]  # it drops
+
+
+def test_a_leaf_without_a_handle_spanning_part_of_the_frame_hinges_at_its_own_edge():
+    # A door frame 50 cm wide, 29 cm tall; the task leaf (no handle: the primary is the leaf)
+    # spans y in [0, 0.125] and the full height: a sheet, not a handle.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi), [0.8, 0.0, 0.0])
+    frame = box_points((0.02, 0.50, 0.29), X_WO @ RigidTransform([0, 0, 0.145]), 4000, (0, 2, 3, 4))
+    leaf = box_points(
+        (0.03, 0.125, 0.28),
+        X_WO @ RigidTransform([0.015, 0.0625, 0.145]),
+        3000,
+        (0, 2, 3, 4),
+        seed=1,
+    )
+    primary = observe_part("door handle", leaf)
+    anchor = observe_anchor("door frame", frame, primary)
+    u_W, p_W = in_world(
+        anchor, estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    )
+    assert abs(u_W[2]) > 1.0 - 1e-6
+    assert distance_to_line(X_WO @ np.array([0.0, 0.125, 0.1]), p_W, u_W) < 0.015
+
+
+def test_a_centred_round_door_without_a_handle_hinges_on_a_vertical_edge():
+    # A porthole door centred on a washing machine's front: no shape or position says which
+    # edge; side-hinged is the default, not whichever way its points happen to spread most.
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi + 0.3), [0.8, 0.0, 0.0])
+    D, W, H = 0.40, 0.34, 0.40
+    body = box_points((D, W, H), X_WO @ RigidTransform([0, 0, H / 2]), 6000, (0, 2, 3, 4))
+    rng = np.random.default_rng(4)
+    r, a = 0.105 * np.sqrt(rng.uniform(0, 1, 3000)), rng.uniform(0, 2 * np.pi, 3000)
+    disc_O = np.column_stack(
+        [D / 2 + rng.uniform(0.0, 0.02, 3000), r * np.cos(a), 0.2 + r * np.sin(a)]
+    )
+    disc_O[:, 1] *= 1.03  # a touch wider than tall: its long axis is horizontal
+    door = (X_WO.rotation().matrix() @ disc_O.T).T + X_WO.translation()
+    primary = observe_part("door handle", door)
+    anchor = observe_anchor("washing machine body", body, primary)
+    u_W, _ = in_world(
+        anchor, estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    )
+    assert abs(u_W[2]) > 1.0 - 1e-6

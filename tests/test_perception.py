@@ -202,3 +202,17 @@ def test_grasp_alternatives_lie_on_the_face_and_the_one_far_from_the_hinge_comes
     assert all(np.allclose(X.rotation().matrix(), R.matrix()) for X in alts)
     small = PartObservation("knob", part.X_WB, part.box, pts[np.abs(pts[:, 1]) < 0.015])
     assert grasp_alternatives(small, X_WG) == ()
+
+
+def test_segmenter_instances_and_the_panel_a_handle_is_on():
+    from relafford_drake.perception.relational import panel_part_name
+
+    seg = LabelImageSegmenter({"door": (3, 4), "door handle": (5,), "fridge body": (6,)})
+    label = np.zeros((4, 6), np.int16)
+    label[:, :3], label[:, 3:] = 3, 4
+    label[1, 1] = 5
+    masks = seg.instances("door", None, label)
+    assert len(masks) == 2 and masks[0].sum() == 11 and not masks[0][:, 3:].any()
+    assert seg.instances("lid", None, label) == []
+    assert panel_part_name("door handle") == "door" and panel_part_name("lid") is None
+    assert panel_part_name("handle") is None

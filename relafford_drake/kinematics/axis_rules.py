@@ -46,55 +46,122 @@ def front_normal(primary: PartObservation, anchor: PartObservation, joint: Joint
     return ScrewAxis(joint=joint, u_A=n.copy(), p_A=_primary_centre_A(anchor, primary))
 
 
-# A primary covering at least this fraction of the anchor face along both in-face axes is the
-# door panel itself (the object has no separate handle), not a handle on it.
+# A primary spanning at least PANEL_COVER of the anchor face along one in-face axis and
+# PANEL_MIN_COVER along the other is a door panel itself (the object has no separate handle),
+# not a handle on it: a sheet, not a bar or a knob. A leaf of a double door spans the face's
+# height but only part of its width.
 PANEL_COVER = 0.5
+PANEL_MIN_COVER = 0.2
 # A handle whose in-face extents differ by at least this factor is a bar: the hinge is parallel
 # to it. A squarer one (a knob, a short pull) says nothing by its shape; where it sits does.
 HANDLE_ASPECT = 3.0
+# A primary whose in-face extents differ by less than this factor has no long axis (a round
+# porthole door, a square knob): where its position says nothing either, the hinge is vertical
+# (side-hinged doors are the common kind; a drop-down door's handle is a bar, which decides).
+SQUARE_ASPECT = 1.25
 # A position decides the hinge edge when the primary sits at least this far off-centre (in half
 # extents) along one face axis and at least OFF_CENTRE_RATIO times as far as along the other.
 OFF_CENTRE_MIN = 0.1
 OFF_CENTRE_RATIO = 2.0
+# A panel observation holds the handle when the handle's in-face extent lies within the
+# panel's, give or take PANEL_MARGIN (m), and the panel is at least PANEL_AREA_RATIO times the
+# handle's in-face area.
+PANEL_MARGIN = 0.02
+PANEL_AREA_RATIO = 2.0
+# A panel is a sheet across the front: its extent is read off its points within PANEL_SLAB (m)
+# of its front surface along the face normal. A pixel the label image gives the panel at its
+# silhouette may carry the depth of what lies behind it (one such point, half a metre out,
+# moves a fridge leaf's hinge by 21 cm).
+PANEL_SLAB = 0.05
+
+
+def _points_A(anchor: PartObservation, part: PartObservation) -> np.ndarray:
+    if len(part.points_W):
+        return transform_points(anchor.X_WB.inverse(), part.points_W)
+    return _primary_centre_A(anchor, part)[None]
+
+
+def panel_points_A(panel: PartObservation, anchor: PartObservation, n: np.ndarray) -> np.ndarray:
+    """The panel's points in A within PANEL_SLAB of its front surface along ``n``."""
+    q = _points_A(anchor, panel)
+    h = q @ n
+    return q[h >= np.percentile(h, 95.0) - PANEL_SLAB]
+
+
+def holds_handle(
+    panel: PartObservation,
+    primary: PartObservation,
+    anchor: PartObservation,
+    n: np.ndarray,
+    in_face: list[int],
+) -> bool:
+    """Whether ``panel`` (seen points) is the panel the ``primary`` handle sits on, in the face
+    of outward normal ``n``: the handle lies within the panel's in-face extent and the panel is
+    larger."""
+    if not len(panel.points_W) or not len(primary.points_W):
+        return False
+    q, pts = panel_points_A(panel, anchor, n), _points_A(anchor, primary)
+    plo, phi, lo, hi = q.min(axis=0), q.max(axis=0), pts.min(axis=0), pts.max(axis=0)
+    inside = all(lo[k] >= plo[k] - PANEL_MARGIN and hi[k] <= phi[k] + PANEL_MARGIN for k in in_face)
+    area = np.prod([phi[k] - plo[k] for k in in_face])
+    return bool(inside and area >= PANEL_AREA_RATIO * np.prod([hi[k] - lo[k] for k in in_face]))
 
 
 def far_edge_of_front(
-    primary: PartObservation, anchor: PartObservation, joint: JointType
+    primary: PartObservation,
+    anchor: PartObservation,
+    joint: JointType,
+    panel: PartObservation | None = None,
 ) -> ScrewAxis:
     """Hinged door: u ∥ a front-face edge; p on the hinge side.
+
+    The edges are those of the door's own panel where it is seen (``panel``: the leaf the
+    handle is on, which holds the handle), else of the anchor's front face. A leaf of a double
+    door, or a lower oven door under an upper one, covers only part of the front: its handle
+    sits by the leaf's free edge, which may be the middle of the front.
 
     - A handle bar (elongated in the face): the edge parallel to it, the far one from it.
     - A short handle or knob: the edge across the face axis along which it sits most
       off-centre (handles sit by the free edge), the far one from it.
-    - The door panel itself (the primary covers most of the face: the object has no separate
-      handle): the edge across the face axis along which the panel is most off-centre, on the
-      side it is off-centre towards, at the panel's own edge there (a panel is flush with its
-      hinge side; its free side meets the rest of the front, e.g. a microwave's control panel).
-    A shape or position that says nothing (a centred panel, a centred square knob) falls back
-    to the edge parallel to the primary's long axis.
+    - The door panel itself (the primary is a sheet spanning most of the face one way: the
+      object has no separate handle): the edge across the face axis along which the panel is
+      most off-centre, on the side it is off-centre towards, at the panel's own edge there (a
+      panel is flush with its hinge side; its free side meets the rest of the front, e.g. a
+      microwave's control panel, or the other leaf of a double door).
+    A shape or position that says nothing (a centred panel, a centred knob) falls back to the
+    edge parallel to the primary's long axis, or, for a primary with none (round, square), to
+    the vertical edge.
     """
     half = 0.5 * np.asarray(anchor.box.extents, float)
     n, offset = nearest_face(anchor, primary.X_WB.translation())
     c = _primary_centre_A(anchor, primary)
     long_A = anchor.X_WB.rotation().inverse() @ primary.long_axis_W
     in_face = [k for k in range(3) if abs(n[k]) < 0.5]
-    if len(primary.points_W):
-        pts_A = transform_points(anchor.X_WB.inverse(), primary.points_W)
-    else:
-        pts_A = c[None]
+    pts_A = _points_A(anchor, primary)
     lo, hi = pts_A.min(axis=0), pts_A.max(axis=0)
     ext, mid = hi - lo, 0.5 * (lo + hi)
-    panel = min(ext[k] / max(2.0 * half[k], 1e-9) for k in in_face) >= PANEL_COVER
-    centre = mid if panel else c
-    off = {k: abs(centre[k]) / max(half[k], 1e-9) for k in in_face}
+    # The reference face: the handle's own panel, or the anchor's front.
+    ref_c, ref_half = np.zeros(3), half.copy()
+    on_panel = panel is not None and holds_handle(panel, primary, anchor, n, in_face)
+    if on_panel:
+        q = panel_points_A(panel, anchor, n)
+        ref_c, ref_half = 0.5 * (q.min(axis=0) + q.max(axis=0)), 0.5 * np.ptp(q, axis=0)
+        ref_half = np.maximum(ref_half, 1e-9)
+    cover = sorted(ext[k] / max(2.0 * ref_half[k], 1e-9) for k in in_face)
+    is_panel = not on_panel and cover[1] >= PANEL_COVER and cover[0] >= PANEL_MIN_COVER
+    centre = (mid if is_panel else c) - ref_c
+    off = {k: abs(centre[k]) / max(ref_half[k], 1e-9) for k in in_face}
     spans = sorted(ext[k] for k in in_face)
-    bar = not panel and spans[1] >= HANDLE_ASPECT * max(spans[0], 1e-9)
+    bar = not is_panel and spans[1] >= HANDLE_ASPECT * max(spans[0], 1e-9)
     k_off = max(in_face, key=lambda k: off[k])
     k_other = next(k for k in in_face if k != k_off)
     decisive = off[k_off] >= max(OFF_CENTRE_MIN, OFF_CENTRE_RATIO * off[k_other])
     if bar or not decisive:
-        # The edge direction is the in-face box axis most parallel to the handle.
-        k_edge = max(in_face, key=lambda k: abs(long_A[k]))
+        if not bar and spans[1] < SQUARE_ASPECT * max(spans[0], 1e-9) and 2 in in_face:
+            k_edge = 2  # no long axis: the vertical edge (A's z is up)
+        else:
+            # The edge direction is the in-face box axis most parallel to the handle.
+            k_edge = max(in_face, key=lambda k: abs(long_A[k]))
         k_across = next(k for k in in_face if k != k_edge)
     else:
         k_across, k_edge = k_off, k_other
@@ -103,10 +170,10 @@ def far_edge_of_front(
     # Of the two edges (±half along k_across): the one farther from a handle, nearer a panel.
     side = np.sign(centre[k_across]) if abs(centre[k_across]) > 1e-9 else 1.0
     p = n * offset
-    if panel:
+    if is_panel:
         p[k_across] = hi[k_across] if side > 0 else lo[k_across]
     else:
-        p[k_across] = -side * half[k_across]
+        p[k_across] = ref_c[k_across] - side * ref_half[k_across]
     return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p)
 
 
@@ -195,7 +262,16 @@ _RULES = {
 
 
 def estimate_axis(
-    rule: AxisRule, primary: PartObservation, anchor: PartObservation, joint: JointType
+    rule: AxisRule,
+    primary: PartObservation,
+    anchor: PartObservation,
+    joint: JointType,
+    panel: PartObservation | None = None,
 ) -> ScrewAxis:
-    """Apply ``rule`` to the two observed parts; the result is in the anchor frame A."""
-    return _RULES[AxisRule(rule)](primary, anchor, joint)
+    """Apply ``rule`` to the two observed parts; the result is in the anchor frame A.
+    ``panel``: the panel the primary (a handle) is on, where seen; only ``far_edge_of_front``
+    reads it (the hinge is an edge of the door's own leaf)."""
+    rule = AxisRule(rule)
+    if rule == AxisRule.FAR_EDGE_OF_FRONT:
+        return far_edge_of_front(primary, anchor, joint, panel=panel)
+    return _RULES[rule](primary, anchor, joint)

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.math import RigidTransform
+from scipy.ndimage import binary_dilation
 
-from relafford_drake.graph import JointType, RelationalGraph, Topology
+from relafford_drake.errors import PerceptionError
+from relafford_drake.graph import AxisRule, JointType, PartObservation, RelationalGraph, Topology
 from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
 from relafford_drake.perception.parts import (
     grasp_alternatives,
@@ -21,7 +23,7 @@ from relafford_drake.perception.parts import (
     observe_part,
 )
 from relafford_drake.perception.pointcloud import depth_to_points
-from relafford_drake.perception.segmentation import PartSegmenter
+from relafford_drake.perception.segmentation import PartSegmenter, instance_masks
 from relafford_drake.perception.support import SupportParams, estimate_support_from_depth
 
 
@@ -37,6 +39,63 @@ def part_points(
     """World points of ``part`` in one RGB-D frame."""
     mask = segmenter.mask(part, color, label)
     return depth_to_points(depth, K, X_WC, mask)
+
+
+# The panel a handle is on is the instance of the handle's part ("door" for "door handle") with
+# the most pixels within PANEL_RING_PX of the handle's mask; fewer than PANEL_MIN_TOUCH there
+# (the part is elsewhere in the image: another leaf) and there is none.
+PANEL_RING_PX = 4
+PANEL_MIN_TOUCH = 20
+
+
+def panel_part_name(primary: str) -> str | None:
+    """The part a handle is the handle of: 'door handle' → 'door' (the knowledge base names
+    a door-like primary 'X handle'); None for a primary that is not an 'X handle'."""
+    words = primary.lower().split()
+    if len(words) >= 2 and words[-1] == "handle":
+        return " ".join(words[:-1])
+    return None
+
+
+def observe_panel(
+    topology: Topology,
+    segmenter: PartSegmenter,
+    color: np.ndarray | None,
+    depth: np.ndarray,
+    label: np.ndarray | None,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    primary_mask: np.ndarray,
+    up_W: np.ndarray | None = None,
+) -> PartObservation | None:
+    """The panel the primary (a handle) is mounted on, seen in the same frame: the instance
+    of the handle's part that surrounds the handle in the image, or None (no such part, the
+    primary is the panel itself, or no instance touches it). The hinge of a door is an edge
+    of its own leaf, not of the whole front: a double door's leaf, or a lower oven door under
+    an upper one, covers only part of the body's face."""
+    name = panel_part_name(topology.primary)
+    resolve = getattr(segmenter, "resolve", None)
+    if name is None or resolve is None:
+        return None
+    resolved = resolve(name)
+    if resolved is None or resolved in (resolve(topology.primary), resolve(topology.anchor)):
+        return None
+    primary_mask = np.asarray(primary_mask, bool)
+    if not primary_mask.any():
+        return None
+    ring = binary_dilation(primary_mask, iterations=PANEL_RING_PX) & ~primary_mask
+    best, touch = None, PANEL_MIN_TOUCH - 1
+    for mask in instance_masks(segmenter, name, color, label):
+        mask = np.asarray(mask, bool).reshape(primary_mask.shape)
+        n = int((mask & ring).sum())
+        if n > touch:
+            best, touch = mask, n
+    if best is None:
+        return None
+    try:
+        return observe_part(name, depth_to_points(depth, K, X_WC, best), up_W=up_W)
+    except PerceptionError:
+        return None
 
 
 def build_relational_graph(
@@ -93,7 +152,12 @@ def build_relational_graph(
         up_W=up_W,
         yaw_points_W=np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None,
     )
-    axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint)
+    panel = None
+    if AxisRule(topology.axis_rule) == AxisRule.FAR_EDGE_OF_FRONT:
+        panel = observe_panel(
+            topology, segmenter, color, depth, label, K, X_WC, primary_mask, up_W=up_W
+        )
+    axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint, panel=panel)
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A
     X_WG = grasp_pose(primary, approach_W)

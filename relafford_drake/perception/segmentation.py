@@ -19,6 +19,18 @@ class PartSegmenter(Protocol):
         """Boolean (H, W) mask of ``part`` in the image."""
 
 
+def instance_masks(
+    segmenter: PartSegmenter, part: str, color: np.ndarray | None, label: np.ndarray | None
+) -> list[np.ndarray]:
+    """Masks of each instance of ``part``: the segmenter's own ``instances`` where it has
+    one, else its one mask (all instances together)."""
+    instances = getattr(segmenter, "instances", None)
+    if instances is not None:
+        return list(instances(part, color, label))
+    mask = np.asarray(segmenter.mask(part, color, label), bool)
+    return [mask] if mask.any() else []
+
+
 def _words(name: str) -> set[str]:
     return set(name.lower().replace("_", " ").split())
 
@@ -57,3 +69,17 @@ class LabelImageSegmenter:
         if name is None:
             return np.zeros(label.shape, bool)
         return np.isin(label, self._labels[name])
+
+    def instances(
+        self, part: str, color: np.ndarray | None, label: np.ndarray | None
+    ) -> list[np.ndarray]:
+        """One mask per instance of ``part`` seen in the image (a scene's two door leaves are
+        one part name, two instances), as an instance-segmenting model returns them."""
+        name = self.resolve(part)
+        if label is None:
+            raise ValueError("LabelImageSegmenter needs the label image")
+        label = np.asarray(label).reshape(label.shape[0], label.shape[1])
+        if name is None:
+            return []
+        masks = [label == value for value in self._labels[name]]
+        return [m for m in masks if m.any()]
