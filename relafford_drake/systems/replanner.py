@@ -310,8 +310,8 @@ class Replanner(LeafSystem):
         """Count how long the hand lags its command (``q_commanded``, the trajectory source's
         total coordinate); replan once (in the opposite sense when the part has not moved at
         all), then fail. Beyond the paper: when the part has moved since the grasp and the
-        arm stalls at a joint limit (or stalls again after its replan), ask for a regrasp
-        instead (at most ``max_regrasps`` times)."""
+        arm stalls at a joint limit, ask for a regrasp instead (at most ``max_regrasps``
+        times)."""
         plan = current.plan
         lag = hand_lag(plan, q_commanded, X_WE)
         if lag <= self._stall_distance:
@@ -329,9 +329,9 @@ class Replanner(LeafSystem):
         # An arm at its joint limit cannot catch up: regrasp without waiting (the longer it
         # strains against the part there, the likelier the seal tears).
         waited = t - since >= self._stall_time
-        if can_regrasp and (
-            limited or (waited and current.stall_replans >= self._max_stall_replans)
-        ):
+        # Only there: a hand that lags for another reason (a jam, a slow arm) is not helped by
+        # a new grasp, and reaching again next to a stuck part risks knocking it.
+        if can_regrasp and limited:
             return replace(
                 current,
                 regrasp=True,
