@@ -39,12 +39,26 @@ def test_concave_mesh_is_split_fitted_and_cached(tmp_path, monkeypatch):
     # The corner's empty quadrant is not filled.
     assert not any(trimesh.load(p).convex_hull.contains([[1.5, 0.5, 0.1]])[0] for p in pieces)
 
-    import coacd
+    from relafford_drake.scenes import convex
 
     calls = []
-    real = coacd.run_coacd
-    monkeypatch.setattr(coacd, "run_coacd", lambda *a, **k: calls.append(1) or real(*a, **k))
+    real = convex._decompose
+    monkeypatch.setattr(convex, "_decompose", lambda *a, **k: calls.append(1) or real(*a, **k))
     assert convex_pieces(inst) == pieces  # read back from the cache
     assert calls == []
     convex_pieces([MeshInstance(mesh, (1.0, 1.0, 1.0), X)])  # another scale is another key
     assert calls == [1]
+
+
+def test_a_decomposition_past_its_budget_falls_back_to_one_hull_per_mesh(
+    tmp_path, monkeypatch, caplog
+):
+    from relafford_drake.scenes import convex
+
+    monkeypatch.setenv("RELAFFORD_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(convex, "FINE_BUDGET", 0.0)
+    monkeypatch.setattr(convex, "COARSE_BUDGET", 0.0)
+    mesh = _l_shape(tmp_path / "l.obj")
+    pieces = convex_pieces([MeshInstance(mesh, (1.0, 1.0, 1.0), np.eye(4))])
+    assert len(pieces) == 1  # the L's hull: what the loader did before decomposition
+    assert "coarser" in caplog.text and "one convex hull per visual mesh" in caplog.text

@@ -50,6 +50,17 @@ class DecompositionConfig:
     seed: int = 0
 
 
+# When the decomposition of a link takes longer than its budget (s; a toilet's 38k-face body
+# took 16 min at the defaults on a loaded 2-core machine), it is stopped and redone coarser;
+# past that budget too, each visual mesh gets one convex hull (the loader's old behaviour).
+# The result is cached either way, with a warning: a faster machine may keep a finer one.
+FINE_BUDGET = 60.0
+COARSE = DecompositionConfig(
+    threshold=0.15, max_convex_hull=16, preprocess_resolution=20, mcts_iterations=20, mcts_nodes=8
+)
+COARSE_BUDGET = 120.0
+
+
 @dataclass(frozen=True)
 class MeshInstance:
     """A mesh file placed in a link: vertices_L = X_LM · (scale ⊙ vertices_file)."""
@@ -115,24 +126,15 @@ def convex_pieces(
         if pieces:
             return pieces
     mesh = _placed(instances)
-    try:
-        import coacd
-
-        coacd.set_log_level("error")
-        parts = coacd.run_coacd(
-            coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)),
-            threshold=config.threshold,
-            max_convex_hull=config.max_convex_hull,
-            preprocess_resolution=config.preprocess_resolution,
-            resolution=config.resolution,
-            mcts_iterations=config.mcts_iterations,
-            mcts_nodes=config.mcts_nodes,
-            seed=config.seed,
-        )
-    except Exception as e:  # a degenerate mesh: keep the hull of the whole link
-        log.warning("CoACD failed (%s); using one convex hull for the link", e)
-        parts = [(np.asarray(mesh.vertices), np.asarray(mesh.faces))]
-    parts = [np.asarray(v) for v, _ in parts if len(v) >= 4]
+    V, F = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    parts = _decompose(V, F, config, FINE_BUDGET)
+    if parts is None:
+        log.warning("CoACD ran past %.0f s on %s; decomposing coarser", FINE_BUDGET, folder.name)
+        parts = _decompose(V, F, COARSE, COARSE_BUDGET)
+    if parts is None:
+        log.warning("CoACD ran past its budget again; one convex hull per visual mesh")
+        parts = [np.asarray(_placed([m]).vertices) for m in instances]
+    parts = [np.asarray(v) for v in parts if len(v) >= 4]
     if not parts:
         parts = [np.asarray(mesh.vertices)]
     # CoACD remeshes a non-manifold input (every PartNet mesh) on a voxel grid, which grows
@@ -143,6 +145,58 @@ def convex_pieces(
     bulge = np.concatenate([grown.max(axis=0) - hi, lo - grown.min(axis=0)])
     d = max(float(np.median(bulge)), 0.0)
     return _write(folder, [shrink_convex(v, d) for v in parts])
+
+
+def _run_coacd(V: np.ndarray, F: np.ndarray, config: DecompositionConfig) -> list[np.ndarray]:
+    import coacd
+
+    coacd.set_log_level("error")
+    try:
+        parts = coacd.run_coacd(
+            coacd.Mesh(V, F),
+            threshold=config.threshold,
+            max_convex_hull=config.max_convex_hull,
+            preprocess_resolution=config.preprocess_resolution,
+            resolution=config.resolution,
+            mcts_iterations=config.mcts_iterations,
+            mcts_nodes=config.mcts_nodes,
+            seed=config.seed,
+        )
+    except Exception as e:  # a degenerate mesh: keep the hull of the whole link
+        log.warning("CoACD failed (%s); using one convex hull for the link", e)
+        return [V]
+    return [np.asarray(v) for v, _ in parts]
+
+
+def _coacd_child(conn, V, F, config) -> None:
+    conn.send(_run_coacd(V, F, config))
+    conn.close()
+
+
+def _decompose(V, F, config: DecompositionConfig, budget: float) -> list[np.ndarray] | None:
+    """CoACD's pieces (vertex arrays), computed in a child process stopped after ``budget``
+    seconds (None then). In a process that may not have children (a daemonic pool worker) it
+    runs here, unbounded."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    receive, send = context.Pipe(duplex=False)
+    process = context.Process(target=_coacd_child, args=(send, V, F, config), daemon=True)
+    try:
+        process.start()
+    except AssertionError:  # "daemonic processes are not allowed to have children"
+        return _run_coacd(V, F, config)
+    send.close()
+    try:
+        return receive.recv() if receive.poll(budget) else None
+    except EOFError:  # the child died (CoACD crashed on the mesh)
+        log.warning("CoACD's process died; using one convex hull for the link")
+        return [V]
+    finally:
+        if process.is_alive():
+            process.terminate()
+        process.join()
+        receive.close()
 
 
 def shrink_convex(vertices: np.ndarray, d: float) -> np.ndarray:
