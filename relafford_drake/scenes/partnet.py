@@ -790,6 +790,18 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slid
     v = sign * axis_B / np.linalg.norm(axis_B)
     if kind == "prismatic" and slides_out and np.linalg.norm(v[:2]) > 0.5:
         n = np.array([v[0], v[1], 0.0]) / np.linalg.norm(v[:2])
+    elif kind == "prismatic":
+        # A sash or a sliding door moves across its face: the face is the plate's thin side,
+        # horizontal and normal to the slide (102801 stood edge-on to the robot, its slide
+        # pointing at it), on the side nearer the anchor's box face.
+        if abs(v[2]) > 0.9:
+            candidates = [np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])]
+        else:
+            w = np.cross([0.0, 0.0, 1.0], v)
+            candidates = [w / np.linalg.norm(w)]
+        thin = min(candidates, key=lambda d: float(np.ptp(primary_pts @ d)))
+        side = float(thin @ rel)
+        n = thin * (np.sign(side) or 1.0)
     front = np.percentile(primary_pts @ n, 99.0)
     face = primary_pts[primary_pts @ n >= front - 0.005]
     origin = face.mean(axis=0)
