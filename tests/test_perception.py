@@ -181,7 +181,7 @@ def test_shared_edge_rule_for_a_closed_lid_hinges_at_the_back():
     assert np.cross(u_W, c - p_W)[2] > 0
 
 
-def test_grasp_alternatives_lie_on_the_face_and_the_one_far_from_the_hinge_comes_first():
+def test_grasp_alternatives_lie_on_the_face_and_those_far_from_the_hinge_come_first():
     from pydrake.math import RigidTransform, RotationMatrix
 
     from relafford_drake.graph import OrientedBox, PartObservation
@@ -195,12 +195,19 @@ def test_grasp_alternatives_lie_on_the_face_and_the_one_far_from_the_hinge_comes
     R = RotationMatrix(np.column_stack([[0.0, 1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]]))
     X_WG = RigidTransform(R, [0.5, 0.0, 0.45])
     alts = grasp_alternatives(part, X_WG, (np.array([0.5, -0.2, 0.0]), np.array([0.0, 0, 1])))
-    assert len(alts) == 2
-    far, near = (X.translation() for X in alts)
-    assert far[1] == pytest.approx(0.108, abs=0.01) and near[1] == pytest.approx(-0.108, abs=0.01)
-    assert far[0] == pytest.approx(0.5) and near[0] == pytest.approx(0.5)  # on the face
+    # A fifth in from each end across (y) and up (z); the free edge's first, the hinge's gone.
+    p = np.array([X.translation() for X in alts])
+    assert len(alts) == 3 and np.allclose(p[:, 0], 0.5)  # on the face
+    assert p[0, 1] == pytest.approx(0.108, abs=0.01) and p[0, 2] == pytest.approx(0.45, abs=0.01)
+    assert np.allclose(sorted(p[1:, 2]), [0.365, 0.535], atol=0.01) and np.allclose(p[1:, 1], 0.0)
+    assert (p[:, 1] > -0.05).all()  # no grasp next to the hinge
     assert all(np.allclose(X.rotation().matrix(), R.matrix()) for X in alts)
-    small = PartObservation("knob", part.X_WB, part.box, pts[np.abs(pts[:, 1]) < 0.015])
+    small = PartObservation(
+        "knob",
+        part.X_WB,
+        part.box,
+        pts[(np.abs(pts[:, 1]) < 0.015) & (np.abs(pts[:, 2] - 0.45) < 0.015)],
+    )
     assert grasp_alternatives(small, X_WG) == ()
 
 

@@ -186,37 +186,43 @@ def grasp_alternatives(
     min_span: float = 0.04,
 ) -> tuple[RigidTransform, ...]:
     """Other grasps on the face ``X_WG`` is on: a fifth of the way in from each end of the
-    face along G's x (the part's long axis), each at the local front-most surface, with G's
-    orientation. None for a face shorter than ``min_span``. With ``hinge_W`` (a point and the
-    direction of a revolute axis), the one further from it comes first (more leverage)."""
+    face along G's x (the part's long axis) and along G's y, each at the local front-most
+    surface, with G's orientation (none along a direction the face spans less than
+    ``min_span`` of). With ``hinge_W`` (a point and the direction of a revolute axis), those
+    further from it come first (more leverage; for a lid, the free edge rather than the
+    middle, whose short arc turns the hand over its hinge), and the one nearest it is dropped."""
     R = X_WG.rotation().matrix()
-    x, n = R[:, 0], -R[:, 2]
+    n = -R[:, 2]
     c = X_WG.translation()
     pts = primary.points_W
     height = pts @ n
     face = pts[height >= np.percentile(height, 95.0) - 0.004]
-    u = (face - c) @ x
-    lo, hi = np.percentile(u, 5.0), np.percentile(u, 95.0)
-    if hi - lo < min_span:
-        return ()
     out = []
-    for target in (lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo)):
-        near = pts[np.abs((pts - c) @ x - target) <= 0.01]
-        if len(near) < 5:
+    for d in (R[:, 0], R[:, 1]):
+        u = (face - c) @ d
+        lo, hi = np.percentile(u, 5.0), np.percentile(u, 95.0)
+        if hi - lo < min_span:
             continue
-        h = near @ n
-        front = np.percentile(h, 95.0)
-        local = near[h >= front - 0.004]
-        p = local.mean(axis=0)
-        p = p + (front - p @ n) * n
-        out.append(RigidTransform(X_WG.rotation(), p))
-    if hinge_W is not None:
+        for target in (lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo)):
+            near = pts[np.abs((pts - c) @ d - target) <= 0.01]
+            near = near[np.linalg.norm(near - c - ((near - c) @ d)[:, None] * d, axis=1) <= 0.03]
+            if len(near) < 5:
+                continue
+            h = near @ n
+            front = np.percentile(h, 95.0)
+            local = near[h >= front - 0.004]
+            p = local.mean(axis=0)
+            p = p + (front - p @ n) * n
+            out.append(RigidTransform(X_WG.rotation(), p))
+    if hinge_W is not None and out:
         a, u_axis = np.asarray(hinge_W[0], float), np.asarray(hinge_W[1], float)
         u_axis = u_axis / np.linalg.norm(u_axis)
 
         def lever(X):
             r = X.translation() - a
-            return -np.linalg.norm(r - (r @ u_axis) * u_axis)
+            return float(np.linalg.norm(r - (r @ u_axis) * u_axis))
 
-        out.sort(key=lever)
+        out.sort(key=lever, reverse=True)
+        if len(out) > 2:
+            out = out[:-1]
     return tuple(out)
