@@ -107,7 +107,8 @@ def screw_axis_errors(
 def judge(delta: float, topology: Topology, held_delta: float | None = None) -> tuple[bool, bool]:
     """(success, reached). Success: the joint moved ≥ 0.1 in the asked direction over the
     episode and, when ``held_delta`` is given (simulation), also while the robot held the part
-    (sealed, in execution). Reached: it ended within 5° / 5 cm of the target."""
+    (sealed, in execution). Reached: a success that ended within 5° / 5 cm of the target (a
+    part pushed there in the reach, or that swung there by itself, reached nothing)."""
 
     def moved(d):
         return bool(d >= SUCCESS_THRESHOLD) if want_open else bool(d <= -SUCCESS_THRESHOLD)
@@ -115,7 +116,7 @@ def judge(delta: float, topology: Topology, held_delta: float | None = None) -> 
     want_open = topology.direction == Direction.OPEN
     success = moved(delta) and (held_delta is None or moved(held_delta))
     tol = PRISMATIC_TOLERANCE if topology.joint == JointType.PRISMATIC else REVOLUTE_TOLERANCE
-    return success, bool(abs(delta - topology.q_target) <= tol)
+    return success, bool(success and abs(delta - topology.q_target) <= tol)
 
 
 def measure(

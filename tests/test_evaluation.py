@@ -42,10 +42,12 @@ def test_success_needs_the_motion_while_held():
     # The door swung open by itself (gravity) or was nudged without a seal: no success.
     assert judge(0.5, t, held_delta=0.02) == (False, False)
     assert judge(0.5, t, held_delta=0.0)[0] is False
+    # Pushed all the way to the target during the reach, never held: not reached either.
+    assert judge(t.q_target, t, held_delta=0.0) == (False, False)
     # Closing asks for the negative sense.
     c = _topology(Direction.CLOSE, q_target=-1.0)
     assert judge(-0.5, c, held_delta=-0.5)[0] and not judge(0.5, c, held_delta=0.5)[0]
-    assert judge(0.04, _topology(joint=JointType.PRISMATIC, q_target=0.05))[1]
+    assert judge(0.14, _topology(joint=JointType.PRISMATIC, q_target=0.15))[1]
 
 
 def test_held_motion_records_the_joint_across_execution():
