@@ -1,4 +1,4 @@
-"""plan_grasp_configuration on the Panda's controller model: pre-grasp and grasp configurations
+"""search_grasp_configurations on the Panda's controller model: pre-grasp and grasp configurations
 whose forward kinematics land on the (rolled) grasp, a followable door arc, and the named error
 for a grasp out of reach."""
 
@@ -11,7 +11,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from relafford_drake.errors import UnreachablePoseError
 from relafford_drake.graph import JointType, ScrewAxis
 from relafford_drake.kinematics.manifolds import manifold_pose
-from relafford_drake.planning.grasp_ik import plan_grasp_configuration, solve_pose_ik
+from relafford_drake.planning.grasp_ik import search_grasp_configurations, solve_pose_ik
 from relafford_drake.scenes.robots import PANDA, make_robot_plant
 
 PREGRASP = 0.10
@@ -65,7 +65,7 @@ def test_reachable_grasp_gives_pre_grasp_and_grasp_that_follow_the_arc(robot):
         asked.append(X)
         return door_arc(X)
 
-    q_pre, q_grasp, X_WGr = plan_grasp_configuration(
+    _, q_pre, q_grasp, X_WGr = search_grasp_configurations(
         plant, ee, X_WG, PREGRASP, path_for, np.array(PANDA.q_home)
     )
     # The rolled grasp keeps the grasp point and the approach axis; only the roll is free.
@@ -105,7 +105,7 @@ def test_grasp_out_of_reach_is_a_named_error(robot):
         raise AssertionError("no path is asked for a grasp without an IK solution")
 
     with pytest.raises(UnreachablePoseError, match="grasp"):
-        plan_grasp_configuration(plant, ee, far, PREGRASP, path_for, np.array(PANDA.q_home))
+        search_grasp_configurations(plant, ee, far, PREGRASP, path_for, np.array(PANDA.q_home))
 
 
 def test_a_low_grasp_square_out_of_reach_is_taken_tilted_within_the_cone(robot):
@@ -115,8 +115,10 @@ def test_a_low_grasp_square_out_of_reach_is_taken_tilted_within_the_cone(robot):
     X = RigidTransform(X_WG.rotation(), [0.516, 0.014, 0.363])
     home = np.asarray(PANDA.q_home)
     with pytest.raises(UnreachablePoseError):
-        plan_grasp_configuration(plant, ee, X, PREGRASP, lambda X: [], home, cone=0.0)
-    q_pre, q_grasp, X_tilted = plan_grasp_configuration(plant, ee, X, PREGRASP, lambda X: [], home)
+        search_grasp_configurations(plant, ee, X, PREGRASP, lambda X: [], home, cone=0.0)
+    _, q_pre, q_grasp, X_tilted = search_grasp_configurations(
+        plant, ee, X, PREGRASP, lambda X: [], home
+    )
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q_grasp)
     X_WE = ee.CalcPoseInWorld(context)

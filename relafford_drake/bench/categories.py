@@ -85,6 +85,19 @@ def _fmt(v, unit: str, digits: int = 2) -> str:
     return "–" if v is None else f"{v:.{digits}f}{unit}"
 
 
+def _axis_cell(rows: list[dict], refined: bool) -> str:
+    """'median angle / median distance' of the perceived axis, or with ``refined`` of the
+    refined one where there is one (else the perceived)."""
+
+    def pick(r, key, refined_key):
+        v = r.get(refined_key) if refined else None
+        return r.get(key) if v is None else v
+
+    angle = _median(pick(r, "axis_error_deg", "axis_error_refined_deg") for r in rows)
+    dist = _median(pick(r, "axis_distance_cm", "axis_distance_refined_cm") for r in rows)
+    return _fmt(angle, "°") + " / " + _fmt(dist, " cm")
+
+
 def table(rows: list[dict]) -> str:
     """The Markdown table of a set of rows of one tilt."""
     lines = [
@@ -102,33 +115,9 @@ def table(rows: list[dict]) -> str:
         reached = sum(bool(r.get("reached_target")) for r in rs)
         rates.append(ok / n)
         reach.append(reached / n)
-        before = (
-            _fmt(_median(r.get("axis_error_deg") for r in rs), "°")
-            + " / "
-            + _fmt(_median(r.get("axis_distance_cm") for r in rs), " cm")
-        )
+        before = _axis_cell(rs, refined=False)
         # After refinement: the refined axis where a refinement replanned, else the perceived.
-        after = (
-            _fmt(
-                _median(
-                    r.get("axis_error_refined_deg")
-                    if r.get("axis_error_refined_deg") is not None
-                    else r.get("axis_error_deg")
-                    for r in rs
-                ),
-                "°",
-            )
-            + " / "
-            + _fmt(
-                _median(
-                    r.get("axis_distance_refined_cm")
-                    if r.get("axis_distance_refined_cm") is not None
-                    else r.get("axis_distance_cm")
-                    for r in rs
-                ),
-                " cm",
-            )
-        )
+        after = _axis_cell(rs, refined=True)
         refined = sum(bool(r.get("refinements")) for r in rs)
         wall = _fmt(_median(r.get("wall_time_s") for r in rs), " s", 0)
         lines.append(

@@ -23,7 +23,7 @@ def solve_pose_ik(
     free_roll: bool = False,
 ) -> np.ndarray:
     """Joint positions placing ``ee_frame`` at ``X_WE``, nearest ``q_seed`` (solved from it;
-    multi-start lives in :func:`plan_grasp_configuration`, which needs whole candidates). Joint
+    multi-start lives in :func:`search_grasp_configurations`, which needs whole candidates). Joint
     limits are tightened by ``limit_margin`` (rad or m, capped at a quarter of the range) so
     that the arm can still move along the manifold from the solution. With ``free_roll`` only
     the tool axis (z) must align with the target's; the roll about it is left to the solver
@@ -73,32 +73,6 @@ def rolled_to(X_WG: RigidTransform, X_WE: RigidTransform) -> RigidTransform:
     return X_WG @ RigidTransform(RotationMatrix.MakeZRotation(float(np.arctan2(x[1], x[0]))))
 
 
-def plan_grasp_configuration(
-    robot: MultibodyPlant,
-    ee_frame,
-    X_WG: RigidTransform,
-    pregrasp_distance: float,
-    path_for,
-    q_current: np.ndarray,
-    candidates: int = 12,
-    max_step: float = 0.5,
-    cone: float = APPROACH_CONE,
-) -> tuple[np.ndarray, np.ndarray, RigidTransform]:
-    """Pre-grasp and grasp configurations from which the whole manifold is reachable.
-
-    A grasp pose has many IK solutions (and, for a suction cup, any roll about the approach
-    axis); only some can follow the constraint manifold without running into joint limits.
-    See :func:`search_grasp_configurations`; when no candidate follows the whole path, the one
-    that follows it furthest is returned (differential IK then does what it can and the
-    episode measures it). Returns (q_pre, q_grasp, rolled grasp pose); raises
-    UnreachablePoseError only when the grasp itself has no solution.
-    """
-    _, q_pre, q_grasp, X_WGr = search_grasp_configurations(
-        robot, ee_frame, X_WG, pregrasp_distance, path_for, q_current, candidates, max_step, cone
-    )
-    return q_pre, q_grasp, X_WGr
-
-
 def search_grasp_configurations(
     robot: MultibodyPlant,
     ee_frame,
@@ -112,6 +86,11 @@ def search_grasp_configurations(
 ) -> tuple[int, np.ndarray, np.ndarray, RigidTransform]:
     """The grasp candidate that follows the manifold furthest: (waypoints followed, q_pre,
     q_grasp, rolled grasp pose).
+
+    A grasp pose has many IK solutions (and, for a suction cup, any roll about the approach
+    axis); only some can follow the constraint manifold without running into joint limits.
+    When no candidate follows the whole path, the one that follows it furthest is returned
+    (differential IK then does what it can and the episode measures it).
 
     Each candidate (from the current configuration, then fixed-seed random restarts) fixes a
     roll; ``path_for(X_WG_rolled)`` gives the manifold waypoints for that grasp, and the

@@ -80,16 +80,7 @@ def replan(
     if axis is not None:
         plan = replace(plan, axis=axis)
     q_done = achieved_coordinate(plan, X_WA_live, X_WE_live)
-    return ManifoldPlan(
-        X_WA=X_WA_live,
-        axis=plan.axis,
-        X_WE0=X_WE_live,
-        q_goal=q_target - q_done,
-        q_offset=q_done,
-        t_start=t,
-        version=plan.version + 1,
-        X_AE_grasp=plan.X_AE_grasp,
-    )
+    return _next_plan(plan, X_WA_live, X_WE_live, q_target, q_done, t, plan.X_AE_grasp)
 
 
 def resumed_plan(
@@ -104,7 +95,13 @@ def resumed_plan(
     hand's pose ``X_WE`` over what remains of ``q_target``, on ``plan``'s axis. Its grasp
     reference is where this hand would have been with the joint at 0 (the hand's pose in A
     moved back by ``q_done``), so that :func:`achieved_coordinate` keeps counting the total."""
-    X_AE = X_WA.inverse() @ X_WE
+    X_AE_grasp = joint_motion_A(plan.axis, -q_done) @ (X_WA.inverse() @ X_WE)
+    return _next_plan(plan, X_WA, X_WE, q_target, q_done, t, X_AE_grasp)
+
+
+def _next_plan(plan, X_WA, X_WE, q_target, q_done, t, X_AE_grasp) -> ManifoldPlan:
+    """The plan after ``plan`` on its axis: from the hand at ``X_WE`` (anchor at ``X_WA``) over
+    ``q_target − q_done``, counting from ``q_done``, with the given grasp reference."""
     return ManifoldPlan(
         X_WA=X_WA,
         axis=plan.axis,
@@ -113,7 +110,7 @@ def resumed_plan(
         q_offset=q_done,
         t_start=t,
         version=plan.version + 1,
-        X_AE_grasp=joint_motion_A(plan.axis, -q_done) @ X_AE,
+        X_AE_grasp=X_AE_grasp,
     )
 
 

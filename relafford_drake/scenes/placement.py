@@ -154,7 +154,7 @@ def _in_view(points_W: np.ndarray, calibration) -> bool:
 
 def follow_fraction(robot, ee_frame, path_W: list[RigidTransform], q_home) -> float:
     """How much of ``path_W`` (grasp, then the opening motion) the arm's IK follows from the
-    best of a few starts (``plan_grasp_configuration``'s search)."""
+    best of a few starts (``search_grasp_configurations``)."""
     from relafford_drake.planning.grasp_ik import search_grasp_configurations
 
     try:

@@ -37,6 +37,7 @@ from relafford_drake.planning.grasp_ik import solve_pose_ik
 from relafford_drake.planning.reach import (
     ReachPlan,
     path_command,
+    plan_reach,
     plan_reach_to_candidates,
     plan_release,
     reach_command,
@@ -423,26 +424,34 @@ class Sequencer(LeafSystem):
             axis = i.planner.plan.axis
             q_goal = q_goal - (i.planner.q_achieved or 0.0)
         X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.X_WA
-        if isinstance(m.data, ReachData):
-            k = m.data.plan.candidate
-            grasps = (None,) * k + (X_WP @ m.data.plan.X_PG,)
-            first = k
-        else:
-            moved = X_WP @ graph.X_WP.inverse()
-            grasps = tuple(moved @ X for X in graph.grasps)
         with self._latency.time("grasp_planning"):
-            plan = plan_reach_to_candidates(
-                self._robot,
-                self._frame,
-                grasps,
-                X_WP,
-                X_WA,
-                axis,
-                q_goal,
-                i.q,
-                self._config,
-                first=first,
-            )
+            if isinstance(m.data, ReachData):  # the same grasp, on the part where it went
+                plan = plan_reach(
+                    self._robot,
+                    self._frame,
+                    X_WP @ m.data.plan.X_PG,
+                    X_WP,
+                    X_WA,
+                    axis,
+                    q_goal,
+                    i.q,
+                    self._config,
+                )
+                plan = replace(plan, candidate=m.data.plan.candidate)
+            else:
+                moved = X_WP @ graph.X_WP.inverse()
+                plan = plan_reach_to_candidates(
+                    self._robot,
+                    self._frame,
+                    tuple(moved @ X for X in graph.grasps),
+                    X_WP,
+                    X_WA,
+                    axis,
+                    q_goal,
+                    i.q,
+                    self._config,
+                    first=first,
+                )
         return ReachData(plan=plan)
 
     def _grasp(self, i: Inputs, m: SequencerMemory) -> GraspData:
