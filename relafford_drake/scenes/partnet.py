@@ -786,6 +786,7 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slid
     # away from the robot and the camera). A drawer opens out through its front, so that face
     # is normal to its (horizontal) slide, on the side it opens to.
     axis_B = X_BF.rotation() @ axis_F
+    p_axis = X_BF.translation()
     sign = 1.0 if opens_up else -1.0
     v = sign * axis_B / np.linalg.norm(axis_B)
     if kind == "prismatic" and slides_out and np.linalg.norm(v[:2]) > 0.5:
@@ -802,8 +803,17 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slid
         thin = min(candidates, key=lambda d: float(np.ptp(primary_pts @ d)))
         side = float(thin @ rel)
         n = thin * (np.sign(side) or 1.0)
-    front = np.percentile(primary_pts @ n, 99.0)
-    face = primary_pts[primary_pts @ n >= front - 0.005]
+    face_pts = primary_pts
+    if kind == "revolute":
+        # Where a hand pulls a hinged part: its far fifth from the hinge line, then the face
+        # there; not the whole face's middle (a toilet lid's top crowds its raised hinge
+        # barrels, 8 mm off the axis, and opening it there took 180 N).
+        u = axis_B / np.linalg.norm(axis_B)
+        r = primary_pts - p_axis
+        d = np.linalg.norm(r - np.outer(r @ u, u), axis=1)
+        face_pts = primary_pts[d >= d.max() - 0.2 * np.ptp(d)]
+    front = np.percentile(face_pts @ n, 99.0)
+    face = face_pts[face_pts @ n >= front - 0.005]
     origin = face.mean(axis=0)
     origin = origin + (front - origin @ n) * n
     zc = -n
