@@ -5,7 +5,7 @@ outside ``scenes/`` so that the pipeline (``systems/``, ``planning/``) depends o
 settings and never on the simulated station.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 
@@ -132,6 +132,26 @@ class DifferentialIKConfig:
 
 
 @dataclass
+class ReachPlannerConfig:
+    """The collision-free transit to the pre-grasp (``planning/collision_free.py``): OMPL's
+    RRT-Connect in joint space, each state and edge checked by Drake's
+    SceneGraphCollisionChecker against the perceived part boxes and the robot's table."""
+
+    enabled: bool = True
+    # RRT-Connect's extension range (joint-space distance, rad), time limit (s) and random
+    # seed (the same seed gives the same path).
+    range: float = 0.5
+    time_limit: float = 2.0
+    seed: int = 0
+    # Edge collision-check step (rad) and the clearance kept from perceived obstacles (m).
+    edge_step: float = 0.05
+    padding: float = 0.01
+    # Joint acceleration limit (rad/s²) of the planned path's time parameterization; its
+    # speed limit is SequencerConfig.transit_speed, capped by the arm's own limits.
+    acceleration_limit: float = 2.0
+
+
+@dataclass
 class SequencerConfig:
     """The Sequencer's phase timings and distances."""
 
@@ -159,3 +179,5 @@ class SequencerConfig:
     # Back off this far (m) along the approach axis, in this long (s), after releasing.
     release_distance: float = 0.08
     release_time: float = 1.0
+    # The transit's collision-free planner.
+    planner: ReachPlannerConfig = field(default_factory=ReachPlannerConfig)

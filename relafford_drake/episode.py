@@ -18,7 +18,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 
-from relafford_drake.evaluation import HeldMotion, capture_initial_truth, measure
+from relafford_drake.evaluation import HeldMotion, ReachContacts, capture_initial_truth, measure
 from relafford_drake.graph import EpisodeResult, Phase, SequencerStatus, Topology
 from relafford_drake.pipeline import Pipeline, make_pipeline
 from relafford_drake.scenes.scenario import Scenario
@@ -117,11 +117,13 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
     status_port = pipeline.GetOutputPort("status")
     ended = {"at": None, "timed_out": False}
     held = HeldMotion(episode.station)
+    contacts = ReachContacts(episode.station)
 
     def monitor(root_context):
         status: SequencerStatus = status_port.Eval(pipeline.GetMyContextFromRoot(root_context))
         t = root_context.get_time()
         held.observe(status.phase, root_context)
+        contacts.observe(status.phase, root_context)
         if status.phase in (Phase.DONE, Phase.FAILED):
             ended["at"] = t if ended["at"] is None else ended["at"]
             if t >= ended["at"] + scenario.settle_time:
@@ -145,7 +147,13 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
         with open(record, "w") as f:
             f.write(meshcat.StaticHtml())
     return measure(
-        episode, root, initial, ended["timed_out"], time.perf_counter() - episode.started, held
+        episode,
+        root,
+        initial,
+        ended["timed_out"],
+        time.perf_counter() - episode.started,
+        held,
+        contacts,
     )
 
 

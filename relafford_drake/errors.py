@@ -50,3 +50,8 @@ class TrackingLostError(RelaffordError):
 
 class ScenarioError(RelaffordError):
     """A scenario setting (from a file, ``--scenario_text`` or a flag) no episode can run with."""
+
+
+class PlanningError(RelaffordError):
+    """No collision-free path: the start or goal configuration is in collision, or the
+    motion planner found no path in its time limit."""

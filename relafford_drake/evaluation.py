@@ -66,6 +66,66 @@ class HeldMotion:
         return end - self.q_start
 
 
+class ReachContacts:
+    """Contacts of the arm with the object and with the table during the reach (evaluation
+    only: the simulator's contact results), sampled every ``period`` s by the monitor.
+
+    ``object_s`` and ``table_s`` are how long (s) some arm link touched the object or the
+    table in the REACH phase; the suction cup's lip has no collision geometry, so the grasp
+    contact itself is not counted."""
+
+    def __init__(self, station, period: float = 0.02):
+        self._station = station
+        self._period = period
+        self._next = 0.0
+        self.object_s = 0.0
+        self.table_s = 0.0
+        gt, robot, plant = station.ground_truth, station.robot, station.plant
+        self._ok = gt is not None and robot is not None and plant is not None
+        if self._ok:
+            self._robot = {
+                int(plant.get_body(b).index())
+                for m in (robot.instance, robot.cup_instance)
+                for b in plant.GetBodyIndices(m)
+            }
+            self._object = {int(b) for b in plant.GetBodyIndices(gt.object_instance)}
+
+    def observe(self, phase, root_context) -> None:
+        t = root_context.get_time()
+        if not self._ok or phase != Phase.REACH or t < self._next:
+            return
+        self._next = t + self._period
+        plant = self._station.plant
+        context = plant.GetMyContextFromRoot(root_context)
+        results = plant.get_contact_results_output_port().Eval(context)
+        inspector = self._station.scene_graph.model_inspector()
+        touched_object = touched_table = False
+        for k in range(results.num_hydroelastic_contacts()):
+            info = results.hydroelastic_contact_info(k)
+            surface = info.contact_surface()
+            pair = (
+                plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_M())),
+                plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_N())),
+            )
+            a, b = (self._classify(body) for body in pair)
+            touched_object |= {a, b} == {"robot", "object"}
+            touched_table |= {a, b} == {"robot", "other"}
+        for k in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(k)
+            a = self._classify(plant.get_body(info.bodyA_index()))
+            b = self._classify(plant.get_body(info.bodyB_index()))
+            touched_object |= {a, b} == {"robot", "object"}
+            touched_table |= {a, b} == {"robot", "other"}
+        self.object_s += self._period * touched_object
+        self.table_s += self._period * touched_table
+
+    def _classify(self, body) -> str:
+        i = int(body.index())
+        if i in self._robot:
+            return "robot"
+        return "object" if i in self._object else "other"
+
+
 def capture_initial_truth(station, root_context) -> InitialTruth | None:
     gt = station.ground_truth
     if gt is None:
@@ -126,6 +186,7 @@ def measure(
     timed_out: bool,
     wall_time_s: float,
     held: HeldMotion | None = None,
+    contacts: ReachContacts | None = None,
 ) -> EpisodeResult:
     """The EpisodeResult of ``episode`` (an EpisodeDiagram) at the end of its simulation."""
     scenario = episode.scenario
@@ -219,6 +280,8 @@ def measure(
         joint_delta_estimated=planner.q_achieved,
         completion_replans=int(planner.completions),
         placement=gt.object.params.get("placement") if gt is not None else None,
+        reach_contact_object_s=None if contacts is None else round(contacts.object_s, 3),
+        reach_contact_table_s=None if contacts is None else round(contacts.table_s, 3),
         stall_replans=int(planner.stall_replans),
         refinements=int(planner.refinements),
         axis_error_refined_deg=None if angle_refined is None else round(angle_refined, 3),

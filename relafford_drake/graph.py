@@ -260,6 +260,10 @@ class EpisodeResult:
     axis_distance_refined_cm: float | None = None
     # Where scene set-up placed a loaded object and why (scenes/placement.py), else None.
     placement: dict | None = None
+    # How long (s) an arm link touched the object, and the table or anything else (a
+    # distractor, a counter), during the reach (evaluation.ReachContacts).
+    reach_contact_object_s: float | None = None
+    reach_contact_table_s: float | None = None
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

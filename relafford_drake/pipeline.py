@@ -102,7 +102,9 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
         "manifold_trajectory_source",
         ManifoldTrajectorySource(home_positions(spec), scenario.trajectory),
     )
-    sequencer = add("sequencer", Sequencer(robot, ee, dt, scenario.sequencer, latency))
+    sequencer = add(
+        "sequencer", Sequencer(robot, ee, dt, scenario.sequencer, latency, robot_spec=spec)
+    )
     params = make_differential_ik_parameters(
         robot,
         dt,

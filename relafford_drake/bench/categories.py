@@ -23,6 +23,8 @@ import statistics
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
+import yaml
+
 from relafford_drake.bench.axes import CASES_PER_WORKER, CATEGORY_INSTRUCTIONS
 from relafford_drake.bench.episodes import parse_seeds
 
@@ -36,8 +38,9 @@ PAPER_AVERAGES = {
 }
 
 
-def run_case(case: tuple) -> dict:
-    """One episode: (category, seed, tilt_deg) → its result row."""
+def run_case(case: tuple, overrides: str = "{}", distractors: int = 0) -> dict:
+    """One episode: (category, seed, tilt_deg) → its result row; ``overrides`` is YAML laid
+    over the scenario (e.g. ``{sequencer: {planner: {enabled: false}}}``)."""
     import logging
 
     from relafford_drake.episode import run_episode
@@ -45,10 +48,16 @@ def run_case(case: tuple) -> dict:
 
     logging.getLogger("drake").setLevel(logging.ERROR)
     category, seed, tilt = case
+    text = yaml.safe_load(overrides) or {}
+    text = {
+        **text,
+        "object_tilt_deg": tilt,
+        **({"distractors": distractors} if distractors else {}),
+    }
     scenario = load_scenario(
         "microwave",
         None,
-        json.dumps({"object_tilt_deg": tilt}),
+        json.dumps(text),
         seed=seed,
         instruction=CATEGORY_INSTRUCTIONS[category],
         object=category,
@@ -132,6 +141,19 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def reach_contacts(rows: list[dict]) -> str:
+    """How many episodes had an arm link touch the object, or the table (or a distractor),
+    during the reach, and for how long in total (evaluation.ReachContacts)."""
+    obj = [r.get("reach_contact_object_s") for r in rows]
+    other = [r.get("reach_contact_table_s") for r in rows]
+    obj, other = [v for v in obj if v is not None], [v for v in other if v is not None]
+    return (
+        f"Contacts during the reach: arm–object in {sum(v > 0 for v in obj)}/{len(obj)} "
+        f"episodes ({sum(obj):.2f} s in all), arm–table/other in "
+        f"{sum(v > 0 for v in other)}/{len(other)} ({sum(other):.2f} s)."
+    )
+
+
 def failures(rows: list[dict]) -> list[str]:
     return [
         f"{r['category']} seed {r['seed']}: {r.get('failure_reason') or 'moved too little'} "
@@ -150,6 +172,13 @@ def main(argv=None) -> int:
     ap.add_argument("--tilt", default="0", help="comma-separated object_tilt_deg values")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="results/categories.jsonl")
+    ap.add_argument("--distractors", type=int, default=0, help="distractor objects per scene")
+    ap.add_argument(
+        "--scenario_text",
+        default="{}",
+        help="YAML laid over every scenario, e.g. '{sequencer: {planner: {enabled: false}}}' "
+        "(use one --out per variant: rows are keyed by category, seed and tilt)",
+    )
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -167,7 +196,10 @@ def main(argv=None) -> int:
     batch = max(1, args.jobs) * CASES_PER_WORKER
     for start in range(0, len(todo), batch):
         with ProcessPoolExecutor(max(1, args.jobs), mp_context=context) as pool:
-            futures = [pool.submit(run_case, c) for c in todo[start : start + batch]]
+            futures = [
+                pool.submit(run_case, c, args.scenario_text, args.distractors)
+                for c in todo[start : start + batch]
+            ]
             for future in as_completed(futures):
                 row = future.result()
                 with open(out, "a") as f:
@@ -185,6 +217,7 @@ def main(argv=None) -> int:
         rows = [done[c] for c in cases if c in done and c[2] == tilt]
         print(f"\n## tilt {tilt:g}° ({len(rows)} episodes)\n")
         print(table(rows))
+        print(reach_contacts(rows))
         for line in failures(rows):
             print(f"- {line}")
     print(

@@ -11,11 +11,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.trajectories import Trajectory
 
 from relafford_drake.config import SequencerConfig
-from relafford_drake.errors import UnreachablePoseError
+from relafford_drake.errors import PlanningError, UnreachablePoseError
 from relafford_drake.graph import ScrewAxis
 from relafford_drake.kinematics.manifolds import manifold_pose, min_jerk
+from relafford_drake.planning.collision_free import ReachPlanner, time_parameterize
 from relafford_drake.planning.grasp_ik import search_grasp_configurations, solve_pose_ik
 
 
@@ -33,6 +35,11 @@ class ReachPlan:
     # and which of the perceived grasp candidates it is for.
     followed: float = 1.0
     candidate: int = 0
+    # The collision-free transit (``planning/collision_free.py``): a trajectory over
+    # [0, T_transit] from q_start to q_pre and its planned waypoints; None: a straight
+    # min-jerk move.
+    transit: Trajectory | None = None
+    transit_waypoints: int = 2
 
 
 def plan_reach(
@@ -46,11 +53,14 @@ def plan_reach(
     q_current: np.ndarray,
     config: SequencerConfig,
     samples: int = 8,
+    planner: ReachPlanner | None = None,
 ) -> ReachPlan:
     """IK for a grasp configuration from which the arm can follow the perceived manifold
-    (``axis`` in the anchor frame at ``X_WA``, over [0, ``q_target``]), and the transit to it.
+    (``axis`` in the anchor frame at ``X_WA``, over [0, ``q_target``]), and the transit to it:
+    collision-free through ``planner`` when given, else a straight joint-space move.
 
-    Raises UnreachablePoseError when the grasp has no IK solution.
+    Raises UnreachablePoseError when the grasp has no IK solution, PlanningError when the
+    planner finds no collision-free transit.
     """
 
     def path_for(X_WG_rolled):
@@ -68,13 +78,28 @@ def plan_reach(
         config.min_transit_time,
         1.875 * float(np.max(np.abs(q_pre - q_current))) / config.transit_speed,
     )
-    return ReachPlan(
+    plan = ReachPlan(
         q_start=q_current,
         q_pre=q_pre,
         q_grasp=q_grasp,
         T_transit=T,
         X_PG=X_WP.inverse() @ X_WG_rolled,
         followed=followed / samples,
+    )
+    return plan if planner is None else with_transit(plan, robot, planner, config)
+
+
+def with_transit(
+    plan: ReachPlan, robot: MultibodyPlant, planner: ReachPlanner, config: SequencerConfig
+) -> ReachPlan:
+    """``plan`` with its transit ``q_start → q_pre`` planned collision-free by ``planner``
+    and time-parameterized within the transit speed and the planner's acceleration limit.
+    Raises PlanningError when there is none."""
+    path = planner.plan(plan.q_start, plan.q_pre)
+    speeds = np.minimum(np.abs(robot.GetVelocityUpperLimits()), config.transit_speed)
+    transit = time_parameterize(robot, path, speeds, config.planner.acceleration_limit, planner)
+    return replace(
+        plan, transit=transit, transit_waypoints=len(path), T_transit=float(transit.end_time())
     )
 
 
@@ -89,11 +114,13 @@ def plan_reach_to_candidates(
     q_current: np.ndarray,
     config: SequencerConfig,
     first: int = 0,
+    planner: ReachPlanner | None = None,
 ) -> ReachPlan:
     """:func:`plan_reach` for the grasp candidates ``grasps[first:]`` in their order: the
     first whose configuration follows the whole manifold, else the one followed furthest (the
-    earlier of equals). Raises UnreachablePoseError when none has an IK solution."""
-    best, error = None, None
+    earlier of equals); with ``planner``, of those the first whose transit it plans. Raises
+    UnreachablePoseError when none has an IK solution, PlanningError when no transit."""
+    plans, error = [], None
     for k in range(first, len(grasps)):
         try:
             plan = plan_reach(
@@ -102,20 +129,31 @@ def plan_reach_to_candidates(
         except UnreachablePoseError as e:
             error = error or e
             continue
-        plan = replace(plan, candidate=k)
-        if best is None or plan.followed > best.followed:
-            best = plan
+        plans.append(replace(plan, candidate=k))
         if plan.followed >= 1.0:
             break
-    if best is None:
+    if not plans:
         if error is None:
             raise UnreachablePoseError("no grasp candidate left to try")
         raise error
-    return best
+    # Followed furthest first (the earlier of equals); with a planner, the first whose
+    # transit is collision-free.
+    plans.sort(key=lambda p: -p.followed)
+    if planner is None:
+        return plans[0]
+    failure = None
+    for plan in plans:
+        try:
+            return with_transit(plan, robot, planner, config)
+        except PlanningError as e:
+            failure = failure or e
+    raise failure
 
 
 def reach_command(plan: ReachPlan, tau: float, approach_time: float) -> np.ndarray:
     """The joint command ``tau`` s into the reach: transit, then approach, then hold."""
+    if tau <= plan.T_transit and plan.transit is not None:
+        return plan.transit.value(tau).ravel()
     if tau <= plan.T_transit:
         return plan.q_start + min_jerk(tau / plan.T_transit) * (plan.q_pre - plan.q_start)
     s = min_jerk((tau - plan.T_transit) / approach_time)

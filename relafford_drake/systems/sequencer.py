@@ -22,7 +22,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, InputPortIndex, LeafSystem
 
 from relafford_drake.config import SequencerConfig
-from relafford_drake.errors import UnreachablePoseError
+from relafford_drake.errors import PlanningError, UnreachablePoseError
 from relafford_drake.graph import (
     ManifoldProgress,
     PerceptionState,
@@ -33,6 +33,7 @@ from relafford_drake.graph import (
     TrackerState,
 )
 from relafford_drake.kinematics.manifolds import min_jerk
+from relafford_drake.planning.collision_free import ReachPlanner, perceived_obstacles
 from relafford_drake.planning.grasp_ik import solve_pose_ik
 from relafford_drake.planning.reach import (
     ReachPlan,
@@ -167,9 +168,12 @@ class Sequencer(LeafSystem):
         period: float,
         config: SequencerConfig | None = None,
         latency: LatencyLog | None = None,
+        robot_spec=None,
     ):
         super().__init__()
         self._robot = robot
+        # The arm's description, for the collision-free transit's own model (None: straight).
+        self._spec = robot_spec
         self._frame = ee_frame
         self._robot_context = robot.CreateDefaultContext()
         self._n = robot.num_positions()
@@ -381,6 +385,8 @@ class Sequencer(LeafSystem):
                 data = transition.enter(i, m) if transition.enter else StoppedData(q_hold=i.q)
             except UnreachablePoseError as e:
                 return self._fail(i, m, f"unreachable: {e}")
+            except PlanningError as e:
+                return self._fail(i, m, f"reach_planning_failed: {e}")
             m = self._enter(m, transition.to, i.t, data)
             i = replace(i, tau=0.0)
             break
@@ -424,6 +430,20 @@ class Sequencer(LeafSystem):
             axis = i.planner.plan.axis
             q_goal = q_goal - (i.planner.q_achieved or 0.0)
         X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.X_WA
+        planner = None
+        if self._spec is not None and self._config.planner.enabled:
+            # The perceived parts where the tracker sees them now, and the table.
+            planner = ReachPlanner(
+                self._spec,
+                perceived_obstacles(graph, X_WP, X_WA),
+                self._config.planner,
+                self._latency,
+            )
+            if not planner.is_free(i.q):
+                # The arm is already at the part (a re-reach from the approach, a regrasp
+                # after the back-off), inside the boxes' padding: that transit is short and
+                # goes straight, as the approach does (its plan has no ``transit``).
+                planner = None
         with self._latency.time("grasp_planning"):
             if isinstance(m.data, ReachData):  # the same grasp, on the part where it went
                 plan = plan_reach(
@@ -436,6 +456,7 @@ class Sequencer(LeafSystem):
                     q_goal,
                     i.q,
                     self._config,
+                    planner=planner,
                 )
                 plan = replace(plan, candidate=m.data.plan.candidate)
             else:
@@ -451,6 +472,7 @@ class Sequencer(LeafSystem):
                     i.q,
                     self._config,
                     first=first,
+                    planner=planner,
                 )
         return ReachData(plan=plan)
 
