@@ -86,10 +86,30 @@ def make_episode_diagram(
         from relafford_drake.scenes.disturbance import Pusher
 
         gt = station.ground_truth
+        body = gt.root_body()
+        plant_context = station.plant.CreateDefaultContext()
+        inertia = body.CalcSpatialInertiaInBodyFrame(plant_context)
+        R_WB = station.plant.EvalBodyPoseInWorld(plant_context, body).rotation().matrix()
+        I_cm = inertia.Shift(inertia.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
         pusher = builder.AddNamedSystem(
-            "pusher", Pusher(gt.root_body().index(), scenario.disturbance, gt.mass())
+            "pusher",
+            Pusher(
+                body.index(),
+                scenario.disturbance,
+                gt.mass(),
+                p_BoBcm_B=inertia.get_com(),
+                I_zz=float((R_WB @ I_cm @ R_WB.T)[2, 2])
+                * gt.mass()
+                / max(inertia.get_mass(), 1e-9),
+                seed=scenario.random_seed,
+            ),
         )
         builder.Connect(pl.GetOutputPort("status"), pusher.GetInputPort("sequencer_status"))
+        builder.Connect(st.GetOutputPort("body_poses"), pusher.GetInputPort("body_poses"))
+        builder.Connect(
+            st.GetOutputPort("body_spatial_velocities"),
+            pusher.GetInputPort("body_spatial_velocities"),
+        )
         builder.Connect(
             pusher.GetOutputPort("spatial_forces"), st.GetInputPort("object.applied_spatial_force")
         )

@@ -89,3 +89,57 @@ def test_axis_errors_angle_and_line_distance():
     assert angle == pytest.approx(3.0, abs=1e-6)
     assert dist == pytest.approx(2.0, abs=0.1)
     assert axis_errors(None, joint, X_WO) == (None, None)
+
+
+@pytest.mark.parametrize("target", ["table", "object", "free"])
+def test_reach_contacts_count_arm_contacts_only_in_the_reach(target):
+    """An arm pressed into the table, or onto the object, touches it; one held in free space
+    does not; nothing is counted outside the reach."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from relafford_drake.evaluation import ReachContacts
+    from relafford_drake.graph import Phase
+    from relafford_drake.planning.grasp_ik import solve_pose_ik
+    from relafford_drake.scenes.robots import home_positions, make_robot_plant
+    from relafford_drake.scenes.scenario import Scenario
+    from relafford_drake.scenes.station import make_station
+
+    station = make_station(Scenario(object="box"))
+    robot, handles = make_robot_plant(station.robot_spec)
+    q_home = home_positions(station.robot_spec)
+    obj = station.object
+    # 8 cm under the middle of the box's lid (the cup has no collision shape: the hand must
+    # press on it).
+    top = obj.X_WO.translation()[2] + obj.params["height"]
+    inside = obj.X_WO @ np.array([0.0, 0.0, 0.0])
+    inside[2] = top - 0.08
+    down = RotationMatrix.MakeYRotation(np.pi)
+    aim = {
+        "table": [0.3, -0.35, -0.04],  # beside the object, 4 cm into the table
+        "object": inside,
+        "free": [0.3, -0.3, 0.4],
+    }[target]
+    q = solve_pose_ik(robot, handles.ee_frame(robot), RigidTransform(down, aim), q_home)
+    builder = DiagramBuilder()
+    st = builder.AddSystem(station.diagram)
+    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
+    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
+    off = builder.AddSystem(ConstantVectorSource([0.0]))
+    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
+    simulator = Simulator(builder.Build())
+    context = simulator.get_mutable_context()
+    contacts = ReachContacts(station, period=0.05)
+    for t in np.arange(0.05, 2.0, 0.05):
+        simulator.AdvanceTo(t)
+        contacts.observe(Phase.EXECUTE, context)  # not the reach: never counted
+    assert contacts.object_s == contacts.table_s == 0.0
+    for t in np.arange(2.0, 2.5, 0.05):
+        simulator.AdvanceTo(t)
+        contacts.observe(Phase.REACH, context)
+    touched = {"table": contacts.table_s, "object": contacts.object_s}
+    if target == "free":
+        assert touched == {"table": 0.0, "object": 0.0}
+    else:
+        assert touched[target] > 0.2, touched

@@ -93,16 +93,33 @@ def _default_cameras() -> dict[str, CameraMount]:
 
 @dataclass
 class Disturbance:
-    """A push on the object during execution, to exercise tracking and replanning."""
+    """A disturbance of the object during execution, to exercise tracking and replanning (an
+    evaluation harness: the pipeline never knows it).
 
+    ``mode``:
+    - ``knock``: a constant force on the object's root body for ``duration`` s, sized to
+      cover ``distance`` if unopposed (a shove; what the arm holds drags on it);
+    - ``base``: the object stands on a movable base that an external wrench drives ``distance``
+      along ``direction`` and ``turn_deg`` about the vertical through its centre of mass, on a
+      min-jerk profile over ``duration`` s, then holds it there (a PD wrench on the true pose).
+    With ``randomize`` the distance, the turn (either sense) and the horizontal direction are
+    drawn from ``distance_range``, ``turn_range_deg`` and the scenario's seed.
+    """
+
+    mode: str = "knock"
     # Seconds after the execute phase begins.
     delay: float = 1.0
-    # Displacement the push aims for (m), applied as a force on the object's root body.
+    # Displacement the disturbance aims for (m).
     distance: float = 0.08
-    # Push direction in world (normalised); the default pushes sideways.
+    # Direction in world (normalised; the vertical part is dropped); the default is sideways.
     direction: list[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
-    # Duration of the push (s).
+    # Turn about the vertical (deg; ``base`` only).
+    turn_deg: float = 0.0
+    # Duration of the shove or of the base's move (s).
     duration: float = 0.25
+    randomize: bool = False
+    distance_range: list[float] = field(default_factory=lambda: [0.05, 0.15])
+    turn_range_deg: list[float] = field(default_factory=lambda: [10.0, 25.0])
 
 
 @dataclass
@@ -349,3 +366,9 @@ def validate_scenario(s: Scenario) -> None:
             raise ScenarioError("the disturbance direction must be three finite numbers")
         if math.hypot(*d.direction) < 1e-9:
             raise ScenarioError("the disturbance direction must not be zero")
+        if d.mode not in ("knock", "base"):
+            raise ScenarioError(f"unknown disturbance mode {d.mode!r}; use 'knock' or 'base'")
+        finite(d.turn_deg, "the disturbance turn")
+        for name, r in (("distance_range", d.distance_range), ("turn_range_deg", d.turn_range_deg)):
+            if len(r) != 2 or not all(math.isfinite(x) for x in r) or not 0 <= r[0] <= r[1]:
+                raise ScenarioError(f"the disturbance {name} must be [low, high], 0 <= low <= high")

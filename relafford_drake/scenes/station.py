@@ -244,6 +244,8 @@ def make_simulated_station(
     builder.ExportOutput(plant.get_state_output_port(robot.instance), "robot.state_estimated")
     builder.ExportOutput(suction.GetOutputPort("vacuum"), "suction.vacuum")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
+    # Ground truth for the evaluation harness (the disturbance's movable base), never the pipeline.
+    builder.ExportOutput(plant.get_body_spatial_velocities_output_port(), "body_spatial_velocities")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     diagram = builder.Build()
     diagram.set_name("station")
