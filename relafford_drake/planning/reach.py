@@ -92,10 +92,13 @@ def plan_reach(
 def with_transit(
     plan: ReachPlan, robot: MultibodyPlant, planner: ReachPlanner, config: SequencerConfig
 ) -> ReachPlan:
-    """``plan`` with its transit ``q_start → q_pre`` planned collision-free by ``planner``
-    and time-parameterized within the transit speed and the planner's acceleration limit.
-    Raises PlanningError when there is none."""
+    """``plan`` with its transit ``q_start → q_pre`` planned collision-free by ``planner``:
+    unchanged when the straight joint-space move is free (its min-jerk timing), else the
+    planned path time-parameterized within the transit speed and the planner's acceleration
+    limit. Raises PlanningError when there is none."""
     path = planner.plan(plan.q_start, plan.q_pre)
+    if len(path) == 2:  # the straight move is collision-free: the min-jerk transit as planned
+        return plan
     speeds = np.minimum(np.abs(robot.GetVelocityUpperLimits()), config.transit_speed)
     transit = time_parameterize(robot, path, speeds, config.planner.acceleration_limit, planner)
     return replace(
