@@ -134,6 +134,21 @@ def _add_run_parser(sub) -> None:
         metavar="M",
         help="knock the object by M metres during execution (tests replanning)",
     )
+    p.add_argument(
+        "--open-loop",
+        action="store_true",
+        help="ablation: plan once at the grasp; no replanning, completion, regrasp or refinement",
+    )
+    p.add_argument(
+        "--anchor-free",
+        action="store_true",
+        help="ablation: track the primary alone; the anchor stays where it was first seen",
+    )
+    p.add_argument(
+        "--no-reach-planner",
+        action="store_true",
+        help="reach in a straight joint-space move, without RRT-Connect's collision checking",
+    )
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view on localhost")
     p.add_argument(
@@ -166,13 +181,47 @@ def _check_record_path(record: str | None) -> str | None:
     return str(path)
 
 
+def _variant_overrides(args) -> dict:
+    """The scenario fields the ablation flags set."""
+    out = {}
+    if getattr(args, "open_loop", False):
+        out["replanner"] = {"enabled": False}
+    if getattr(args, "anchor_free", False):
+        out["tracker"] = {"track_anchor": False}
+    if getattr(args, "no_reach_planner", False):
+        out["sequencer"] = {"planner": {"enabled": False}}
+    return out
+
+
+def _merged(text: str, overrides: dict) -> str:
+    """``text`` (a YAML mapping) with ``overrides`` laid over it, nested mappings merged."""
+    import yaml
+
+    if not overrides:
+        return text
+    try:
+        base = yaml.safe_load(text) or {}
+    except yaml.YAMLError as e:
+        raise CommandLineError(f"--scenario_text is not YAML: {e}") from e
+    if not isinstance(base, dict):
+        raise CommandLineError("--scenario_text must be a YAML mapping")
+
+    def merge(a: dict, b: dict) -> dict:
+        out = dict(a)
+        for k, v in b.items():
+            out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+        return out
+
+    return json.dumps(merge(base, overrides))
+
+
 def _scenario_from_args(args):
     from relafford_drake.scenes.scenario import load_scenario
 
     return load_scenario(
         args.scenario,
         args.scenario_file,
-        args.scenario_text,
+        _merged(args.scenario_text, _variant_overrides(args)),
         seed=args.seed,
         object=args.object,
         robot=args.robot,

@@ -34,3 +34,17 @@ microwave_disturbed_no_replanning:
     distance: 0.08
     direction: [0.0, 1.0, 0.0]
     duration: 0.25
+
+# The closed-loop benchmark's disturbance (bench/ablation.py): early in the motion, the base
+# under the object moves it 5-15 cm and turns it 10-25 degrees, drawn from the seed.
+moved_base:
+  <<: *base
+  instruction: open the microwave door
+  object: microwave
+  disturbance:
+    mode: base
+    randomize: true
+    delay: 0.3
+    duration: 0.5
+    distance_range: [0.05, 0.15]
+    turn_range_deg: [10.0, 25.0]
