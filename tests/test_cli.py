@@ -159,6 +159,19 @@ def test_scenario_text_is_laid_over_the_named_scenario_and_flags_over_it(episode
     assert s.random_seed == 4  # the flag wins over the text
 
 
+def test_ablation_flags_set_their_fields_over_the_scenario_text(episode):
+    text = "{tracker: {period: 0.2}, replanner: {max_completions: 1}}"
+    argv = ["run", "--scenario_text", text, "--open-loop", "--anchor-free", "--no-reach-planner"]
+    assert main(argv) == 0
+    s = episode.calls[0][1]
+    assert s.replanner.enabled is False and s.replanner.max_completions == 1  # merged
+    assert s.tracker.track_anchor is False and s.tracker.period == pytest.approx(0.2)
+    assert s.sequencer.planner.enabled is False
+    assert main(["run"]) == 0  # without the flags: the full system
+    s = episode.calls[-1][1]
+    assert s.replanner.enabled and s.tracker.track_anchor and s.sequencer.planner.enabled
+
+
 def test_print_scenario_prints_reloadable_yaml_and_does_not_build(episode, capsys):
     argv = ["run", "open the cabinet door", "--object", "cabinet", "--distractors", "2"]
     assert main([*argv, "--scenario", "microwave_disturbed", "--print-scenario"]) == 0
