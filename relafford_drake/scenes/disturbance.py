@@ -35,7 +35,11 @@ def resolve(disturbance: Disturbance, seed: int) -> Disturbance:
         rng = np.random.default_rng([int(seed), 0xD157])  # its own stream: the scene is unchanged
         distance = float(rng.uniform(*d.distance_range))
         turn = float(rng.uniform(*d.turn_range_deg)) * float(rng.choice([-1.0, 1.0]))
-        angle = float(rng.uniform(-np.pi, np.pi))
+        # Sideways to the robot (either side), turned up to 30° off that: pushed along the
+        # robot's line of sight while held, the part drives into or out of the cup and the seal
+        # tears in every variant (microwave seeds 30 and 31: grasp_lost in full, open-loop and
+        # anchor-free alike), which would measure the cup, not the closed loop.
+        angle = float(rng.choice([-1.0, 1.0])) * np.pi / 2 + float(rng.uniform(-1, 1)) * np.pi / 6
         direction = np.array([np.cos(angle), np.sin(angle), 0.0])
         d = dataclasses.replace(d, distance=distance, turn_deg=turn)
     if np.linalg.norm(direction) < 1e-9:  # a vertical push: keep it as given

@@ -102,8 +102,9 @@ class Disturbance:
     - ``base``: the object stands on a movable base that an external wrench drives ``distance``
       along ``direction`` and ``turn_deg`` about the vertical through its centre of mass, on a
       min-jerk profile over ``duration`` s, then holds it there (a PD wrench on the true pose).
-    With ``randomize`` the distance, the turn (either sense) and the horizontal direction are
-    drawn from ``distance_range``, ``turn_range_deg`` and the scenario's seed.
+    With ``randomize`` the distance, the turn (either sense) and the direction are drawn from
+    ``distance_range``, ``turn_range_deg`` and the scenario's seed; the direction is sideways
+    to the robot (the world's ±y, up to 30° off), see ``disturbance.resolve``.
     """
 
     mode: str = "knock"
