@@ -43,6 +43,22 @@ def test_knocked_microwave_reaches_its_target_only_with_the_anchor_tracked(track
         assert abs(r.joint_delta_estimated - r.q_target) < abs(r.joint_delta - r.q_target)
 
 
+@pytest.mark.parametrize("open_loop", [False, True], ids=["closed_loop", "open_loop"])
+def test_a_moved_base_defeats_the_open_loop_plan(open_loop):
+    """The paper's no-replanning ablation: 0.3 s into the door motion the base under the
+    microwave moves it 12.5 cm sideways and turns it 20° (``moved_base``, seed 30). The full
+    system replans from the live anchor and reaches 60°; executing the first plan open loop
+    pulls the door along the old arc and tears the cup off the handle."""
+    text = "{replanner: {enabled: %s}}" % ("false" if open_loop else "true")
+    r = run_episode(load_scenario("moved_base", scenario_text=text, seed=30))
+    assert r.object_displacement_m > 0.05  # the base moved it
+    if open_loop:
+        assert not r.success and r.failure_reason.startswith("grasp_lost"), r.failure_reason
+    else:
+        assert r.success and r.reached_target, (r.failure_reason, r.joint_delta)
+        assert r.replans >= 1
+
+
 def _cli(*args):
     return subprocess.run(
         [sys.executable, "-m", "relafford_drake.cli", *args],
