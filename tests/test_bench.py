@@ -234,3 +234,46 @@ def test_category_table_counts_rates_and_prefers_the_refined_axis(tmp_path):
     out = tmp_path / "c.jsonl"
     out.write_text("\n".join(json.dumps(r) for r in rows) + '\n{"category": "ov')
     assert sorted(read_done(out)) == [("oven", 0, 0.0), ("oven", 1, 0.0)]
+
+
+def test_the_profile_sums_callback_time_by_leaf_system_class():
+    """bench.profile attributes time in a package LeafSystem's callbacks (called from Drake)
+    to its class."""
+    import cProfile
+    import pstats
+
+    from pydrake.common.value import AbstractValue
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.math import SpatialVelocity
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantValueSource
+
+    from relafford_drake.bench.profile import callback_times
+    from relafford_drake.graph import Phase, SequencerStatus
+    from relafford_drake.scenes.disturbance import Pusher
+    from relafford_drake.scenes.scenario import Disturbance
+
+    builder = DiagramBuilder()
+    from pydrake.multibody.tree import BodyIndex
+
+    pusher = builder.AddSystem(Pusher(BodyIndex(0), Disturbance(delay=0.0, duration=10.0), 1.0))
+    sources = {
+        "sequencer_status": SequencerStatus(phase=Phase.EXECUTE),
+        "body_poses": [RigidTransform()],
+        "body_spatial_velocities": [SpatialVelocity()],
+    }
+    for name, value in sources.items():
+        source = builder.AddSystem(ConstantValueSource(AbstractValue.Make(value)))
+        builder.Connect(source.get_output_port(), pusher.GetInputPort(name))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    port = pusher.GetOutputPort("spatial_forces")
+    sub = pusher.GetMyContextFromRoot(context)
+    profiler = cProfile.Profile()
+    profiler.enable()
+    for _ in range(200):
+        context.SetTime(context.get_time() + 0.001)  # invalidates the cache: Eval calculates
+        port.Eval(sub)
+    profiler.disable()
+    times = callback_times(pstats.Stats(profiler))
+    assert "scenes.disturbance.Pusher" in times and times["scenes.disturbance.Pusher"] > 0
