@@ -9,8 +9,8 @@ It prints, in seconds and as a share of the simulation's wall time:
   plant's SAP solve, geometry queries, rendering, the framework's own work);
 * **rendering** (a part of that, estimated): the cost of one render of each camera image the
   pipeline reads, measured by rendering it ``--renders`` times at the default state, times
-  the renders at the camera's rate over the simulated time (an upper bound: a camera whose
-  consumer reads it less often renders less);
+  the number of reads (the perception system's attempts read colour, depth and labels, each
+  tracker frame depth and labels);
 * **each Python LeafSystem's callbacks**: the cumulative time of the methods of each system
   class (a callback that evaluates another system's port counts that system's time too, so
   these can overlap);
@@ -153,14 +153,17 @@ def main(argv=None) -> int:
     )
     tracking = latency.get("tracking", {})
     tracking_s = tracking.get("mean", 0.0) * tracking.get("count", 0) / 1e3
-    # Renders asked for: every camera's outputs at its rate over the simulated time.
-    sim_time = result.sim_time_s
+    # Renders: the perception system reads colour, depth and labels once per attempt, the
+    # tracker depth and labels once per frame (their latency-log counts).
     costs = render_costs(episode, episode.diagram.CreateDefaultContext(), args.renders)
-    rates = {name: cam.fps for name, cam in scenario.cameras.items()}
-    rendering = {}
-    for port, cost in costs.items():
-        camera = port.split(".")[0]
-        rendering[port] = cost * rates.get(camera, 0.0) * sim_time
+    reads = {
+        "color_image": latency.get("perception", {}).get("count", 0),
+        "depth_image_32f": latency.get("perception", {}).get("count", 0)
+        + tracking.get("count", 0),
+        "label_image": latency.get("perception", {}).get("count", 0) + tracking.get("count", 0),
+    }
+    rendering = {port: cost * reads[port.split(".", 1)[1]] for port, cost in costs.items()}
+    sim_time = result.sim_time_s
     report = {
         "scenario": args.scenario,
         "seed": args.seed,
