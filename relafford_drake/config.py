@@ -162,8 +162,10 @@ class SequencerConfig:
     min_transit_time: float = 1.5
     # Duration of the approach from pre-grasp to grasp (s).
     approach_time: float = 1.2
-    # The reach is planned again when the part moved this far (m) since it was planned.
+    # The reach is planned again when the part moved this far (m) since it was planned, at
+    # most ``max_rereaches`` times in one reach.
     regrasp_distance: float = 0.02
+    max_rereaches: int = 3
     # Hold the grasp at least this long (s) after the seal before moving, and fail after
     # ``grasp_timeout`` without one.
     grasp_hold_time: float = 0.2

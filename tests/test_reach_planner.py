@@ -81,30 +81,10 @@ def test_a_start_in_collision_is_refused_with_a_clear_error():
 
 
 def test_no_path_in_the_time_limit_is_a_named_error():
-    # The goal walled in on every side: RRT-Connect cannot reach it.
-    q_goal = _q(-0.3)
-    context = ROBOT.CreateDefaultContext()
-    ROBOT.SetPositions(context, q_goal)
-    p = EE.CalcPoseInWorld(context).translation()
-    cage = [
-        BoxObstacle(f"side{k}", RigidTransform(p + offset), size)
-        for k, (offset, size) in enumerate(
-            [
-                ([0.0, 0.0, 0.12], (0.3, 0.3, 0.02)),
-                ([0.0, 0.14, 0.0], (0.3, 0.02, 0.26)),
-                ([0.0, -0.14, 0.0], (0.3, 0.02, 0.26)),
-                ([0.14, 0.0, 0.0], (0.02, 0.3, 0.26)),
-                ([-0.14, 0.0, 0.0], (0.02, 0.3, 0.26)),
-            ]
-        )
-    ]
-    planner = ReachPlanner(SPEC, [TABLE, *cage], ReachPlannerConfig(time_limit=0.3))
-    if not planner.is_free(q_goal):  # the arm's own links pass through the cage's top
-        with pytest.raises(PlanningError, match="pre-grasp configuration is in collision"):
-            planner.plan(_q(0.3), q_goal)
-    else:
-        with pytest.raises(PlanningError, match="no collision-free reach"):
-            planner.plan(_q(0.3), q_goal)
+    # Around the wall, but with no time to search.
+    planner = ReachPlanner(SPEC, [TABLE, WALL], ReachPlannerConfig(time_limit=1e-5))
+    with pytest.raises(PlanningError, match="no collision-free reach"):
+        planner.plan(_q(0.3), _q(-0.3))
 
 
 def test_perceived_boxes_follow_the_live_part_poses():
@@ -148,3 +128,19 @@ def test_the_reach_command_follows_the_planned_transit(wall_planner):
     assert not all(
         wall_planner.is_free(reach_command(plan, t, 1.0)) for t in np.linspace(0, 1.5, 50)
     )
+
+
+def test_a_box_the_pre_grasp_is_inside_is_left_out_not_the_table():
+    """A coarse perceived box around the pre-grasp (a toilet's box covering its lid) is where
+    the hand must go: the planner leaves it out and plans among the rest."""
+    q_start, q_goal = _q(0.3), _q(-0.3)
+    context = ROBOT.CreateDefaultContext()
+    ROBOT.SetPositions(context, q_goal)
+    p = EE.CalcPoseInWorld(context).translation()
+    around = BoxObstacle("anchor", RigidTransform(p), (0.3, 0.3, 0.3))
+    planner = ReachPlanner(SPEC, [TABLE, WALL, around], ReachPlannerConfig())
+    assert not planner.is_free(q_goal)
+    path = planner.plan(q_start, q_goal)
+    assert planner.ignored == ("obstacle_2_anchor",)
+    assert all(planner.is_free(q) for q in _dense(path))  # still clear of the wall
+    assert not planner.edge_is_free(q_start, q_goal)

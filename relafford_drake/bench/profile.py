@@ -158,8 +158,7 @@ def main(argv=None) -> int:
     costs = render_costs(episode, episode.diagram.CreateDefaultContext(), args.renders)
     reads = {
         "color_image": latency.get("perception", {}).get("count", 0),
-        "depth_image_32f": latency.get("perception", {}).get("count", 0)
-        + tracking.get("count", 0),
+        "depth_image_32f": latency.get("perception", {}).get("count", 0) + tracking.get("count", 0),
         "label_image": latency.get("perception", {}).get("count", 0) + tracking.get("count", 0),
     }
     rendering = {port: cost * reads[port.split(".", 1)[1]] for port, cost in costs.items()}

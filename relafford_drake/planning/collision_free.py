@@ -102,11 +102,28 @@ class ReachPlanner:
         self._checker = SceneGraphCollisionChecker(params)
         # The base stands on the table: that contact is the mount, not a collision.
         base = plant.GetBodyByName(spec.base_link, handles.instance)
+        self._robot_bodies = [
+            plant.get_body(b)
+            for m in (handles.instance, handles.cup_instance)
+            for b in plant.GetBodyIndices(m)
+        ]
         self._checker.SetCollisionFilteredBetween(base, self._obstacle_bodies[0], True)
         self._lower = plant.GetPositionLowerLimits()
         self._upper = plant.GetPositionUpperLimits()
         self._n = plant.num_positions()
         self.obstacles = tuple(obstacles)
+        # Obstacles left out because the pre-grasp was inside them (see plan()).
+        self.ignored: tuple[str, ...] = ()
+
+    def _obstacles_at(self, q: np.ndarray) -> list:
+        """The perceived obstacle bodies (not the table) the arm is within the padding of."""
+        clearance = self._checker.CalcRobotClearance(np.asarray(q, float), 0.1)
+        near = {
+            int(i)
+            for i, d in zip(clearance.other_indices(), clearance.distances(), strict=True)
+            if d <= self._config.padding
+        }
+        return [b for b in self._obstacle_bodies[1:] if int(b.index()) in near]
 
     def is_free(self, q: np.ndarray) -> bool:
         return bool(self._checker.CheckConfigCollisionFree(np.asarray(q, float)))
@@ -121,7 +138,16 @@ class ReachPlanner:
         if not self.is_free(q_start):
             raise PlanningError("the reach's start configuration is in collision")
         if not self.is_free(q_goal):
-            raise PlanningError("the pre-grasp configuration is in collision")
+            # The perceived boxes are coarse: a body's box can swallow the space in front of
+            # the part to be grasped (a toilet's box, tank included, covers its lid). A box
+            # the pre-grasp itself is inside is where the hand must go; it is left out.
+            inside = self._obstacles_at(q_goal)
+            for body in inside:
+                for robot_body in self._robot_bodies:
+                    self._checker.SetCollisionFilteredBetween(robot_body, body, True)
+            self.ignored = tuple(b.name() for b in inside)
+            if not inside or not self.is_free(q_goal):
+                raise PlanningError("the pre-grasp configuration is in collision")
         if self.edge_is_free(q_start, q_goal):
             return (q_start, q_goal)
         if self._latency is None:

@@ -60,6 +60,8 @@ class PerceiveData:
 @dataclass(frozen=True)
 class ReachData:
     plan: ReachPlan
+    # How many times this reach was planned again because the part moved in the approach.
+    rereaches: int = 0
 
 
 @dataclass(frozen=True)
@@ -474,7 +476,8 @@ class Sequencer(LeafSystem):
                     first=first,
                     planner=planner,
                 )
-        return ReachData(plan=plan)
+        rereaches = m.data.rereaches + 1 if isinstance(m.data, ReachData) else 0
+        return ReachData(plan=plan, rereaches=rereaches)
 
     def _grasp(self, i: Inputs, m: SequencerMemory) -> GraspData:
         """At the grasp pose, with the configuration that presses ``seal_advance`` further."""
@@ -520,9 +523,11 @@ class Sequencer(LeafSystem):
 
     def _part_moved(self, i: Inputs, m: SequencerMemory) -> bool:
         """In the approach, whether the live grasp is further than ``regrasp_distance`` from
-        the one the reach was planned for."""
+        the one the reach was planned for; after ``max_rereaches`` such replans the approach
+        goes on to the latest one (a part whose track jitters as the arm occludes it, such as
+        a round washing-machine door, re-planned the reach every 2 s until the timeout)."""
         plan = m.data.plan
-        if i.tau <= plan.T_transit:
+        if i.tau <= plan.T_transit or m.data.rereaches >= self._config.max_rereaches:
             return False
         X_WG_live = self._live_primary(i, i.perception.graph) @ plan.X_PG
         self._robot.SetPositions(self._robot_context, plan.q_grasp)
