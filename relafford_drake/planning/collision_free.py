@@ -66,8 +66,9 @@ class ReachPlanner:
     """RRT-Connect from OMPL between joint configurations of ``spec``'s arm among
     ``obstacles`` (boxes); each state and edge is checked by SceneGraphCollisionChecker.
 
-    Raises PlanningError for a start or goal in collision and when no path is found within
-    ``config.time_limit``.
+    Raises PlanningError for a start in collision, a goal in collision with the table or
+    the robot itself, and when no path is found within ``config.time_limit``. A perceived
+    box the goal is inside is left out (``ignored``), for this planner's later plans too.
     """
 
     def __init__(
