@@ -277,3 +277,25 @@ def test_the_profile_sums_callback_time_by_leaf_system_class():
     profiler.disable()
     times = callback_times(pstats.Stats(profiler))
     assert "scenes.disturbance.Pusher" in times and times["scenes.disturbance.Pusher"] > 0
+
+
+def _square(case: int) -> dict:
+    return {"case": case, "square": case * case}
+
+
+def test_run_cases_runs_what_is_missing_in_workers_and_resumes(tmp_path, capsys):
+    from relafford_drake.bench.episodes import run_cases
+
+    out = tmp_path / "rows.jsonl"
+    out.write_text(json.dumps({"case": 2, "square": 4}) + "\n" + '{"case": 3, "squ')  # cut line
+
+    def key(row):
+        return row["case"]
+
+    done = run_cases([1, 2, 3], _square, out, key, 1, lambda r: f"case {r['case']}")
+    assert {k: r["square"] for k, r in done.items()} == {1: 1, 2: 4, 3: 9}
+    assert sorted(capsys.readouterr().out.split("\n")[:2]) == ["case 1", "case 3"]  # not 2
+    lines = [json.loads(line) for line in out.read_text().splitlines()]
+    assert sorted(r["case"] for r in lines) == [1, 2, 3]  # the cut line dropped, none twice
+    assert run_cases([1, 2, 3], _square, out, key, 1, str) == done  # all done: nothing runs
+    assert len(out.read_text().splitlines()) == 3

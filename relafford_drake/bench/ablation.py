@@ -14,14 +14,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
-import os
 import statistics
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from relafford_drake.bench.axes import CASES_PER_WORKER, CATEGORY_INSTRUCTIONS
-from relafford_drake.bench.episodes import parse_seeds
+from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
+from relafford_drake.bench.episodes import parse_seeds, run_cases
 
 # What each variant lays over the scenario (the CLI's --open-loop and --anchor-free).
 VARIANTS = {
@@ -59,18 +56,6 @@ def run_case(case: tuple) -> dict:
 
 def _key(row: dict) -> tuple:
     return (row["variant"], row["category"], int(row["seed"]))
-
-
-def read_done(out: Path) -> dict:
-    done = {}
-    if out.exists():
-        for line in out.read_text().splitlines():
-            try:
-                row = json.loads(line)
-                done[_key(row)] = row
-            except (ValueError, KeyError):
-                continue  # a line cut by a kill: that case runs again
-    return done
 
 
 def _replan_latency(rows: list[dict]) -> str:
@@ -132,29 +117,19 @@ def main(argv=None) -> int:
         ap.error(
             f"unknown {unknown}; objects {sorted(CATEGORY_INSTRUCTIONS)}, variants {list(VARIANTS)}"
         )
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    done = read_done(out)
     cases = [(v, o, s) for o in objects for s in parse_seeds(args.seeds) for v in variants]
-    todo = [c for c in cases if c not in done]
-    context = multiprocessing.get_context("spawn")
-    batch = max(1, args.jobs) * CASES_PER_WORKER
-    for start in range(0, len(todo), batch):
-        with ProcessPoolExecutor(max(1, args.jobs), mp_context=context) as pool:
-            futures = [pool.submit(run_case, c) for c in todo[start : start + batch]]
-            for future in as_completed(futures):
-                row = future.result()
-                with open(out, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                    f.flush()
-                    os.fsync(f.fileno())
-                done[_key(row)] = row
-                print(
-                    f"{row['variant']} {row['category']} seed {row['seed']}: "
-                    f"{'ok' if row.get('success') else 'FAIL'} moved {row.get('joint_delta')} "
-                    f"reached {row.get('reached_target')} {row.get('failure_reason') or ''}",
-                    flush=True,
-                )
+    done = run_cases(
+        cases,
+        run_case,
+        Path(args.out),
+        _key,
+        args.jobs,
+        lambda row: (
+            f"{row['variant']} {row['category']} seed {row['seed']}: "
+            f"{'ok' if row.get('success') else 'FAIL'} moved {row.get('joint_delta')} "
+            f"reached {row.get('reached_target')} {row.get('failure_reason') or ''}"
+        ),
+    )
     rows = [done[c] for c in cases if c in done]
     print(f"\n## closed-loop ablation under the moved base ({len(rows)} episodes)\n")
     print(table(rows, variants, objects))

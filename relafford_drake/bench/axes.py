@@ -25,10 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from relafford_drake.bench.episodes import parse_seeds
+from relafford_drake.bench.episodes import CASES_PER_WORKER, parse_seeds
 
-# Cases per worker process before it is replaced (see ``main``).
-CASES_PER_WORKER = 10
 # One instruction per procedural category (the README's category table uses the same).
 CATEGORY_INSTRUCTIONS = {
     "microwave": "open the microwave door",

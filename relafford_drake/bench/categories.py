@@ -16,16 +16,15 @@ on SAPIEN PartNet-Mobility objects, not on these Drake procedural ones.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
-import multiprocessing
-import os
 import statistics
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import yaml
 
-from relafford_drake.bench.axes import CASES_PER_WORKER, CATEGORY_INSTRUCTIONS
+from relafford_drake.bench import episodes
+from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
 from relafford_drake.bench.episodes import parse_seeds
 
 # RelAfford6D's Table 1 averages (success on SAPIEN PartNet-Mobility).
@@ -74,15 +73,7 @@ def _key(row: dict) -> tuple:
 
 
 def read_done(out: Path) -> dict:
-    done = {}
-    if out.exists():
-        for line in out.read_text().splitlines():
-            try:
-                row = json.loads(line)
-                done[_key(row)] = row
-            except (ValueError, KeyError):
-                continue  # a line cut by a kill, or another file's row: that case runs again
-    return done
+    return episodes.read_done(out, _key)
 
 
 def _median(values) -> float | None:
@@ -180,39 +171,24 @@ def main(argv=None) -> int:
         "(use one --out per variant: rows are keyed by category, seed and tilt)",
     )
     args = ap.parse_args(argv)
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    done = read_done(out)
     tilts = [float(t) for t in args.tilt.split(",")]
     objects = args.objects.split(",")
     unknown = [o for o in objects if o not in CATEGORY_INSTRUCTIONS]
     if unknown:
         ap.error(f"no instruction for {unknown}; known: {sorted(CATEGORY_INSTRUCTIONS)}")
     cases = [(o, s, t) for t in tilts for o in objects for s in parse_seeds(args.seeds)]
-    todo = [c for c in cases if c not in done]
-    # Fresh worker processes every CASES_PER_WORKER cases each (stations leak file
-    # descriptors; see bench/axes.py).
-    context = multiprocessing.get_context("spawn")
-    batch = max(1, args.jobs) * CASES_PER_WORKER
-    for start in range(0, len(todo), batch):
-        with ProcessPoolExecutor(max(1, args.jobs), mp_context=context) as pool:
-            futures = [
-                pool.submit(run_case, c, args.scenario_text, args.distractors)
-                for c in todo[start : start + batch]
-            ]
-            for future in as_completed(futures):
-                row = future.result()
-                with open(out, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                    f.flush()
-                    os.fsync(f.fileno())
-                done[_key(row)] = row
-                print(
-                    f"{row['category']} seed {row['seed']} tilt {row['tilt_deg']:g}: "
-                    f"{'ok' if row.get('success') else 'FAIL'} moved {row.get('joint_delta')} "
-                    f"{row.get('failure_reason') or ''}",
-                    flush=True,
-                )
+    done = episodes.run_cases(
+        cases,
+        functools.partial(run_case, overrides=args.scenario_text, distractors=args.distractors),
+        Path(args.out),
+        _key,
+        args.jobs,
+        lambda row: (
+            f"{row['category']} seed {row['seed']} tilt {row['tilt_deg']:g}: "
+            f"{'ok' if row.get('success') else 'FAIL'} moved {row.get('joint_delta')} "
+            f"{row.get('failure_reason') or ''}"
+        ),
+    )
     for tilt in tilts:
         rows = [done[c] for c in cases if c in done and c[2] == tilt]
         print(f"\n## tilt {tilt:g}° ({len(rows)} episodes)\n")

@@ -119,6 +119,50 @@ def append_row(path: Path, row: dict) -> None:
         os.close(fd)
 
 
+# Fresh worker processes every CASES_PER_WORKER cases each: each station leaves about a
+# dozen file descriptors open after it is gone (the render engine's), so a long run in one
+# process ends in "FD_SETSIZE" aborts (not ``max_tasks_per_child``, with which Python 3.11's
+# pool hung when its first worker retired).
+CASES_PER_WORKER = 10
+
+
+def read_done(path: Path, key) -> dict:
+    """The rows of a results file (:func:`read_rows`) by ``key(row)``; a row without the
+    key's fields (another file's) is skipped, so its case runs again."""
+    done = {}
+    for row in read_rows(path):
+        try:
+            done[key(row)] = row
+        except (KeyError, TypeError, ValueError):
+            continue
+    return done
+
+
+def run_cases(cases: list, run, path: Path, key, jobs: int, describe) -> dict:
+    """Run the ``cases`` not yet in the results file ``path`` (by ``key`` of a row; ``case``
+    must equal ``key`` of its row) with ``run(case) -> row`` in ``jobs`` spawned worker
+    processes, appending each row as it finishes (:func:`append_row`) and printing
+    ``describe(row)``; a killed run loses only the cases in flight. Returns every row by key.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    done = read_done(path, key)
+    todo = [c for c in cases if c not in done]
+    context = multiprocessing.get_context("spawn")
+    batch = max(1, jobs) * CASES_PER_WORKER
+    for start in range(0, len(todo), batch):
+        with ProcessPoolExecutor(max(1, jobs), mp_context=context) as pool:
+            futures = [pool.submit(run, c) for c in todo[start : start + batch]]
+            for future in as_completed(futures):
+                row = future.result()
+                append_row(path, row)
+                done[key(row)] = row
+                print(describe(row), flush=True)
+    return done
+
+
 class ResumeIndex:
     """Which scenarios a results file already holds."""
 
