@@ -2,10 +2,8 @@
 
 import numpy as np
 import pytest
+from held_station import held_simulator
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
 from relafford_drake.scenes.distractors import (
     MARGIN,
@@ -54,14 +52,7 @@ def test_station_with_distractors_stands_still():
         if b.name().startswith("distractor_")
     ]
     assert len(bodies) == 5
-    builder = DiagramBuilder()
-    st = builder.AddSystem(station.diagram)
-    q = np.array(station.robot.spec.q_home)
-    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
-    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
-    off = builder.AddSystem(ConstantVectorSource([0.0]))
-    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
-    sim = Simulator(builder.Build())
+    sim, _ = held_simulator(station)
     root = sim.get_mutable_context()
     ctx = plant.GetMyContextFromRoot(root)
     p0 = [plant.EvalBodyPoseInWorld(ctx, b).translation() for b in bodies]

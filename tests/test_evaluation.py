@@ -4,6 +4,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from held_station import held_simulator
 from pydrake.math import RigidTransform, RotationMatrix
 
 from relafford_drake.evaluation import HeldMotion, axis_errors, judge
@@ -95,9 +96,6 @@ def test_axis_errors_angle_and_line_distance():
 def test_reach_contacts_count_arm_contacts_only_in_the_reach(target):
     """An arm pressed into the table, or onto the object, touches it; one held in free space
     does not; nothing is counted outside the reach."""
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import ConstantVectorSource
 
     from relafford_drake.evaluation import ReachContacts
     from relafford_drake.graph import Phase
@@ -122,13 +120,7 @@ def test_reach_contacts_count_arm_contacts_only_in_the_reach(target):
         "free": [0.3, -0.3, 0.4],
     }[target]
     q = solve_pose_ik(robot, handles.ee_frame(robot), RigidTransform(down, aim), q_home)
-    builder = DiagramBuilder()
-    st = builder.AddSystem(station.diagram)
-    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
-    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
-    off = builder.AddSystem(ConstantVectorSource([0.0]))
-    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
-    simulator = Simulator(builder.Build())
+    simulator, _ = held_simulator(station, q)
     context = simulator.get_mutable_context()
     contacts = ReachContacts(station, period=0.05)
     for t in np.arange(0.05, 2.0, 0.05):

@@ -2,11 +2,9 @@
 
 import numpy as np
 import pytest
+from held_station import held_simulator
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
 from relafford_drake.errors import UnknownObjectError
 from relafford_drake.scenes import rm75
@@ -73,14 +71,8 @@ def test_robot_from_a_users_file():
 
 def test_rm75_station_holds_home():
     station = make_station(Scenario(robot="rm75"))
-    builder = DiagramBuilder()
-    st = builder.AddSystem(station.diagram)
     q = np.array(RM75.q_home)
-    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(7)]))
-    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
-    off = builder.AddSystem(ConstantVectorSource([0.0]))
-    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
-    sim = Simulator(builder.Build())
+    sim, st = held_simulator(station, q)
     root = sim.get_mutable_context()
     # Knock the arm off home: PD + gravity compensation must bring it back.
     plant_context = station.plant.GetMyMutableContextFromRoot(root)

@@ -12,9 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from held_station import held_simulator
 from test_objects import object_plant
 
 from relafford_drake.graph import JointType
@@ -40,14 +38,8 @@ def joint_motion(obj: str, q_task: float | None = None) -> dict[str, float]:
     """Largest |q(t) − q(0)| of each 1-dof object joint over DURATION, robot at home; the
     task joint starts at ``q_task`` when given (simulator convention)."""
     station = make_station(Scenario(object=obj))
-    builder = DiagramBuilder()
-    st = builder.AddSystem(station.diagram)
     q = np.array(station.robot.spec.q_home)
-    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
-    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
-    off = builder.AddSystem(ConstantVectorSource([0.0]))
-    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
-    sim = Simulator(builder.Build())
+    sim, _ = held_simulator(station, q)
     plant, instance = station.plant, station.ground_truth.object_instance
     context = plant.GetMyContextFromRoot(sim.get_mutable_context())
     joints = [

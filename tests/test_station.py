@@ -2,9 +2,7 @@
 
 import numpy as np
 import pytest
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from held_station import held_simulator
 
 from relafford_drake.errors import UnknownObjectError
 from relafford_drake.scenes.objects import describe_categories, generate
@@ -61,14 +59,8 @@ def test_station_ports_and_stability():
     assert d.HasSubsystemNamed("plant") and d.HasSubsystemNamed("suction_cup")
     assert set(station.part_labels) == {"microwave body", "door", "door handle"}
 
-    builder = DiagramBuilder()
-    st = builder.AddSystem(d)
     q = np.array(station.robot.spec.q_home)
-    hold = builder.AddSystem(ConstantVectorSource(np.r_[q, np.zeros(len(q))]))
-    builder.Connect(hold.get_output_port(), st.GetInputPort("robot.desired_state"))
-    off = builder.AddSystem(ConstantVectorSource([0.0]))
-    builder.Connect(off.get_output_port(), st.GetInputPort("suction.command"))
-    sim = Simulator(builder.Build())
+    sim, st = held_simulator(station, q)
     root = sim.get_mutable_context()
     X0 = station.object_root_pose(root)
     sim.AdvanceTo(1.0)
