@@ -13,6 +13,7 @@ label image is the stand-in for a text-prompted segmentation model (``LabelImage
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
@@ -68,7 +69,7 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     ``topology`` skips the reasoner (it is resolved from ``scenario.instruction`` otherwise,
     raising the knowledge base's named errors for a bad instruction).
     """
-    from relafford_drake.scenes.robots import home_positions, make_robot_plant
+    from relafford_drake.scenes.robots import add_robot, home_positions, make_robot_plant
 
     latency = latency or LatencyLog()
     if topology is None:
@@ -103,7 +104,15 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
         ManifoldTrajectorySource(home_positions(spec), scenario.trajectory),
     )
     sequencer = add(
-        "sequencer", Sequencer(robot, ee, dt, scenario.sequencer, latency, robot_spec=spec)
+        "sequencer",
+        Sequencer(
+            robot,
+            ee,
+            dt,
+            scenario.sequencer,
+            latency,
+            add_robot=functools.partial(add_robot, spec=spec, actuate=False),
+        ),
     )
     params = make_differential_ik_parameters(
         robot,

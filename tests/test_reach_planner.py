@@ -1,5 +1,7 @@
 """The collision-free reach (planning/collision_free.py): RRT-Connect on Drake's checker."""
 
+import functools
+
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
@@ -16,9 +18,10 @@ from relafford_drake.planning.collision_free import (
 )
 from relafford_drake.planning.grasp_ik import solve_pose_ik
 from relafford_drake.planning.reach import ReachPlan, reach_command, with_transit
-from relafford_drake.scenes.robots import home_positions, make_robot_plant, robot_spec
+from relafford_drake.scenes.robots import add_robot, home_positions, make_robot_plant, robot_spec
 
 SPEC = robot_spec("panda")
+ADD_ROBOT = functools.partial(add_robot, spec=SPEC, actuate=False)
 ROBOT, HANDLES = make_robot_plant(SPEC)
 EE = HANDLES.ee_frame(ROBOT)
 DOWN = RotationMatrix.MakeYRotation(np.pi)
@@ -32,7 +35,7 @@ def _q(y: float) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def wall_planner():
-    return ReachPlanner(SPEC, [TABLE, WALL], ReachPlannerConfig())
+    return ReachPlanner(ADD_ROBOT, [TABLE, WALL], ReachPlannerConfig())
 
 
 def _dense(path, step=0.01):
@@ -62,7 +65,7 @@ def test_a_path_around_an_obstacle_is_collision_free_at_every_interpolated_state
 
 
 def test_the_same_seed_gives_the_same_path(wall_planner):
-    again = ReachPlanner(SPEC, [TABLE, WALL], ReachPlannerConfig())
+    again = ReachPlanner(ADD_ROBOT, [TABLE, WALL], ReachPlannerConfig())
     a = wall_planner.plan(_q(0.3), _q(-0.3))
     b = again.plan(_q(0.3), _q(-0.3))
     assert len(a) == len(b) and all(np.allclose(x, y) for x, y in zip(a, b, strict=True))
@@ -75,14 +78,14 @@ def test_a_start_in_collision_is_refused_with_a_clear_error():
     ROBOT.SetPositions(context, q_start)
     p = EE.CalcPoseInWorld(context).translation()
     block = BoxObstacle("block", RigidTransform(p + [0.0, 0.0, 0.05]), (0.15, 0.15, 0.15))
-    planner = ReachPlanner(SPEC, [TABLE, block], ReachPlannerConfig())
+    planner = ReachPlanner(ADD_ROBOT, [TABLE, block], ReachPlannerConfig())
     with pytest.raises(PlanningError, match="start configuration is in collision"):
         planner.plan(q_start, _q(-0.3))
 
 
 def test_no_path_in_the_time_limit_is_a_named_error():
     # Around the wall, but with no time to search.
-    planner = ReachPlanner(SPEC, [TABLE, WALL], ReachPlannerConfig(time_limit=1e-5))
+    planner = ReachPlanner(ADD_ROBOT, [TABLE, WALL], ReachPlannerConfig(time_limit=1e-5))
     with pytest.raises(PlanningError, match="no collision-free reach"):
         planner.plan(_q(0.3), _q(-0.3))
 
@@ -138,7 +141,7 @@ def test_a_box_the_pre_grasp_is_inside_is_left_out_not_the_table():
     ROBOT.SetPositions(context, q_goal)
     p = EE.CalcPoseInWorld(context).translation()
     around = BoxObstacle("anchor", RigidTransform(p), (0.3, 0.3, 0.3))
-    planner = ReachPlanner(SPEC, [TABLE, WALL, around], ReachPlannerConfig())
+    planner = ReachPlanner(ADD_ROBOT, [TABLE, WALL, around], ReachPlannerConfig())
     assert not planner.is_free(q_goal)
     path = planner.plan(q_start, q_goal)
     assert planner.ignored == ("obstacle_2_anchor",)

@@ -63,8 +63,10 @@ def perceived_obstacles(
 
 
 class ReachPlanner:
-    """RRT-Connect from OMPL between joint configurations of ``spec``'s arm among
-    ``obstacles`` (boxes); each state and edge is checked by SceneGraphCollisionChecker.
+    """RRT-Connect from OMPL between joint configurations of the arm among ``obstacles``
+    (boxes); each state and edge is checked by SceneGraphCollisionChecker. ``add_robot(plant,
+    parser)`` adds the robot's own model and returns its handles (``spec``, ``instance``,
+    ``cup_instance``), as ``scenes.robots.add_robot`` does for a robot description.
 
     Raises PlanningError for a start in collision, a goal in collision with the table or
     the robot itself, and when no path is found within ``config.time_limit``. A perceived
@@ -72,15 +74,13 @@ class ReachPlanner:
     """
 
     def __init__(
-        self, spec, obstacles: list[BoxObstacle], config: ReachPlannerConfig, latency=None
+        self, add_robot, obstacles: list[BoxObstacle], config: ReachPlannerConfig, latency=None
     ):
-        from relafford_drake.scenes.robots import add_robot
-
         self._config = config
         self._latency = latency  # a LatencyLog: each plan's wall time as "reach_planning"
         builder = RobotDiagramBuilder(time_step=0.0)
         plant = builder.plant()
-        handles = add_robot(plant, builder.parser(), spec, actuate=False)
+        handles = add_robot(plant, builder.parser())
         self._obstacle_bodies = []
         scene = plant.AddModelInstance("perceived_obstacles")
         for k, ob in enumerate(obstacles):
@@ -102,7 +102,7 @@ class ReachPlanner:
         params.implicit_context_parallelism = _one_thread()
         self._checker = SceneGraphCollisionChecker(params)
         # The base stands on the table: that contact is the mount, not a collision.
-        base = plant.GetBodyByName(spec.base_link, handles.instance)
+        base = plant.GetBodyByName(handles.spec.base_link, handles.instance)
         self._robot_bodies = [
             plant.get_body(b)
             for m in (handles.instance, handles.cup_instance)

@@ -170,12 +170,13 @@ class Sequencer(LeafSystem):
         period: float,
         config: SequencerConfig | None = None,
         latency: LatencyLog | None = None,
-        robot_spec=None,
+        add_robot=None,
     ):
         super().__init__()
         self._robot = robot
-        # The arm's description, for the collision-free transit's own model (None: straight).
-        self._spec = robot_spec
+        # ``add_robot(plant, parser)`` adds the arm's own model for the collision-free transit
+        # (planning/collision_free.py); None: straight transits.
+        self._add_robot = add_robot
         self._frame = ee_frame
         self._robot_context = robot.CreateDefaultContext()
         self._n = robot.num_positions()
@@ -433,10 +434,10 @@ class Sequencer(LeafSystem):
             q_goal = q_goal - (i.planner.q_achieved or 0.0)
         X_WA = i.tracked.poses.X_WA if i.tracked.poses else graph.X_WA
         planner = None
-        if self._spec is not None and self._config.planner.enabled:
+        if self._add_robot is not None and self._config.planner.enabled:
             # The perceived parts where the tracker sees them now, and the table.
             planner = ReachPlanner(
-                self._spec,
+                self._add_robot,
                 perceived_obstacles(graph, X_WP, X_WA),
                 self._config.planner,
                 self._latency,
