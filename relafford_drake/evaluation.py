@@ -15,6 +15,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from relafford_drake.graph import (
+    Action,
     Direction,
     EpisodeResult,
     JointType,
@@ -168,7 +169,9 @@ def judge(delta: float, topology: Topology, held_delta: float | None = None) -> 
     """(success, reached). Success: the joint moved ≥ 0.1 in the asked direction over the
     episode and, when ``held_delta`` is given (simulation), also while the robot held the part
     (sealed, in execution). Reached: a success that ended within 5° / 5 cm of the target (a
-    part pushed there in the reach, or that swung there by itself, reached nothing)."""
+    part pushed there in the reach, or that swung there by itself, reached nothing); for a
+    lift (a lid, a seat), at least the target less the tolerance: a lid let go short of its
+    vertical falls shut, so it is left open past it, resting on its stop."""
 
     def moved(d):
         return bool(d >= SUCCESS_THRESHOLD) if want_open else bool(d <= -SUCCESS_THRESHOLD)
@@ -176,7 +179,10 @@ def judge(delta: float, topology: Topology, held_delta: float | None = None) -> 
     want_open = topology.direction == Direction.OPEN
     success = moved(delta) and (held_delta is None or moved(held_delta))
     tol = PRISMATIC_TOLERANCE if topology.joint == JointType.PRISMATIC else REVOLUTE_TOLERANCE
-    return success, bool(success and abs(delta - topology.q_target) <= tol)
+    error = delta - topology.q_target
+    if topology.action == Action.LIFT:
+        error = min(error, 0.0) if topology.q_target > 0 else max(error, 0.0)
+    return success, bool(success and abs(error) <= tol)
 
 
 def measure(

@@ -265,3 +265,55 @@ def test_a_centred_round_door_without_a_handle_hinges_on_a_vertical_edge():
         anchor, estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
     )
     assert abs(u_W[2]) > 1.0 - 1e-6
+
+
+def closed_box_with_lid(hinge_side: str, knuckles: bool = True, deck: float = 0.0, seed: int = 0):
+    """A 30 × 40 × 20 cm body at x = 0.6 with a 2 cm lid lying closed on its top, hinged at
+    its ``hinge_side`` ("+y" or "-y": to the robot's left or right) edge: with two 3 cm hinge
+    knuckles standing 8 mm out beyond the body there, or (``deck`` > 0) the lid that much
+    short of that edge, the body's top strip left bare."""
+    s = 1.0 if hinge_side == "+y" else -1.0
+    base = box_points((0.3, 0.4, 0.2), RigidTransform([0.6, 0.0, 0.1]), 5000, (0, 1, 2, 3, 4))
+    lid_w = 0.4 - deck
+    lid = box_points(
+        (0.3, lid_w, 0.02), RigidTransform([0.6, -s * deck / 2, 0.21]), 3000, (0, 1, 2, 3, 4), seed
+    )
+    if knuckles:
+        rng = np.random.default_rng(seed)
+        for x in (0.52, 0.68):  # each a cylinder along x, its axis on the hinge line
+            t = rng.uniform(0, np.pi, 60)
+            knuckle = np.column_stack(
+                [x + rng.uniform(-0.015, 0.015, 60), s * 0.2 + s * 0.008 * np.sin(t), 0.21 + 0.008 * np.cos(t)]
+            )
+            lid = np.vstack([lid, knuckle])
+    primary = observe_part("lid", lid)
+    anchor = observe_anchor("box body", base, primary)
+    return primary, anchor, s
+
+
+@pytest.mark.parametrize("side", ["+y", "-y"])
+def test_a_closed_lid_hinges_where_its_knuckles_stand_out(side):
+    primary, anchor, s = closed_box_with_lid(side)
+    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(abs(u_W[0]) - 1.0) < 1e-6  # along the side edge, not the back (y) one
+    assert p_W[1] == pytest.approx(s * 0.2, abs=0.01) and p_W[2] == pytest.approx(0.2, abs=0.015)
+    # Opening lifts the lid's free side.
+    assert np.cross(u_W, primary.X_WB.translation() - p_W)[2] > 0
+
+
+@pytest.mark.parametrize("side", ["+y", "-y"])
+def test_a_closed_lid_hinges_at_the_bare_deck_of_its_body(side):
+    primary, anchor, s = closed_box_with_lid(side, knuckles=False, deck=0.05)
+    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(abs(u_W[0]) - 1.0) < 1e-6
+    # On the lid's own edge, 5 cm in from the body's.
+    assert p_W[1] == pytest.approx(s * 0.15, abs=0.01)
+
+
+def test_a_closed_lid_with_no_hinge_cue_keeps_the_prior_of_the_far_edge():
+    primary, anchor, _ = closed_box_with_lid("+y", knuckles=False)
+    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(abs(u_W[1]) - 1.0) < 1e-6 and p_W[0] == pytest.approx(0.75, abs=0.01)

@@ -51,6 +51,17 @@ def test_success_needs_the_motion_while_held():
     assert judge(0.14, _topology(joint=JointType.PRISMATIC, q_target=0.15))[1]
 
 
+def test_a_lift_left_open_past_its_target_reached_it():
+    import dataclasses
+
+    lid = dataclasses.replace(_topology(q_target=1.396), action=Action.LIFT)
+    # Left resting open past the vertical (105°) is open; short of the target is not.
+    assert judge(1.83, lid, held_delta=1.7) == (True, True)
+    assert judge(1.2, lid, held_delta=1.2) == (True, False)
+    # A door (rotate) overshooting by 24° did not reach its target.
+    assert judge(1.83, _topology(q_target=1.396), held_delta=1.7) == (True, False)
+
+
 def test_held_motion_records_the_joint_across_execution():
     q = {"value": 0.0}
     gt = SimpleNamespace(joint_position=lambda context: q["value"])

@@ -96,3 +96,27 @@ def test_small_and_near_pi_rotations():
 def test_min_jerk_endpoints():
     assert min_jerk(0.0) == 0.0 and min_jerk(1.0) == 1.0 and abs(min_jerk(0.5) - 0.5) < 1e-12
     assert min_jerk(-1.0) == 0.0 and min_jerk(2.0) == 1.0
+
+
+def test_a_lift_is_taken_past_the_vertical_where_the_lid_stays_open():
+    from relafford_drake.kinematics.manifolds import STAY_OPEN_MARGIN, stay_open_target
+
+    up = np.array([0.0, 0.0, 1.0])
+    # A lid lying along +x from its hinge on the y axis; +q about −y lifts it.
+    lift = ScrewAxis(JointType.REVOLUTE, np.array([0.0, -1.0, 0.0]), np.zeros(3))
+    c = np.array([0.15, 0.0, 0.0])
+    assert stay_open_target(lift, c, np.radians(80), up) == pytest.approx(
+        np.pi / 2 + STAY_OPEN_MARGIN
+    )
+    # A centre seen above the hinge line counts as level: it errs to opening further.
+    assert stay_open_target(lift, c + [0, 0, 0.02], np.radians(80), up) == pytest.approx(
+        np.pi / 2 + STAY_OPEN_MARGIN
+    )
+    # Targets past the vertical, closing, and a vertical hinge (a door) are kept.
+    assert stay_open_target(lift, c, np.radians(110), up) == pytest.approx(np.radians(110))
+    assert stay_open_target(lift, c, -np.radians(80), up) == pytest.approx(-np.radians(80))
+    door = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, 1.0]), np.zeros(3))
+    assert stay_open_target(door, c, np.radians(80), up) == pytest.approx(np.radians(80))
+    # A sense of rotation that lowers the part (a drop-down door opening) is kept too.
+    down = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 1.0, 0.0]), np.zeros(3))
+    assert stay_open_target(down, c, np.radians(80), up) == pytest.approx(np.radians(80))

@@ -177,6 +177,71 @@ def far_edge_of_front(
     return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p)
 
 
+# Hinge cues of a closed lid (see :func:`lid_hinge_edge`): hinge hardware (knuckles, barrels)
+# shows as at least KNUCKLE_MIN_POINTS of the lid's points beyond the body's edge by
+# KNUCKLE_BEYOND[0]..[1] (m), in patches that cover at most KNUCKLE_MAX_COVER of the edge's
+# length (in KNUCKLE_BIN bins; a lip along the whole edge is no hinge); a rear deck that
+# carries the hinge (a toilet's) as the body reaching at least DECK_MIN_INSET (m) past the
+# lid's own edge (its LID_EDGE_PERCENTILE).
+KNUCKLE_BEYOND = (0.002, 0.03)
+KNUCKLE_MIN_POINTS = 3
+KNUCKLE_MAX_COVER = 0.5
+KNUCKLE_BIN = 0.01
+DECK_MIN_INSET = 0.02
+DECK_DOMINANCE = 2.0
+LID_EDGE_PERCENTILE = 99.0
+
+
+def lid_hinge_edge(pts_A: np.ndarray, half: np.ndarray) -> tuple[int, float, float, str] | None:
+    """The top edge of the anchor box that a closed lid's points ``pts_A`` (in A; ``half``
+    the anchor box's half extents) show to carry its hinge: A's axis across that edge (0 or
+    1), its side (±1), the hinge line's coordinate along that axis (the lid's own edge there)
+    and the cue ("knuckles" or "deck"); None when no single edge shows one.
+
+    A lid's free edges lie flush with the body's walls (or overhang them evenly, a lip to lift
+    it by); its hinge edge shows either the hinge's knuckles standing out beyond the body's
+    back wall, or a strip of the body (the deck the hinge is screwed to, a toilet's tank) that
+    the lid does not cover. Knuckles at one edge decide; else the edge where the body reaches
+    furthest past the lid, by at least DECK_MIN_INSET and DECK_DOMINANCE times as far as at any
+    other, with the lid not overhanging the opposite edge (a lid merely shifted on its body
+    shows an inset at one edge and an overhang at the other). None (knuckles at several
+    edges, or no dominant deck): the caller keeps its prior.
+
+    A lid rests on its body, so where it reaches further past the body's box than hinge
+    hardware would (KNUCKLE_BEYOND[1]), the body is hidden under it (seen as slivers), not
+    shorter: the body's edge there is taken at the lid's."""
+    if len(pts_A) == 0:
+        return None
+    xy = np.asarray(pts_A, float)[:, :2]
+    lid_lo = np.percentile(xy, 100 - LID_EDGE_PERCENTILE, axis=0)
+    lid_hi = np.percentile(xy, LID_EDGE_PERCENTILE, axis=0)
+    half = np.asarray(half, float)[:2]
+    body = {
+        -1.0: np.where(lid_lo < -half - KNUCKLE_BEYOND[1], lid_lo, -half),
+        1.0: np.where(lid_hi > half + KNUCKLE_BEYOND[1], lid_hi, half),
+    }
+    lid = {-1.0: lid_lo, 1.0: lid_hi}
+    knuckles, insets = [], {}
+    for k in (0, 1):
+        length = body[1.0][1 - k] - body[-1.0][1 - k]
+        for side in (-1.0, 1.0):
+            beyond = side * (xy[:, k] - body[side][k])  # outward past the body's edge
+            out = (beyond > KNUCKLE_BEYOND[0]) & (beyond < KNUCKLE_BEYOND[1])
+            bins = np.unique(np.floor((xy[out, 1 - k] - body[-1.0][1 - k]) / KNUCKLE_BIN))
+            cover = len(bins) * KNUCKLE_BIN / max(length, 1e-9)
+            if int(out.sum()) >= KNUCKLE_MIN_POINTS and cover <= KNUCKLE_MAX_COVER:
+                knuckles.append((k, side, float(body[side][k]), "knuckles"))
+            insets[(k, side)] = side * (body[side][k] - lid[side][k])
+    if knuckles:
+        return knuckles[0] if len(knuckles) == 1 else None
+    ranked = sorted(insets.items(), key=lambda kv: kv[1], reverse=True)
+    ((k, side), inset), (_, second) = ranked[0], ranked[1]
+    flush_opposite = insets[(k, -side)] >= -KNUCKLE_BEYOND[0]
+    if inset >= DECK_MIN_INSET and inset >= DECK_DOMINANCE * max(second, 0.0) and flush_opposite:
+        return k, side, float(lid[side][k]), "deck"
+    return None
+
+
 def shared_edge(
     primary: PartObservation,
     anchor: PartObservation,
@@ -187,8 +252,11 @@ def shared_edge(
 
     A primary standing off the anchor (an open screen) shares the anchor edge nearest its
     points. A primary lying flat on the anchor's top (a closed lid or laptop) is equally near
-    all four top edges; objects face the robot and lids hinge at the back, so the hinge is the top
-    edge farthest from the robot (``robot_W``, the world origin by default: the robot's base).
+    all four top edges: the hinge is the one whose cue the lid's points show
+    (:func:`lid_hinge_edge`: knuckles, or the deck it is mounted on), the line then at the
+    lid's own edge there; with no cue, the prior that objects face the robot and lids hinge at
+    the back: the top edge farthest from the robot (``robot_W``, the world origin by default:
+    the robot's base).
     """
     if joint == JointType.PRISMATIC:
         return slide_across(primary, anchor, joint)
@@ -202,6 +270,16 @@ def shared_edge(
     ext = np.asarray(primary.box.extents, float)
     lying_flat = ext[2] < 0.3 * max(ext[0], ext[1])
     on_top = n[2] > 0.5 and lying_flat and joint != JointType.PRISMATIC
+    if on_top and len(primary.points_W):
+        cue = lid_hinge_edge(pts_A, half)
+        if cue is not None:
+            k_across, _, edge, _ = cue
+            k = 1 - k_across
+            p = np.zeros(3)
+            p[k_across], p[2] = edge, half[2]  # on that edge, at the body's top
+            u = np.zeros(3)
+            u[k] = 1.0
+            return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
     robot_A = anchor.X_WB.inverse() @ (np.zeros(3) if robot_W is None else np.asarray(robot_W))
     best = None
     for k in range(3):  # edge direction along axis k

@@ -82,3 +82,52 @@ def plan_coordinate(plan: ManifoldPlan, t: float, duration: float) -> float:
     if duration <= 0.0:
         return plan.q_goal
     return plan.q_goal * min_jerk((t - plan.t_start) / duration)
+
+
+# A lifted part is left this far (rad) past the angle where its centre is straight above its
+# hinge, on the side where gravity holds it open (against its stop).
+STAY_OPEN_MARGIN = np.radians(8.0)
+# Only for hinges within this angle (rad) of horizontal: about a vertical axis gravity does
+# not turn the part.
+STAY_OPEN_MAX_AXIS_TILT = np.radians(30.0)
+
+
+def stay_open_target(
+    axis: ScrewAxis,
+    c_A: np.ndarray,
+    q_target: float,
+    up_A: np.ndarray,
+    margin: float = STAY_OPEN_MARGIN,
+) -> float:
+    """The opening target for a part lifted about ``axis`` (in A) whose centre is at ``c_A``,
+    extended past where the centre passes straight over the hinge by ``margin``, when
+    ``q_target`` (≥ 0: opening) would release it on the side where it falls back shut.
+
+    A lid opened by 80° and let go falls shut; a person opens it past vertical, where it rests
+    open on its stop. ``up_A`` is the vertical in A. A close (``q_target`` < 0), a hinge far
+    from horizontal, or a centre that opening does not raise keep ``q_target``."""
+    u = np.asarray(axis.u_A, float)
+    u = u / np.linalg.norm(u)
+    up = np.asarray(up_A, float) / np.linalg.norm(up_A)
+    if axis.joint != JointType.REVOLUTE or q_target <= 0.0:
+        return q_target
+    if abs(u @ up) > np.sin(STAY_OPEN_MAX_AXIS_TILT):
+        return q_target
+    r = np.asarray(c_A, float) - np.asarray(axis.p_A, float)
+    r = r - (r @ u) * u  # the centre's lever, perpendicular to the axis
+    # A hinge line estimated on the body's top edge lies below a lid's own pivot (its knuckles
+    # are in the lid's plane): a centre seen above the line counts as level with it, so that
+    # the estimate errs towards opening further, not towards letting the part fall back.
+    rise = r @ up
+    if rise > 0.0:
+        r = r - rise * up
+    if np.linalg.norm(r) < 1e-6 or np.cross(u, r) @ up <= 0.0:
+        return q_target  # opening does not raise it
+    # Angle q at which R(u, q) r points straight up (projected on the plane ⟂ u).
+    up_perp = up - (up @ u) * u
+    up_perp /= np.linalg.norm(up_perp)
+    q_up = np.arctan2(np.cross(r, up_perp) @ u, r @ up_perp)
+    q_up = q_up % (2 * np.pi)
+    if q_up >= np.pi or q_target >= q_up + margin:
+        return q_target
+    return float(q_up + margin)

@@ -9,13 +9,23 @@ boxes stand on it, aligned with its normal instead of with gravity.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from pydrake.math import RigidTransform
 from scipy.ndimage import binary_dilation
 
 from relafford_drake.errors import PerceptionError
-from relafford_drake.graph import AxisRule, JointType, PartObservation, RelationalGraph, Topology
+from relafford_drake.graph import (
+    Action,
+    AxisRule,
+    JointType,
+    PartObservation,
+    RelationalGraph,
+    Topology,
+)
 from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
+from relafford_drake.kinematics.manifolds import stay_open_target
 from relafford_drake.perception.parts import (
     grasp_alternatives,
     grasp_pose,
@@ -158,6 +168,17 @@ def build_relational_graph(
             topology, segmenter, color, depth, label, K, X_WC, primary_mask, up_W=up_W
         )
     axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint, panel=panel)
+    if topology.action == Action.LIFT:
+        # A lifted part is let go where it stays open, past its hinge's vertical (the task's
+        # target is what the evaluation judges, at least; this is how far the hand takes it).
+        q = stay_open_target(
+            axis,
+            anchor.X_WB.inverse() @ primary.X_WB.translation(),
+            topology.q_target,
+            anchor.X_WB.rotation().inverse() @ np.array([0.0, 0.0, 1.0]),
+        )
+        if q != topology.q_target:
+            topology = dataclasses.replace(topology, q_target=round(q, 6))
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A
     X_WG = grasp_pose(primary, approach_W)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
-from relafford_drake.scenes.objects.base import COUNTER_MARGIN_X, COUNTER_MARGIN_Y, GeneratedObject
+from relafford_drake.scenes.objects.base import GeneratedObject, counter_margins
 from relafford_drake.scenes.sdf import Link, Shape, feet, model_text
 
 # Table region where distractors may stand (world x, y ranges, m).
@@ -76,8 +76,9 @@ def _inside_keepout(p_W: np.ndarray, r: float, target: GeneratedObject) -> bool:
     x_lo, x_hi = -length / 2 - MARGIN - r, length / 2 + max(width, length) + MARGIN + r
     y_half = width / 2 + MARGIN + r
     if target.X_WO.translation()[2] > 0.005:  # raised: keep clear of the counter block too
-        cx = length / 2 + COUNTER_MARGIN_X + MARGIN + r
-        cy = width / 2 + COUNTER_MARGIN_Y + MARGIN + r
+        margin_x, margin_y = counter_margins(target.X_WO)
+        cx = length / 2 + margin_x + MARGIN + r
+        cy = width / 2 + margin_y + MARGIN + r
         if abs(p_O[0]) <= cx and abs(p_O[1]) <= cy:
             return True
     return bool(x_lo <= p_O[0] <= x_hi and abs(p_O[1]) <= y_half)

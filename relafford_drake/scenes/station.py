@@ -43,7 +43,7 @@ from relafford_drake.scenes.hardware import (
     SuctionCup,
 )
 from relafford_drake.scenes.objects import GeneratedObject, load_object
-from relafford_drake.scenes.objects.base import COUNTER_MARGIN_X, COUNTER_MARGIN_Y
+from relafford_drake.scenes.objects.base import counter_margins
 from relafford_drake.scenes.robots import (
     RobotHandles,
     RobotSpec,
@@ -369,7 +369,8 @@ def _add_counter(plant: MultibodyPlant, parser: Parser, obj: GeneratedObject) ->
     if height < 0.005:
         return
     length, width = obj.footprint
-    length, width = length + 2 * COUNTER_MARGIN_X, width + 2 * COUNTER_MARGIN_Y
+    margin_x, margin_y = counter_margins(obj.X_WO)
+    length, width = length + 2 * margin_x, width + 2 * margin_y
     tilt = float(np.arccos(np.clip(obj.X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
     depth = height + 0.5 * (length + width) * np.sin(tilt)
     size = (length, width, depth)

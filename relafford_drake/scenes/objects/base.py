@@ -73,6 +73,32 @@ class GeneratedObject:
 COUNTER_MARGIN_X = 0.05
 COUNTER_MARGIN_Y = 0.30
 
+
+def counter_margins(X_WO: RigidTransform) -> tuple[float, float]:
+    """The counter's margins along O's x and y: the wide one sideways to the robot (along
+    the world's y), whichever of O's axes that is (an object set up turned a quarter)."""
+    x_O = X_WO.rotation().matrix()[:, 0]
+    if abs(x_O[1]) > abs(x_O[0]):
+        return COUNTER_MARGIN_Y, COUNTER_MARGIN_X
+    return COUNTER_MARGIN_X, COUNTER_MARGIN_Y
+
+
+def turned_aside(
+    X_WO: RigidTransform, footprint: tuple[float, float], rng: np.random.Generator
+) -> RigidTransform:
+    """``X_WO`` (its front, +x of O, facing the robot) turned a quarter about the vertical,
+    to the left or right as seeded, with the face now nearest the robot where the front was:
+    how a person sets up an object whose lid hinges at its back, so that the lid rises
+    sideways to the arm instead of towards it (the arm's IK follows a lid rising towards it
+    only part of the way, and sideways all of it: ``scenes/placement.py``)."""
+    from pydrake.math import RotationMatrix
+
+    depth, width = footprint
+    yaw = np.pi / 2 if rng.uniform() < 0.5 else -np.pi / 2
+    towards_robot = X_WO.rotation().matrix()[:, 0]
+    p = X_WO.translation() - towards_robot * (width - depth) / 2
+    return RigidTransform(RotationMatrix.MakeZRotation(yaw) @ X_WO.rotation(), p)
+
 Generator = Callable[[np.random.Generator], GeneratedObject]
 _REGISTRY: dict[str, Generator] = {}
 

@@ -16,6 +16,7 @@ from relafford_drake.scenes.objects.base import (
     GeneratedObject,
     place_facing_robot,
     register,
+    turned_aside,
 )
 from relafford_drake.scenes.sdf import Link, Shape, feet
 
@@ -29,7 +30,8 @@ def make_box(rng: np.random.Generator) -> GeneratedObject:
 
     The lid covers the body, rests closed 3 mm above the walls (its limit holds it), and
     carries two hinge knuckles at the back; it opens upward to 115°, past vertical, where it
-    rests on its limit (the open state).
+    rests on its limit (the open state). It is set up turned a quarter, its hinge to the
+    robot's left or right (``turned_aside``).
     """
     W = rng.uniform(0.22, 0.36)
     D = rng.uniform(0.16, 0.26)
@@ -86,7 +88,9 @@ def make_box(rng: np.random.Generator) -> GeneratedObject:
         hinge,
         upper=2.0,
         damping=damping,
-        X_WO=place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT),
+        X_WO=turned_aside(
+            place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT), (D, W), rng
+        ),
         footprint=(D, W),
         X_LG=top_face_grasp([D / 2, 0.0, tl / 2], long_axis="y"),
         params={"width": W, "depth": D, "height": H, "q_open": 2.0},

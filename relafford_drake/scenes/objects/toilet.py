@@ -15,6 +15,7 @@ from relafford_drake.scenes.objects.base import (
     GeneratedObject,
     place_facing_robot,
     register,
+    turned_aside,
 )
 from relafford_drake.scenes.sdf import Joint, Link, Shape, feet
 
@@ -29,8 +30,9 @@ def make_toilet(rng: np.random.Generator) -> GeneratedObject:
 
     Seat and lid hinge on a common line at the back deck; both start closed (the seat on the
     rim, the lid on the seat, 3 mm apart, held by their limits). The lid opens upward to 105°,
-    past vertical, where it rests on its limit. The toilet stands close to the robot, so the
-    lid's centre is ≈ 0.7 m away, clear of the arm at home.
+    past vertical, where it rests on its limit. The robot stands beside the toilet
+    (``turned_aside``): its side 30–36 cm from the robot's base, the lid's centre ≈ 0.5 m
+    away, so that the lid rises sideways to the arm and its free edge stays within reach.
     """
     W = rng.uniform(0.36, 0.40)
     D = rng.uniform(0.50, 0.58)
@@ -168,7 +170,7 @@ def make_toilet(rng: np.random.Generator) -> GeneratedObject:
         lid_hinge,
         upper=upper,
         damping=damping,
-        X_WO=place_facing_robot(rng, depth=D, distance=(0.40, 0.46)),
+        X_WO=turned_aside(place_facing_robot(rng, depth=D, distance=(0.36, 0.40)), (D, W), rng),
         footprint=(D, W),
         X_LG=top_face_grasp([lid_d / 2, 0.0, tl / 2], long_axis="x"),
         params={"width": W, "depth": D, "seat_height": Hs, "q_open": upper},
