@@ -283,7 +283,11 @@ def closed_box_with_lid(hinge_side: str, knuckles: bool = True, deck: float = 0.
         for x in (0.52, 0.68):  # each a cylinder along x, its axis on the hinge line
             t = rng.uniform(0, np.pi, 60)
             knuckle = np.column_stack(
-                [x + rng.uniform(-0.015, 0.015, 60), s * 0.2 + s * 0.008 * np.sin(t), 0.21 + 0.008 * np.cos(t)]
+                [
+                    x + rng.uniform(-0.015, 0.015, 60),
+                    s * 0.2 + s * 0.008 * np.sin(t),
+                    0.21 + 0.008 * np.cos(t),
+                ]
             )
             lid = np.vstack([lid, knuckle])
     primary = observe_part("lid", lid)

@@ -65,7 +65,39 @@ def test_tracking_lost_when_the_anchor_is_never_registered():
     # registered, so it is lost once execution begins.
     _, r = _run("{tracker: {min_anchor_points: 10000000}}")
     assert r.sequencer_failure == "tracking_lost: anchor not seen"
-    assert _phases(r)[-2:] == ["execute", "failed"]
+    # It lets go and backs off before failing: a part left hanging on the cup is not safe.
+    assert _phases(r)[-3:] == ["execute", "release", "failed"]
+
+
+def test_losing_the_anchor_with_the_part_at_its_target_finishes_the_task():
+    import dataclasses
+    from types import SimpleNamespace
+
+    from relafford_drake.graph import Action, AxisRule, Direction, JointType, Topology
+    from relafford_drake.systems.sequencer import at_target
+
+    door = Topology(
+        "cabinet",
+        "door handle",
+        "cabinet body",
+        Action.ROTATE,
+        JointType.REVOLUTE,
+        AxisRule.FAR_EDGE_OF_FRONT,
+        Direction.OPEN,
+        1.0,
+    )
+    lid = dataclasses.replace(door, action=Action.LIFT)
+
+    def inputs(topology, q):
+        return SimpleNamespace(
+            perception=SimpleNamespace(graph=SimpleNamespace(topology=topology)),
+            planner=SimpleNamespace(q_achieved=q),
+        )
+
+    assert at_target(inputs(door, 0.99)) and not at_target(inputs(door, 0.9))
+    assert not at_target(inputs(door, 1.2))  # a door past its target is not "at" it
+    assert at_target(inputs(lid, 1.2)) and not at_target(inputs(lid, 0.9))
+    assert not at_target(inputs(door, None))
 
 
 def test_stalled_hand_is_replanned_once_then_released_and_failed():

@@ -24,6 +24,8 @@ from pydrake.systems.framework import BasicVector, InputPortIndex, LeafSystem
 from relafford_drake.config import SequencerConfig
 from relafford_drake.errors import PlanningError, UnreachablePoseError
 from relafford_drake.graph import (
+    Action,
+    JointType,
     ManifoldProgress,
     PerceptionState,
     Phase,
@@ -140,6 +142,25 @@ class Transition:
     when: Callable
     to: Phase
     enter: Callable | None = None
+
+
+# How near its target (rad, m) the part must be, by the replanner's estimate, for execution
+# to count as finished when the anchor is lost from view.
+TARGET_TOLERANCE = (np.radians(2.0), 0.01)
+
+
+def at_target(i: Inputs) -> bool:
+    """Whether the replanner's achieved coordinate has the part at its target (past it,
+    for a lift, which is taken beyond its vertical)."""
+    graph = i.perception.graph
+    q = i.planner.q_achieved
+    if graph is None or q is None:
+        return False
+    target = graph.topology.q_target
+    tol = TARGET_TOLERANCE[graph.topology.joint == JointType.PRISMATIC]
+    if graph.topology.action == Action.LIFT and np.sign(q - target) == np.sign(target):
+        return True
+    return bool(abs(q - target) <= tol)
 
 
 class Sequencer(LeafSystem):
@@ -281,9 +302,15 @@ class Sequencer(LeafSystem):
                     lambda i, m: not i.vacuum and "grasp_lost: vacuum dropped during execution",
                     Phase.FAILED,
                 ),
+                # The anchor out of sight (an opened lid hides its body): let go and back
+                # off; with the part already at its target, that is the end of the task.
                 Transition(
-                    lambda i, m: i.tracked.lost and "tracking_lost: anchor not seen",
-                    Phase.FAILED,
+                    lambda i, m: i.tracked.lost,
+                    Phase.RELEASE,
+                    lambda i, m: self._release(
+                        i,
+                        failure=None if at_target(i) else "tracking_lost: anchor not seen",
+                    ),
                 ),
                 # The arm cannot follow further from this grasp: release, back off, regrasp.
                 Transition(

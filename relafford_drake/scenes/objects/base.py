@@ -99,6 +99,7 @@ def turned_aside(
     p = X_WO.translation() - towards_robot * (width - depth) / 2
     return RigidTransform(RotationMatrix.MakeZRotation(yaw) @ X_WO.rotation(), p)
 
+
 Generator = Callable[[np.random.Generator], GeneratedObject]
 _REGISTRY: dict[str, Generator] = {}
 

@@ -93,7 +93,7 @@ def make_laptop(rng: np.random.Generator) -> GeneratedObject:
         upper=2.35,
         damping=damping,
         holding=HINGE_HOLD * screen_mass * 9.81 * Ds / 2,
-        X_WO=place_facing_robot(rng, depth=D, distance=(0.45, 0.55), z=COUNTER_HEIGHT),
+        X_WO=place_facing_robot(rng, depth=D, distance=(0.35, 0.45), z=COUNTER_HEIGHT),
         footprint=(D, W),
         X_LG=top_face_grasp([Ds / 2, 0.0, hs / 2], long_axis="y"),
         params={"width": W, "depth": D, "q_open": 2.35},
