@@ -21,7 +21,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import BasicVector, InputPortIndex, LeafSystem
 
-from relafford_drake.config import SequencerConfig
+from relafford_drake.config import ReplannerConfig, SequencerConfig
 from relafford_drake.errors import PlanningError, UnreachablePoseError
 from relafford_drake.graph import (
     Action,
@@ -145,8 +145,11 @@ class Transition:
 
 
 # How near its target (rad, m) the part must be, by the replanner's estimate, for execution
-# to count as finished when the anchor is lost from view.
-TARGET_TOLERANCE = (np.radians(2.0), 0.01)
+# to count as finished when the anchor is lost from view: the replanner's own tolerance.
+TARGET_TOLERANCE = (
+    np.radians(ReplannerConfig.revolute_tolerance_deg),
+    ReplannerConfig.prismatic_tolerance,
+)
 
 
 def at_target(i: Inputs) -> bool:
