@@ -192,11 +192,11 @@ DECK_DOMINANCE = 2.0
 LID_EDGE_PERCENTILE = 99.0
 
 
-def lid_hinge_edge(pts_A: np.ndarray, half: np.ndarray) -> tuple[int, float, float, str] | None:
+def lid_hinge_edge(pts_A: np.ndarray, half: np.ndarray) -> tuple[int, float] | None:
     """The top edge of the anchor box that a closed lid's points ``pts_A`` (in A; ``half``
     the anchor box's half extents) show to carry its hinge: A's axis across that edge (0 or
-    1), its side (±1), the hinge line's coordinate along that axis (the lid's own edge there)
-    and the cue ("knuckles" or "deck"); None when no single edge shows one.
+    1) and the hinge line's coordinate along that axis (its sign the edge's side; the lid's
+    own edge there); None when no single edge shows one.
 
     A lid's free edges lie flush with the body's walls (or overhang them evenly, a lip to lift
     it by); its hinge edge shows either the hinge's knuckles standing out beyond the body's
@@ -230,7 +230,7 @@ def lid_hinge_edge(pts_A: np.ndarray, half: np.ndarray) -> tuple[int, float, flo
             bins = np.unique(np.floor((xy[out, 1 - k] - body[-1.0][1 - k]) / KNUCKLE_BIN))
             cover = len(bins) * KNUCKLE_BIN / max(length, 1e-9)
             if int(out.sum()) >= KNUCKLE_MIN_POINTS and cover <= KNUCKLE_MAX_COVER:
-                knuckles.append((k, side, float(body[side][k]), "knuckles"))
+                knuckles.append((k, float(body[side][k])))
             insets[(k, side)] = side * (body[side][k] - lid[side][k])
     if knuckles:
         return knuckles[0] if len(knuckles) == 1 else None
@@ -238,7 +238,7 @@ def lid_hinge_edge(pts_A: np.ndarray, half: np.ndarray) -> tuple[int, float, flo
     ((k, side), inset), (_, second) = ranked[0], ranked[1]
     flush_opposite = insets[(k, -side)] >= -KNUCKLE_BEYOND[0]
     if inset >= DECK_MIN_INSET and inset >= DECK_DOMINANCE * max(second, 0.0) and flush_opposite:
-        return k, side, float(lid[side][k]), "deck"
+        return k, float(lid[side][k])
     return None
 
 
@@ -270,17 +270,25 @@ def shared_edge(
     ext = np.asarray(primary.box.extents, float)
     lying_flat = ext[2] < 0.3 * max(ext[0], ext[1])
     on_top = n[2] > 0.5 and lying_flat and joint != JointType.PRISMATIC
-    if on_top and len(primary.points_W):
-        cue = lid_hinge_edge(pts_A, half)
-        if cue is not None:
-            k_across, _, edge, _ = cue
-            k = 1 - k_across
-            p = np.zeros(3)
-            p[k_across], p[2] = edge, half[2]  # on that edge, at the body's top
-            u = np.zeros(3)
-            u[k] = 1.0
-            return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
-    robot_A = anchor.X_WB.inverse() @ (np.zeros(3) if robot_W is None else np.asarray(robot_W))
+    cue = lid_hinge_edge(pts_A, half) if on_top and len(primary.points_W) else None
+    if cue is not None:
+        k_across, edge = cue
+        k = 1 - k_across
+        p = np.zeros(3)
+        p[k_across], p[2] = edge, half[2]  # on that edge, at the body's top
+    else:
+        robot = np.zeros(3) if robot_W is None else np.asarray(robot_W, float)
+        k, p = _shared_edge_prior(pts_A, half, on_top, anchor.X_WB.inverse() @ robot)
+    u = np.zeros(3)
+    u[k] = 1.0
+    # Opening moves the primary away from the anchor's centre (the origin of A): up, for a lid.
+    return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
+
+
+def _shared_edge_prior(pts_A, half, on_top: bool, robot_A) -> tuple[int, np.ndarray]:
+    """The anchor-box edge (its direction's axis k, and a point on it) shared with a primary
+    whose points are ``pts_A``: the one nearest them; for a lid lying on top, the top edge
+    farthest from the robot at ``robot_A``."""
     best = None
     for k in range(3):  # edge direction along axis k
         a, b = [j for j in range(3) if j != k]
@@ -297,10 +305,7 @@ def shared_edge(
                 if best is None or score < best[0]:
                     best = (score, k, p)
     _, k, p = best
-    u = np.zeros(3)
-    u[k] = 1.0
-    # Opening moves the primary away from the anchor's centre (the origin of A): up, for a lid.
-    return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
+    return k, p
 
 
 def slide_across(primary: PartObservation, anchor: PartObservation, joint: JointType) -> ScrewAxis:
