@@ -100,23 +100,21 @@ class ReachContacts:
         context = plant.GetMyContextFromRoot(root_context)
         results = plant.get_contact_results_output_port().Eval(context)
         inspector = self._station.scene_graph.model_inspector()
-        touched_object = touched_table = False
+        pairs = []
         for k in range(results.num_hydroelastic_contacts()):
-            info = results.hydroelastic_contact_info(k)
-            surface = info.contact_surface()
-            pair = (
-                plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_M())),
-                plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_N())),
+            surface = results.hydroelastic_contact_info(k).contact_surface()
+            pairs.append(
+                tuple(
+                    plant.GetBodyFromFrameId(inspector.GetFrameId(g))
+                    for g in (surface.id_M(), surface.id_N())
+                )
             )
-            a, b = (self._classify(body) for body in pair)
-            touched_object |= {a, b} == {"robot", "object"}
-            touched_table |= {a, b} == {"robot", "other"}
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)
-            a = self._classify(plant.get_body(info.bodyA_index()))
-            b = self._classify(plant.get_body(info.bodyB_index()))
-            touched_object |= {a, b} == {"robot", "object"}
-            touched_table |= {a, b} == {"robot", "other"}
+            pairs.append((plant.get_body(info.bodyA_index()), plant.get_body(info.bodyB_index())))
+        kinds = [{self._classify(a), self._classify(b)} for a, b in pairs]
+        touched_object = {"robot", "object"} in kinds
+        touched_table = {"robot", "other"} in kinds
         self.object_s += self._period * touched_object
         self.table_s += self._period * touched_table
 
