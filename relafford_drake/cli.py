@@ -5,6 +5,7 @@ Subcommands:
   topology "INSTRUCTION" the relational topology the reasoner infers
   objects                the articulated object categories the station can build
   eval topology          accuracy and latency of the reasoners on the evaluation set
+  eval perception        first-frame perception per segmenter and sensor corruption
 
 ``run`` resolves one scenario, as Drake's ``hardware_sim`` does: the named scenario from
 ``--scenario_file`` (default: the package's scenarios.yaml), ``--scenario_text`` YAML laid on
@@ -315,6 +316,10 @@ def _cmd_objects(args) -> int:
 
 
 def _cmd_eval(args) -> int:
+    if args.what == "perception":
+        from relafford_drake.bench.perception import run
+
+        return run(args)
     if args.what == "topology":
         from relafford_drake.knowledge.commands import eval_topology_command
 
@@ -336,10 +341,17 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--json", action="store_true")
 
     p = sub.add_parser("eval", help="evaluations")
-    p.add_argument("what", choices=["topology"])
-    p.add_argument("--reasoner", default=None, help="comma-separated reasoners (default: all)")
+    p.add_argument("what", choices=["topology", "perception"])
+    p.add_argument("--reasoner", default=None, help="topology: comma-separated reasoners")
     p.add_argument("--json", action="store_true")
-    p.add_argument("--limit", type=int, default=None, help="evaluate the first N instructions")
+    p.add_argument("--limit", type=int, default=None, help="topology: the first N instructions")
+    p.add_argument("--scenes", type=int, default=13, help="perception: number of scenes")
+    p.add_argument("--seed-base", type=int, default=100, help="perception: seed of scene 0")
+    p.add_argument("--segmenter", default="label", help="perception: label or geometric")
+    p.add_argument(
+        "--corruption", default=None, help="perception: one condition (default: all of them)"
+    )
+    p.add_argument("--out", default=None, help="perception: JSON lines, appended, resumable")
     return parser
 
 

@@ -47,7 +47,7 @@ def part_points(
     X_WC: RigidTransform,
 ) -> np.ndarray:
     """World points of ``part`` in one RGB-D frame."""
-    mask = segmenter.mask(part, color, label)
+    mask = segmenter.mask(part, color, label, depth=depth, K=K, X_WC=X_WC)
     return depth_to_points(depth, K, X_WC, mask)
 
 
@@ -95,7 +95,7 @@ def observe_panel(
         return None
     ring = binary_dilation(primary_mask, iterations=PANEL_RING_PX) & ~primary_mask
     best, touch = None, PANEL_MIN_TOUCH - 1
-    for mask in instance_masks(segmenter, name, color, label):
+    for mask in instance_masks(segmenter, name, color, label, depth=depth, K=K, X_WC=X_WC):
         mask = np.asarray(mask, bool).reshape(primary_mask.shape)
         n = int((mask & ring).sum())
         if n > touch:
@@ -128,8 +128,9 @@ def build_relational_graph(
     whatever the object stands on (20–40 cm for a counter), and it adds no volume that the
     image does not show to be the anchor's.
     """
-    primary_mask = segmenter.mask(topology.primary, color, label)
-    anchor_mask = segmenter.mask(topology.anchor, color, label)
+    frame = {"depth": depth, "K": K, "X_WC": X_WC}
+    primary_mask = segmenter.mask(topology.primary, color, label, **frame)
+    anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
     primary_pts = depth_to_points(depth, K, X_WC, primary_mask)
     anchor_pts = depth_to_points(depth, K, X_WC, anchor_mask)
     plane = None

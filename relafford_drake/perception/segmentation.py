@@ -15,19 +15,29 @@ import numpy as np
 
 
 class PartSegmenter(Protocol):
-    def mask(self, part: str, color: np.ndarray | None, label: np.ndarray | None) -> np.ndarray:
-        """Boolean (H, W) mask of ``part`` in the image."""
+    def mask(
+        self, part: str, color: np.ndarray | None, label: np.ndarray | None, **frame
+    ) -> np.ndarray:
+        """Boolean (H, W) mask of ``part`` in the image.
+
+        ``frame`` carries the rest of the RGB-D frame for a segmenter that uses geometry:
+        ``depth`` (H, W, metres), ``K`` (3×3 intrinsics) and ``X_WC`` (the camera's pose);
+        a segmenter that needs none of them ignores them."""
 
 
 def instance_masks(
-    segmenter: PartSegmenter, part: str, color: np.ndarray | None, label: np.ndarray | None
+    segmenter: PartSegmenter,
+    part: str,
+    color: np.ndarray | None,
+    label: np.ndarray | None,
+    **frame,
 ) -> list[np.ndarray]:
     """Masks of each instance of ``part``: the segmenter's own ``instances`` where it has
     one, else its one mask (all instances together)."""
     instances = getattr(segmenter, "instances", None)
     if instances is not None:
-        return list(instances(part, color, label))
-    mask = np.asarray(segmenter.mask(part, color, label), bool)
+        return list(instances(part, color, label, **frame))
+    mask = np.asarray(segmenter.mask(part, color, label, **frame), bool)
     return [mask] if mask.any() else []
 
 
@@ -61,7 +71,9 @@ class LabelImageSegmenter:
         )
         return covering[0][1] if query and covering else None
 
-    def mask(self, part: str, color: np.ndarray | None, label: np.ndarray | None) -> np.ndarray:
+    def mask(
+        self, part: str, color: np.ndarray | None, label: np.ndarray | None, **frame
+    ) -> np.ndarray:
         name = self.resolve(part)
         if label is None:
             raise ValueError("LabelImageSegmenter needs the label image")
@@ -71,7 +83,7 @@ class LabelImageSegmenter:
         return np.isin(label, self._labels[name])
 
     def instances(
-        self, part: str, color: np.ndarray | None, label: np.ndarray | None
+        self, part: str, color: np.ndarray | None, label: np.ndarray | None, **frame
     ) -> list[np.ndarray]:
         """One mask per instance of ``part`` seen in the image (a scene's two door leaves are
         one part name, two instances), as an instance-segmenting model returns them."""
@@ -83,3 +95,18 @@ class LabelImageSegmenter:
             return []
         masks = [label == value for value in self._labels[name]]
         return [m for m in masks if m.any()]
+
+
+SEGMENTERS = ("label", "geometric")
+
+
+def make_segmenter(name: str, part_labels: dict[str, tuple[int, ...]]) -> PartSegmenter:
+    """The segmenter called ``name``: ``label`` (the label-image oracle, a stand-in for a
+    trained model) or ``geometric`` (RGB-D geometry and priors, no simulator ground truth)."""
+    if name == "label":
+        return LabelImageSegmenter(part_labels)
+    if name == "geometric":
+        from relafford_drake.perception.geometric_segmentation import GeometricSegmenter
+
+        return GeometricSegmenter()
+    raise ValueError(f"unknown segmenter {name!r}; use one of {', '.join(SEGMENTERS)}")

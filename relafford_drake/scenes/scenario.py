@@ -28,9 +28,12 @@ from relafford_drake.config import (
     TrajectoryConfig,
 )
 from relafford_drake.errors import ScenarioError, UnknownObjectError
+from relafford_drake.scenes.depth_sensor import CalibrationError, DepthNoise
 
 __all__ = [
+    "CalibrationError",
     "CameraMount",
+    "DepthNoise",
     "DifferentialIKConfig",
     "Disturbance",
     "HardwareConfig",
@@ -73,8 +76,6 @@ class CameraMount:
     fov_y_deg: float = 50.0
     # Render rate, Hz (the RgbdSensor is only rendered when a system evaluates it).
     fps: float = 10.0
-    # Standard deviation of additive Gaussian depth noise (m); 0 disables it.
-    depth_noise_std: float = 0.0
 
 
 def _default_cameras() -> dict[str, CameraMount]:
@@ -230,6 +231,10 @@ class Scenario:
     max_sim_time: float = 30.0
     # After done or failed, let the object settle this long (s) before measuring.
     settle_time: float = 0.5
+    # The depth cameras' noise and dropouts (scenes/depth_sensor.py; ``enabled`` switches it).
+    depth_noise: DepthNoise = field(default_factory=DepthNoise)
+    # The error of the camera calibrations the pipeline is given (the cameras stay put).
+    calibration_error: CalibrationError = field(default_factory=CalibrationError)
     # An optional push on the object during execution (evaluation harness).
     disturbance: Optional[Disturbance] = None  # noqa: UP045 (yaml_load_typed needs typing)
 
@@ -357,7 +362,17 @@ def validate_scenario(s: Scenario) -> None:
         if cam.width <= 0 or cam.height <= 0:
             raise ScenarioError(f"camera {name!r}: width and height must be positive")
         finite(cam.fps, f"camera {name!r} fps", 0.0, strict=True)
-        finite(cam.depth_noise_std, f"camera {name!r} depth_noise_std", 0.0)
+    n = s.depth_noise
+    for what in ("sigma_at_reference", "edge_jump", "dark_below"):
+        finite(getattr(n, what), f"depth_noise.{what}", 0.0)
+    finite(n.reference_distance, "depth_noise.reference_distance", 0.0, strict=True)
+    for what in ("edge_dropout", "dark_dropout", "random_dropout"):
+        p = getattr(n, what)
+        finite(p, f"depth_noise.{what}", 0.0)
+        if p > 1:
+            raise ScenarioError(f"depth_noise.{what} is a probability (≤ 1), got {p!r}")
+    finite(s.calibration_error.translation_m, "calibration_error.translation_m", 0.0)
+    finite(s.calibration_error.rotation_deg, "calibration_error.rotation_deg", 0.0)
     d = s.disturbance
     if d is not None:
         finite(d.distance, "the disturbance distance", 0.0, strict=True)

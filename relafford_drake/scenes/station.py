@@ -36,6 +36,7 @@ from pydrake.systems.sensors import ApplyCameraConfig
 
 from relafford_drake.errors import ModelLoadError
 from relafford_drake.scenes.cameras import camera_config
+from relafford_drake.scenes.depth_sensor import DepthSensorModel, perturb_calibration
 from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.hardware import (
     GravityCompensation,
@@ -224,14 +225,29 @@ def make_simulated_station(
 
     _add_renderer(scene_graph, scenario.renderer)
     calibrations = {}
-    for name, mount in scenario.cameras.items():
+    for index, (name, mount) in enumerate(sorted(scenario.cameras.items())):
         parent = "world" if mount.parent == "world" else hand_frame_name(robot.spec)
         config, calib = camera_config(name, mount, scenario.renderer, parent)
         ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
         sensor = builder.GetSubsystemByName(f"rgbd_sensor_{name}")
-        for port in CAMERA_PORTS:
-            builder.ExportOutput(sensor.GetOutputPort(port), f"{name}.{port}")
-        calibrations[name] = calib
+        ports = {port: sensor.GetOutputPort(port) for port in CAMERA_PORTS}
+        if scenario.depth_noise.enabled:
+            # The real sensor's noise and dropouts, between the renderer and the robot.
+            model = builder.AddNamedSystem(
+                f"depth_sensor_model_{name}",
+                DepthSensorModel(
+                    scenario.depth_noise, scenario.random_seed, index, calib.width, calib.height
+                ),
+            )
+            builder.Connect(ports["depth_image_32f"], model.GetInputPort("depth_image_32f"))
+            builder.Connect(ports["color_image"], model.GetInputPort("color_image"))
+            ports["depth_image_32f"] = model.GetOutputPort("depth_image_32f")
+        for port, output in ports.items():
+            builder.ExportOutput(output, f"{name}.{port}")
+        # What the robot's software believes about the camera: the true mount, or one off by
+        # the scenario's calibration error (seeded per camera).
+        rng = np.random.default_rng([scenario.random_seed, index, 0xCA1B])
+        calibrations[name] = perturb_calibration(calib, scenario.calibration_error, rng)
 
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(

@@ -1,0 +1,357 @@
+"""`relafford eval perception`: the first frame's perception, per segmenter and corruption.
+
+    relafford eval perception [--scenes N] [--seed-base S] [--segmenter label|geometric]
+                              [--corruption NAME] [--json] [--out FILE.jsonl]
+
+For N scenes drawn across the procedural categories (scene i is category i mod 13 on seed
+S + i), the station renders the perception camera's first frame once. Then, for each
+condition, the relational graph is built from that frame exactly as the PerceptionSystem
+builds it, with the sensor corruption applied in between:
+
+- ``clean``: noise-free depth, exact calibration, the oracle (label-image) masks: the reference;
+- ``depth_noise``: the depth camera's noise and dropouts (``scenes/depth_sensor.py``);
+- ``calibration``: depth noise and a camera calibration 1 cm and 1° off;
+- ``erode``, ``dilate``, ``boundary``: depth noise and the masks eroded or dilated by 3 px,
+  or with their boundary pixels flipped at random (a segmenter's usual errors);
+- ``missed_part``: depth noise and the primary part not found at all (the expected outcome is
+  a named perception failure, counted, never a pose).
+
+Measured per condition, for the primary and the anchor:
+- pose error: the part's box centre (cm) and orientation (deg, the box's symmetries factored
+  out) against the same estimator on the ``clean`` frame. A single view sees a part's front,
+  so even the clean box is not the CAD part's box; this isolates what the corruption costs;
+- the joint axis against the simulator's joint (angle, and line distance for a hinge), the
+  figure that decides the task, absolute;
+- mask IoU against the oracle's masks (1 for the oracle itself);
+- registration success: a graph built, no PerceptionError;
+- the tracker's rate: segmentation and ICP of one frame per part (rendering excluded).
+
+Rows are appended to ``--out`` (one JSON line per scene and condition, fsync'd), so a killed
+run resumes. Ground truth (the label image, the true joint) is read here for scoring only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
+from relafford_drake.errors import RelaffordError, ScenarioError
+
+CONDITIONS = ("clean", "depth_noise", "calibration", "erode", "dilate", "boundary", "missed_part")
+SEGMENTERS = ("label", "geometric")
+CALIBRATION_ERROR = (0.01, 1.0)  # m, deg
+MASK_PIXELS = 3
+
+
+def box_rotation_error_deg(R_a: np.ndarray, R_b: np.ndarray) -> float:
+    """Angle (deg) between two box orientations, minimised over the 24 rotations that map
+    a box's axes onto each other (which axis is x is a labelling, not an orientation)."""
+    best = 180.0
+    R = np.asarray(R_a).T @ np.asarray(R_b)
+    for perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1), (1, 0, 2), (0, 2, 1), (2, 1, 0)):
+        for signs in np.ndindex(2, 2, 2):
+            G = np.zeros((3, 3))
+            for i, (j, s) in enumerate(zip(perm, signs, strict=True)):
+                G[i, j] = -1.0 if s else 1.0
+            if np.linalg.det(G) < 0:
+                continue
+            c = (np.trace(R @ G) - 1.0) / 2.0
+            best = min(best, float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))))
+    return best
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float | None:
+    a, b = np.asarray(a, bool), np.asarray(b, bool)
+    union = (a | b).sum()
+    return None if union == 0 else float((a & b).sum() / union)
+
+
+class CorruptedSegmenter:
+    """A segmenter's masks with a seeded corruption: ``erode``/``dilate`` by ``pixels``,
+    ``boundary`` (each boundary pixel flipped with probability 0.5), ``missed_part`` (the
+    ``missed`` part is never found)."""
+
+    def __init__(self, base, kind: str, rng: np.random.Generator, missed: str = "", pixels=3):
+        self._base, self._kind, self._rng, self._missed = base, kind, rng, missed
+        self._kernel = np.ones((2 * pixels + 1, 2 * pixels + 1), np.uint8)
+
+    def __getattr__(self, name):  # resolve(), parts, ...
+        return getattr(self._base, name)
+
+    def _corrupt(self, part: str, mask: np.ndarray) -> np.ndarray:
+        import cv2
+
+        m = np.asarray(mask, np.uint8)
+        if self._kind == "missed_part" and part == self._missed:
+            return np.zeros(m.shape, bool)
+        if self._kind == "erode":
+            return cv2.erode(m, self._kernel) > 0
+        if self._kind == "dilate":
+            return cv2.dilate(m, self._kernel) > 0
+        if self._kind == "boundary":
+            ring = cv2.morphologyEx(m, cv2.MORPH_GRADIENT, self._kernel) > 0
+            flip = ring & (self._rng.random(m.shape) < 0.5)
+            return np.asarray(mask, bool) ^ flip
+        return np.asarray(mask, bool)
+
+    def mask(self, part, color, label, **frame):
+        return self._corrupt(part, self._base.mask(part, color, label, **frame))
+
+    def instances(self, part, color, label, **frame):
+        from relafford_drake.perception.segmentation import instance_masks
+
+        masks = instance_masks(self._base, part, color, label, **frame)
+        return [self._corrupt(part, m) for m in masks]
+
+
+def make_segmenter(name: str, part_labels: dict):
+    from relafford_drake.perception.segmentation import make_segmenter as make
+
+    return make(name, part_labels)
+
+
+def _graph_row(graph, reference, gt, X_WO) -> dict:
+    from relafford_drake.evaluation import axis_errors
+
+    angle, dist = axis_errors(graph, gt.object.joint, X_WO)
+    row = {"axis_error_deg": round(angle, 3), "axis_distance_cm": _r(dist)}
+    if reference is not None:
+        for part in ("primary", "anchor"):
+            a, b = getattr(graph, part).X_WB, getattr(reference, part).X_WB
+            row[f"{part}_translation_cm"] = round(
+                100 * float(np.linalg.norm(a.translation() - b.translation())), 3
+            )
+            row[f"{part}_rotation_deg"] = round(
+                box_rotation_error_deg(a.rotation().matrix(), b.rotation().matrix()), 3
+            )
+        row["grasp_cm"] = round(
+            100 * float(np.linalg.norm(graph.X_WG.translation() - reference.X_WG.translation())),
+            3,
+        )
+    return row
+
+
+def _r(x, n=3):
+    return None if x is None else round(float(x), n)
+
+
+def evaluate_scene(
+    category: str, seed: int, segmenter_name: str, conditions=CONDITIONS
+) -> list[dict]:
+    """One scene's rows, one per condition (see the module's docstring)."""
+    from relafford_drake.knowledge.grounding import ground_topology
+    from relafford_drake.perception.pointcloud import depth_to_points
+    from relafford_drake.perception.relational import build_relational_graph
+    from relafford_drake.perception.segmentation import LabelImageSegmenter
+    from relafford_drake.perception.tracking import TemplateTracker
+    from relafford_drake.scenes.depth_sensor import (
+        CalibrationError,
+        DepthNoise,
+        corrupt_depth,
+        perturb_calibration,
+    )
+    from relafford_drake.scenes.scenario import load_scenario
+    from relafford_drake.scenes.station import make_station
+    from relafford_drake.systems.topology_source import TopologySource
+
+    instruction = CATEGORY_INSTRUCTIONS[category]
+    scenario = load_scenario("microwave", seed=seed, object=category, instruction=instruction)
+    station = make_station(scenario)
+    oracle = LabelImageSegmenter(station.part_labels)
+    segmenter = make_segmenter(segmenter_name, station.part_labels)
+    topology = ground_topology(TopologySource(instruction).topology, instruction, oracle.resolve)
+    camera = scenario.perception.camera
+    calib = station.calibrations[camera]
+    context = station.diagram.CreateDefaultContext()
+
+    def image(kind):
+        data = np.array(station.diagram.GetOutputPort(f"{camera}.{kind}").Eval(context).data)
+        return data
+
+    rgb = image("color_image")
+    depth = image("depth_image_32f")[..., 0]
+    label = image("label_image")[..., 0]
+    K = calib.intrinsics()
+    gt = station.ground_truth
+    X_WO = gt.root_pose(context)
+    noise = DepthNoise(enabled=True)
+    truth = {
+        part: oracle.mask(getattr(topology, part), rgb, label) for part in ("primary", "anchor")
+    }
+    base = {"category": category, "seed": seed, "segmenter": segmenter_name}
+    reference = None
+    rows = []
+    for condition in conditions:
+        rng = np.random.default_rng([seed, CONDITIONS.index(condition)])
+        d = depth if condition == "clean" else corrupt_depth(depth, rgb, noise, rng)
+        X_WC = calib.X_PC
+        if condition == "calibration":
+            X_WC = perturb_calibration(calib, CalibrationError(*CALIBRATION_ERROR), rng).X_PC
+        seg = oracle if condition == "clean" else segmenter
+        if condition in ("erode", "dilate", "boundary", "missed_part"):
+            seg = CorruptedSegmenter(seg, condition, rng, missed=topology.primary)
+        row = {**base, "condition": condition}
+        frame = {"depth": d, "K": K, "X_WC": X_WC}
+        t0 = time.perf_counter()
+        masks = {p: seg.mask(getattr(topology, p), rgb, label, **frame) for p in truth}
+        row["segment_ms"] = round(1e3 * (time.perf_counter() - t0), 2)
+        for p, m in masks.items():
+            row[f"{p}_iou"] = _r(iou(m, truth[p]))
+        try:
+            t0 = time.perf_counter()
+            graph = build_relational_graph(topology, seg, rgb, d, label, K, X_WC)
+            row["perception_ms"] = round(1e3 * (time.perf_counter() - t0), 2)
+        except RelaffordError as e:
+            rows.append({**row, "registered": False, "failure": f"{type(e).__name__}: {e}"})
+            continue
+        if condition == "clean":
+            reference = graph
+        row.update(registered=True, failure=None, **_graph_row(graph, reference, gt, X_WO))
+        if condition == "depth_noise":
+            # One tracker frame per part: segment, back-project, ICP from a 1 cm-off guess.
+            from pydrake.math import RigidTransform
+
+            for p in ("primary", "anchor"):
+                tracker = TemplateTracker(getattr(graph, p).points_W)
+                t0 = time.perf_counter()
+                mask = seg.mask(getattr(topology, p), rgb, label, **frame)
+                pts = depth_to_points(d, K, X_WC, mask)
+                tracker.register(pts, RigidTransform([0.01, 0.0, 0.0]))
+                row[f"{p}_tracker_hz"] = round(1.0 / (time.perf_counter() - t0), 1)
+        rows.append(row)
+    return rows
+
+
+def _median(values):
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def _p90(values):
+    values = sorted(v for v in values if v is not None)
+    return values[min(len(values) - 1, int(np.ceil(0.9 * len(values))) - 1)] if values else None
+
+
+def summarize(rows: list[dict]) -> list[dict]:
+    """Per segmenter and condition: medians and p90s of the figures, and the success rate."""
+    out = []
+    keys = sorted(
+        {(r["segmenter"], r["condition"]) for r in rows},
+        key=lambda k: (k[0], CONDITIONS.index(k[1]) if k[1] in CONDITIONS else 99),
+    )
+    for segmenter, condition in keys:
+        rs = [r for r in rows if r["segmenter"] == segmenter and r["condition"] == condition]
+        ok = [r for r in rs if r.get("registered")]
+        s = {
+            "segmenter": segmenter,
+            "condition": condition,
+            "n": len(rs),
+            "registered": round(len(ok) / len(rs), 3) if rs else None,
+        }
+        for f in (
+            "primary_translation_cm",
+            "primary_rotation_deg",
+            "anchor_translation_cm",
+            "anchor_rotation_deg",
+            "axis_error_deg",
+            "axis_distance_cm",
+            "grasp_cm",
+        ):
+            s[f"{f}_median"] = _r(_median([r.get(f) for r in ok]))
+            s[f"{f}_p90"] = _r(_p90([r.get(f) for r in ok]))
+        for f in (
+            "primary_iou",
+            "anchor_iou",
+            "primary_tracker_hz",
+            "anchor_tracker_hz",
+            "segment_ms",
+        ):
+            s[f"{f}_median"] = _r(_median([r.get(f) for r in rs]))
+        out.append(s)
+    return out
+
+
+def format_table(summary: list[dict]) -> str:
+    def f(x, unit=""):
+        return "-" if x is None else f"{x:.2f}{unit}"
+
+    lines = [
+        "pose errors vs the clean oracle frame (median / p90); axis vs the true joint (median)",
+        f"{'segmenter':9s} {'condition':12s} {'n':>3s} {'reg':>5s} {'primary cm':>12s} "
+        f"{'primary °':>12s} {'anchor cm':>12s} {'anchor °':>12s} {'axis °':>7s} "
+        f"{'axis cm':>7s} {'IoU P/A':>10s} {'track Hz P/A':>13s}",
+    ]
+    for s in summary:
+
+        def mp(name, s=s):
+            return f"{f(s[name + '_median'])}/{f(s[name + '_p90'])}"
+
+        hz = (
+            f"{f(s['primary_tracker_hz_median'])}/{f(s['anchor_tracker_hz_median'])}"
+            if s["primary_tracker_hz_median"]
+            else "-"
+        )
+        lines.append(
+            f"{s['segmenter']:9s} {s['condition']:12s} {s['n']:3d} {f(s['registered']):>5s} "
+            f"{mp('primary_translation_cm'):>12s} {mp('primary_rotation_deg'):>12s} "
+            f"{mp('anchor_translation_cm'):>12s} {mp('anchor_rotation_deg'):>12s} "
+            f"{f(s['axis_error_deg_median']):>7s} {f(s['axis_distance_cm_median']):>7s} "
+            f"{f(s['primary_iou_median']) + '/' + f(s['anchor_iou_median']):>10s} {hz:>13s}"
+        )
+    return "\n".join(lines)
+
+
+def _key(row: dict) -> tuple:
+    return (row["category"], int(row["seed"]), row["segmenter"], row["condition"])
+
+
+def run(args: argparse.Namespace) -> int:
+    """The command (``relafford eval perception``); exit 2 with one line for bad arguments."""
+    from relafford_drake.scenes.objects import categories
+
+    if args.scenes <= 0:
+        raise ScenarioError(f"--scenes must be positive, got {args.scenes}")
+    if args.segmenter not in SEGMENTERS:
+        raise ScenarioError(f"unknown segmenter {args.segmenter!r}; use {', '.join(SEGMENTERS)}")
+    conditions = CONDITIONS if args.corruption in (None, "all") else ("clean", args.corruption)
+    if any(c not in CONDITIONS for c in conditions):
+        raise ScenarioError(f"unknown corruption {args.corruption!r}; use {', '.join(CONDITIONS)}")
+    cats = [c for c in categories() if c in CATEGORY_INSTRUCTIONS]
+    scenes = [(cats[i % len(cats)], args.seed_base + i) for i in range(args.scenes)]
+    out = Path(args.out) if args.out else None
+    done: dict = {}
+    if out is not None and out.exists():
+        for line in out.read_text().splitlines():
+            try:
+                row = json.loads(line)
+                done[_key(row)] = row
+            except (ValueError, KeyError):
+                continue  # a line cut by a kill: that scene runs again
+    rows = []
+    for category, seed in scenes:
+        keys = [(category, seed, args.segmenter, c) for c in conditions]
+        if all(k in done for k in keys):
+            rows += [done[k] for k in keys]
+            continue
+        new = evaluate_scene(category, seed, args.segmenter, conditions)
+        rows += new
+        if out is not None:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            with open(out, "a") as f:
+                for row in new:
+                    f.write(json.dumps(row) + "\n")
+                f.flush()
+                os.fsync(f.fileno())
+    summary = summarize(rows)
+    if args.json:
+        print(json.dumps({"summary": summary, "rows": rows}))
+    else:
+        print(format_table(summary))
+    return 0

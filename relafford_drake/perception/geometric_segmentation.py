@@ -1,0 +1,339 @@
+"""A part segmenter that uses no simulator ground truth: RGB-D geometry, colour and priors.
+
+The label image is an oracle (the simulator's per-body ids). This backend answers the same
+prompts from the colour and depth images and the camera's calibration alone:
+
+1. **Regions.** The depth image is back-projected into an organised world point image; its
+   normals come from central differences over a few pixels. A pixel is a boundary where the
+   depth jumps (more than ``depth_jump_rel`` of the range, at least ``depth_jump_min``),
+   where the normal turns (more than ``normal_edge_deg``), where the colour has an edge
+   (OpenCV's Canny), or where the sensor returned nothing. The rest splits into connected
+   regions (OpenCV's connected components): faces of the object, its handle, the table.
+2. **Background.** A region that touches the image border is background (the table, the
+   counter's sides, the arm at the image's edge: the object is set up in view), and so is a
+   horizontal region at the table's height (z = 0, the robot's own mounting surface).
+3. **The object** grows from the region nearest the image's centre through every region
+   joined to it in 3D (across a thin boundary, points within ``join_distance``), but not into
+   a horizontal region that a joined vertical one stands on and rises from (its support, a
+   counter's top). Where the seed was on the support, the lowest such level and everything
+   below it (the counter's front) are taken out again.
+4. **Parts by priors**, from the part's name (the topology's prompt):
+   - a *handle* is a small blob nearer the camera, by more than ``handle_protrusion``, than
+     the mean depth of the object's surface around it (it stands off its panel);
+   - a *panel* (door, drawer, window) is the region around the handle, else the largest
+     region facing the robot;
+   - a *lid* (lid, screen, seat) is the top slab: the regions within ``lid_band`` of the
+     object's top;
+   - a *body* (body, base, frame, top) is the rest of the object: less the door and its
+     handle where a handle was found, else less the lid.
+
+The front is the side facing the robot's base (at the world origin, the robot's own mounting),
+not anything read from the simulator. What the priors get wrong is measured (``relafford eval
+perception --segmenter geometric``: mask IoU against the oracle), not hidden: today handles are
+mostly missed (a thin bar is nearly all boundary at 640×480), and the seed's image-centre
+prior stands in for a robot self-filter. It is a first frame's segmenter; the tracker still
+segments with the scenario's oracle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from pydrake.math import RigidTransform
+
+HANDLE_WORDS = {"handle", "knob", "lever", "button"}
+LID_WORDS = {"lid", "screen", "seat", "cover", "flap"}
+PANEL_WORDS = {"door", "drawer", "window", "sash", "panel"}
+
+
+@dataclass(frozen=True)
+class GeometricParams:
+    """Settings of :class:`GeometricSegmenter` (metres, degrees, pixels)."""
+
+    depth_jump_rel: float = 0.015
+    depth_jump_min: float = 0.008
+    normal_stencil_px: int = 3
+    normal_edge_deg: float = 30.0
+    canny_low: float = 30.0
+    canny_high: float = 90.0
+    min_region_px: int = 30
+    horizontal_deg: float = 20.0
+    join_distance: float = 0.03
+    handle_max_fraction: float = 0.06
+    handle_protrusion: float = 0.012
+    lid_band: float = 0.04
+    table_height: float = 0.0
+    table_tolerance: float = 0.02
+    centre_margin: float = 0.2
+
+
+@dataclass
+class Decomposition:
+    """One frame split into regions (``regions``: (H, W) int, 0 = boundary or background)
+    and the regions of each role (handle, panel, lid, body: region id lists)."""
+
+    regions: np.ndarray
+    roles: dict[str, list[int]]
+
+    def mask(self, role: str) -> np.ndarray:
+        ids = self.roles.get(role, [])
+        return np.isin(self.regions, ids) if ids else np.zeros(self.regions.shape, bool)
+
+
+def role_of(part: str) -> str:
+    """The prior that answers a prompt: handle, lid, panel, else body."""
+    words = set(part.lower().replace("_", " ").split())
+    last = part.lower().split()[-1] if part.split() else ""
+    if last in HANDLE_WORDS:
+        return "handle"
+    if last in LID_WORDS or ("lid" in words):
+        return "lid"
+    if last in PANEL_WORDS:
+        return "panel"
+    return "body"
+
+
+def organised_points(depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
+    """(H, W, 3) world points of every pixel (NaN where the depth is invalid)."""
+    h, w = depth.shape
+    d = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan).astype(float)
+    u, v = np.meshgrid(np.arange(w), np.arange(h))
+    p_C = np.stack([(u - K[0, 2]) * d / K[0, 0], (v - K[1, 2]) * d / K[1, 1], d], axis=-1)
+    return p_C @ X_WC.rotation().matrix().T + X_WC.translation()
+
+
+def _shift(a: np.ndarray, dy: int, dx: int) -> np.ndarray:
+    out = np.full_like(a, np.nan)
+    h, w = a.shape[:2]
+    ys, yd = (slice(dy, h), slice(0, h - dy)) if dy >= 0 else (slice(0, h + dy), slice(-dy, h))
+    xs, xd = (slice(dx, w), slice(0, w - dx)) if dx >= 0 else (slice(0, w + dx), slice(-dx, w))
+    out[yd, xd] = a[ys, xs]
+    return out
+
+
+def normals(P: np.ndarray, camera_W: np.ndarray, stencil: int) -> np.ndarray:
+    """Unit normals (H, W, 3) of the organised points, facing the camera (NaN at borders)."""
+    dx = _shift(P, 0, stencil) - _shift(P, 0, -stencil)
+    dy = _shift(P, stencil, 0) - _shift(P, -stencil, 0)
+    n = np.cross(dx, dy)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True) + 1e-12
+    flip = np.einsum("hwk,hwk->hw", n, camera_W - P) < 0
+    n[flip] *= -1
+    return n
+
+
+def decompose(
+    color: np.ndarray | None,
+    depth: np.ndarray,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    params: GeometricParams | None = None,
+) -> Decomposition:
+    """Regions and roles of one RGB-D frame (see the module's docstring)."""
+    p = params or GeometricParams()
+    depth = np.asarray(depth, np.float32).reshape(depth.shape[0], depth.shape[1])
+    valid = np.isfinite(depth) & (depth > 0)
+    # Dropouts (isolated pixels, dark handles) are filled from their valid neighbours, and the
+    # sensor's noise is smoothed before differencing (a 5×5 median keeps the edges).
+    raw = np.where(valid, depth, 0).astype(np.float32)
+    weight = cv2.boxFilter(valid.astype(np.float32), -1, (5, 5), normalize=True)
+    mean = cv2.boxFilter(raw, -1, (5, 5), normalize=True) / np.maximum(weight, 1e-6)
+    fill = ~valid & (weight >= 0.4)
+    raw[fill] = mean[fill]
+    valid |= fill
+    smooth = cv2.medianBlur(raw, 5)
+    valid &= smooth > 0
+    P = organised_points(np.where(valid, smooth, np.nan), K, X_WC)
+    N = normals(P, X_WC.translation(), p.normal_stencil_px)
+    h, w = depth.shape
+
+    # 1. Boundaries: depth jumps, normal turns, colour edges, no return.
+    d = np.where(valid, smooth, 10.0).astype(np.float32)
+    jump = cv2.morphologyEx(d, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8))
+    edges = jump > np.maximum(p.depth_jump_min, p.depth_jump_rel * d)
+    cos_edge = np.cos(np.radians(p.normal_edge_deg))
+    for dy, dx in ((0, 2), (2, 0)):
+        dots = np.einsum("hwk,hwk->hw", N, _shift(N, dy, dx))
+        edges |= ~(np.nan_to_num(dots, nan=1.0) >= cos_edge)
+    edges |= ~np.isfinite(N).all(axis=-1)
+    if color is not None:
+        gray = cv2.cvtColor(
+            np.ascontiguousarray(np.asarray(color)[..., :3], np.uint8), cv2.COLOR_RGB2GRAY
+        )
+        edges |= cv2.Canny(cv2.GaussianBlur(gray, (3, 3), 0), p.canny_low, p.canny_high) > 0
+    # Boundaries are closed (dilated a pixel), so that a chain of noisy pixels does not leak
+    # one region into another.
+    edges = cv2.dilate(edges.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    free = (valid & ~edges).astype(np.uint8)
+    count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
+
+    # 2. Per-region figures.
+    flat = regions.ravel()
+    area = np.bincount(flat, minlength=count).astype(float)
+    Pf, Nf = P.reshape(-1, 3), N.reshape(-1, 3)
+    good = np.isfinite(Pf).all(axis=1) & np.isfinite(Nf).all(axis=1)
+    mean_p = np.zeros((count, 3))
+    mean_n = np.zeros((count, 3))
+    z_min = np.full(count, np.inf)
+    z_max = np.full(count, -np.inf)
+    for k in range(3):
+        mean_p[:, k] = np.bincount(flat[good], Pf[good, k], minlength=count)
+        mean_n[:, k] = np.bincount(flat[good], Nf[good, k], minlength=count)
+    n_good = np.maximum(np.bincount(flat[good], minlength=count), 1)
+    mean_p /= n_good[:, None]
+    mean_n /= np.linalg.norm(mean_n, axis=1, keepdims=True) + 1e-12
+    np.minimum.at(z_min, flat[good], Pf[good, 2])
+    np.maximum.at(z_max, flat[good], Pf[good, 2])
+    x0, y0, bw, bh = stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3]
+    border = (x0 <= 1) | (y0 <= 1) | (x0 + bw >= w - 1) | (y0 + bh >= h - 1)
+    horizontal = mean_n[:, 2] >= np.cos(np.radians(p.horizontal_deg))
+    candidate = (area >= p.min_region_px) & ~border
+    candidate[0] = False
+    # The table (the robot's own mounting surface) is background wherever it is seen.
+    candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
+
+    # 3. The object: from its highest region (it stands on the table or a counter), every
+    # candidate joined to it in 3D, except a horizontal region that a joined vertical one
+    # stands on: that is its support (a counter's top), and the search does not go past it.
+    adjacency = _adjacency(regions, P, candidate, p.join_distance)
+    sizable = candidate & (area >= max(p.min_region_px, 0.002 * h * w))
+    # The seed is the region nearest the image's centre: the object is set up in view, the
+    # arm at home is at the image's edge (a stand-in for a self-filter; see the limits).
+    ys, xs = np.nonzero(sizable[regions])
+    nearest = np.argmin((xs - w / 2.0) ** 2 + (ys - h / 2.0) ** 2)
+    seed = int(regions[ys[nearest], xs[nearest]])
+    horizontal_level = mean_p[:, 2]
+    members, frontier = {seed}, [seed]
+    while frontier:
+        r = frontier.pop()
+        for s in adjacency.get(r, ()):
+            if s in members or not candidate[s]:
+                continue
+            if (
+                horizontal[s]
+                and not horizontal[r]
+                and abs(horizontal_level[s] - z_min[r]) < 0.02
+                and z_max[r] > horizontal_level[s] + 0.05
+            ):
+                continue  # r stands on s and rises from it
+            members.add(s)
+            frontier.append(s)
+    # A support taken in (the seed was on it): the lowest horizontal level on which vertical
+    # members stand and rise well above it; it and what is below it (a counter's front) go.
+    for r in sorted(members, key=lambda r: horizontal_level[r]):
+        if not horizontal[r]:
+            continue
+        level = horizontal_level[r]
+        if any(
+            not horizontal[s] and abs(z_min[s] - level) < 0.02 and z_max[s] > level + 0.05
+            for s in adjacency.get(r, ())
+            if s in members
+        ):
+            members = {s for s in members if s != r and z_max[s] > level + 0.01}
+        break
+    if not members:
+        return Decomposition(regions, {})
+    ids = sorted(members)
+    total = sum(area[r] for r in ids)
+
+    # 4. Roles. A handle is a small region nearer the camera than the object's surface
+    # around it (it stands off its panel); the panel is the member region around it.
+    roles: dict[str, list[int]] = {"handle": [], "panel": [], "lid": [], "body": []}
+    member_mask = np.isin(regions, ids)
+    ox0, oy0 = min(stats[r, 0] for r in ids), min(stats[r, 1] for r in ids)
+    ox1 = max(stats[r, 0] + stats[r, 2] for r in ids)
+    oy1 = max(stats[r, 1] + stats[r, 3] for r in ids)
+    # Stand-off: nearer than the mean depth of the object's surface around (a 41 px window;
+    # the mean of a slanted plane over a centred window is its depth at the centre).
+    win = (41, 41)
+    member_f = member_mask.astype(np.float32)
+    surface = cv2.boxFilter(np.where(member_mask, smooth, 0).astype(np.float32), -1, win)
+    surface /= np.maximum(cv2.boxFilter(member_f, -1, win), 1e-6)
+    support = cv2.boxFilter(member_f, -1, win) > 0.15
+    standoff = valid & support & (surface - smooth > p.handle_protrusion)
+    standoff[:oy0] = standoff[oy1:] = False
+    standoff[:, :ox0] = standoff[:, ox1:] = False
+    standoff = cv2.morphologyEx(
+        standoff.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)
+    )
+    n_hd, hd, hd_stats, _ = cv2.connectedComponentsWithStats(standoff, connectivity=8)
+    handle_ids: list[int] = []
+    around: dict[int, int] = {}
+    next_id = int(regions.max()) + 1
+    for k in range(1, n_hd):
+        a_k = hd_stats[k, cv2.CC_STAT_AREA]
+        if a_k < p.min_region_px or a_k > p.handle_max_fraction * total:
+            continue
+        own = hd == k
+        ring = (cv2.dilate(own.astype(np.uint8), np.ones((9, 9), np.uint8)) > 0) & ~own
+        labels_around = regions[ring & member_mask]
+        if len(labels_around) < 0.7 * ring.sum():
+            continue  # not on the object's surface: an edge of its silhouette
+        regions = np.where(own, next_id, regions)
+        handle_ids.append(next_id)
+        best = int(np.bincount(labels_around).argmax())
+        around[best] = around.get(best, 0) + len(labels_around)
+        next_id += 1
+    roles["handle"] = handle_ids
+    if around:
+        roles["panel"] = [max(around, key=around.get)]
+    else:
+        centre = np.average(mean_p[ids], axis=0, weights=area[ids])
+        front = -centre[:2] / (np.linalg.norm(centre[:2]) + 1e-12)
+        front3 = np.array([front[0], front[1], 0.0])
+        facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
+        if facing:
+            roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
+    top = max(z_max[r] for r in ids)
+    roles["lid"] = [r for r in ids if z_min[r] > top - p.lid_band]
+    # The body is what the object's moving part is not: the door and its handle where a
+    # handle stands out of the front, else the lid (a box, a laptop, a toilet has no handle).
+    taken = set(roles["handle"]) | set(roles["panel"]) if roles["handle"] else set(roles["lid"])
+    roles["body"] = [r for r in ids if r not in taken]
+    return Decomposition(regions, roles)
+
+
+def _adjacency(
+    regions: np.ndarray, P: np.ndarray, candidate: np.ndarray, join: float
+) -> dict[int, set[int]]:
+    """Regions that touch across a thin boundary (≤ 7 px in the image) with their points
+    within ``join`` (m) of each other there."""
+    pairs: dict[int, set[int]] = {}
+    for dy, dx in ((0, 7), (7, 0), (0, 4), (4, 0), (5, 5), (5, -5)):
+        a = regions
+        b = _shift(regions.astype(float), dy, dx)
+        pb = _shift(P, dy, dx)
+        ok = (a > 0) & np.isfinite(b) & (b > 0) & (a != b)
+        ok &= np.linalg.norm(np.nan_to_num(P - pb, nan=1e3), axis=-1) < join
+        ra, rb = a[ok], b[ok].astype(int)
+        for i, j in set(zip(ra.tolist(), rb.tolist(), strict=True)):
+            if candidate[i] and candidate[j]:
+                pairs.setdefault(i, set()).add(j)
+                pairs.setdefault(j, set()).add(i)
+    return pairs
+
+
+class GeometricSegmenter:
+    """:class:`~relafford_drake.perception.segmentation.PartSegmenter` from geometry, colour
+    and priors (see the module's docstring); needs ``depth``, ``K`` and ``X_WC``."""
+
+    def __init__(self, params: GeometricParams | None = None):
+        self._params = params or GeometricParams()
+        self._cache: tuple | None = None
+
+    def resolve(self, part: str) -> str | None:
+        return part.lower().strip() or None
+
+    def decomposition(self, color, depth, K, X_WC) -> Decomposition:
+        key = (id(depth), depth.shape, float(np.nansum(depth[::37, ::41])))
+        if self._cache is None or self._cache[0] != key:
+            self._cache = (key, decompose(color, depth, K, X_WC, self._params))
+        return self._cache[1]
+
+    def mask(self, part, color, label, depth=None, K=None, X_WC=None, **_):
+        if depth is None or K is None or X_WC is None:
+            raise ValueError("GeometricSegmenter needs the depth image and the calibration")
+        depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+        return self.decomposition(color, depth, K, X_WC).mask(role_of(part))

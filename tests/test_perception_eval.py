@@ -1,0 +1,98 @@
+"""`relafford eval perception`'s measures, and the geometric (ground-truth-free) segmenter."""
+
+import numpy as np
+import pytest
+from pydrake.math import RotationMatrix
+
+from relafford_drake.bench.perception import (
+    CorruptedSegmenter,
+    box_rotation_error_deg,
+    evaluate_scene,
+    iou,
+)
+from relafford_drake.cli import main
+from relafford_drake.perception.geometric_segmentation import GeometricSegmenter, role_of
+from relafford_drake.perception.segmentation import LabelImageSegmenter
+
+
+def test_box_rotation_error_ignores_axis_labelling_not_turns():
+    R = RotationMatrix.MakeZRotation(0.3).matrix()
+    quarter = R @ RotationMatrix.MakeZRotation(np.pi / 2).matrix()
+    assert box_rotation_error_deg(R, quarter) == pytest.approx(0.0, abs=1e-6)
+    turned = R @ RotationMatrix.MakeZRotation(np.radians(10)).matrix()
+    assert box_rotation_error_deg(R, turned) == pytest.approx(10.0, abs=1e-6)
+
+
+def test_corrupted_masks():
+    label = np.zeros((40, 40), np.int16)
+    label[10:30, 10:30] = 1
+    label[0:5, 0:5] = 2
+    base = LabelImageSegmenter({"door": (1,), "body": (2,)})
+    rng = np.random.default_rng(0)
+    full = base.mask("door", None, label)
+    eroded = CorruptedSegmenter(base, "erode", rng).mask("door", None, label)
+    dilated = CorruptedSegmenter(base, "dilate", rng).mask("door", None, label)
+    assert eroded.sum() < full.sum() < dilated.sum()
+    assert (eroded <= full).all() and (full <= dilated).all()
+    missed = CorruptedSegmenter(base, "missed_part", rng, missed="door")
+    assert not missed.mask("door", None, label).any()
+    assert missed.mask("body", None, label).sum() == 25
+    assert iou(full, eroded) == pytest.approx(eroded.sum() / full.sum())
+
+
+def test_parts_are_named_by_role():
+    assert role_of("door handle") == "handle"
+    assert role_of("drawer") == "panel" and role_of("sliding window") == "panel"
+    assert role_of("seat lid") == "lid" and role_of("screen") == "lid"
+    assert role_of("microwave body") == "body" and role_of("table top") == "body"
+
+
+@pytest.fixture(scope="module")
+def microwave_rows():
+    return evaluate_scene("microwave", 0, "label", ("clean", "depth_noise", "missed_part"))
+
+
+def test_noisy_depth_costs_the_oracle_little(microwave_rows):
+    clean, noisy, missed = microwave_rows
+    assert clean["registered"] and clean["primary_translation_cm"] == 0.0
+    assert noisy["registered"]
+    assert noisy["primary_translation_cm"] < 1.0 and noisy["anchor_translation_cm"] < 1.0
+    assert noisy["axis_error_deg"] < 3.0 and noisy["axis_distance_cm"] < 1.5
+    assert noisy["primary_tracker_hz"] > 0
+
+
+def test_a_missed_part_is_a_named_failure_not_a_pose(microwave_rows):
+    missed = microwave_rows[2]
+    assert not missed["registered"]
+    assert missed["failure"].startswith("PerceptionError")
+    assert "axis_error_deg" not in missed
+
+
+def test_geometric_segmenter_finds_the_door_without_labels():
+    from relafford_drake.scenes.scenario import load_scenario
+    from relafford_drake.scenes.station import make_station
+
+    station = make_station(load_scenario("microwave", seed=0))
+    context = station.diagram.CreateDefaultContext()
+
+    def image(kind):
+        port = station.diagram.GetOutputPort(f"static_camera.{kind}")
+        return np.array(port.Eval(context).data)
+
+    rgb, depth = image("color_image"), image("depth_image_32f")[..., 0]
+    label = image("label_image")[..., 0]
+    calib = station.calibrations["static_camera"]
+    seg = GeometricSegmenter()
+    frame = {"depth": depth, "K": calib.intrinsics(), "X_WC": calib.X_PC}
+    door = seg.mask("door", rgb, None, **frame)
+    oracle = LabelImageSegmenter(station.part_labels)
+    assert iou(door, oracle.mask("door", None, label)) > 0.7
+    with pytest.raises(ValueError, match="depth"):
+        seg.mask("door", rgb, None)
+
+
+def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):
+    assert main(["eval", "perception", "--scenes", "0"]) == 2
+    assert main(["eval", "perception", "--corruption", "fog"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "fog" in err[1]
