@@ -150,6 +150,17 @@ def _add_run_parser(sub) -> None:
         action="store_true",
         help="reach in a straight joint-space move, without RRT-Connect's collision checking",
     )
+    p.add_argument(
+        "--segmenter",
+        choices=["label", "geometric"],
+        default=None,
+        help="part masks from the label image (an oracle; the default) or from geometry alone",
+    )
+    p.add_argument(
+        "--depth-noise",
+        action="store_true",
+        help="the depth cameras' noise and dropouts (a structured-light sensor's)",
+    )
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view on localhost")
     p.add_argument(
@@ -191,6 +202,10 @@ def _variant_overrides(args) -> dict:
         out["tracker"] = {"track_anchor": False}
     if getattr(args, "no_reach_planner", False):
         out["sequencer"] = {"planner": {"enabled": False}}
+    if getattr(args, "segmenter", None):
+        out["perception"] = {"segmenter": args.segmenter}
+    if getattr(args, "depth_noise", False):
+        out["depth_noise"] = {"enabled": True}
     return out
 
 

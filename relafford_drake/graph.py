@@ -288,6 +288,8 @@ class TrackerState:
     # Time since which the anchor has not been seen (None while it is seen).
     anchor_lost_since: float | None = None
     lost: bool = False
+    # The cup has held the primary at some point (it may have moved it since).
+    held_once: bool = False
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscrete
 
 from relafford_drake.graph import Topology
 from relafford_drake.knowledge.grounding import ground_topology
-from relafford_drake.perception.segmentation import LabelImageSegmenter
+from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
 from relafford_drake.systems.differential_ik import (
     GuidedDifferentialIK,
     make_differential_ik_parameters,
@@ -75,10 +75,13 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     if topology is None:
         with latency.time("topology"):
             topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
-    # The label image stands in for a text-prompted segmentation model (see segmentation.py).
-    segmenter = LabelImageSegmenter(station.part_labels)
+    # The label image stands in for a text-prompted segmentation model (see segmentation.py);
+    # the geometric segmenter uses no simulator ground truth. Either way the parts are
+    # grounded in the scene's vocabulary (the names a trained model would know).
+    vocabulary = LabelImageSegmenter(station.part_labels)
+    segmenter = make_segmenter(scenario.perception.segmenter, station.part_labels)
     # Parts the segmenter cannot find: choose the relation again from those it can.
-    topology = ground_topology(topology, scenario.instruction, segmenter.resolve)
+    topology = ground_topology(topology, scenario.instruction, vocabulary.resolve)
     topology_source = TopologySource(scenario.instruction, topology=topology)
     spec = station.robot_spec
     robot, handles = make_robot_plant(spec)

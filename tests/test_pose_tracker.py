@@ -225,3 +225,39 @@ def test_revealed_surfaces_do_not_drag_the_registration():
     moved = RigidTransform(RotationMatrix.MakeZRotation(0.05), [0.02, -0.01, 0.0])
     reg = tracker.register(moved.multiply(np.vstack([template, keyboard]).T).T, RigidTransform())
     assert np.linalg.norm(reg.T.translation() - moved.translation()) < 0.005
+
+
+class _FirstFrameOnly:
+    """A segmenter that segments the first frame only (as the geometric one does): the
+    tracker must not ask it again."""
+
+    segments_every_frame = False
+
+    def mask(self, *args, **kwargs):
+        raise AssertionError("the tracker asked a first-frame-only segmenter for a mask")
+
+
+def test_without_per_frame_masks_the_anchor_is_cropped_by_its_prediction(calib, perception):
+    tracker = make_tracker(calib, _FirstFrameOnly())
+    context = new_context(tracker, perception)
+    far_hand = RigidTransform([0.0, -1.0, 2.0])  # the hand well away from the object
+    s0 = step(tracker, context, calib, 0.0, microwave_scene(), X_WE=far_hand)
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT), X_WE=far_hand)
+    assert s1.poses.anchor_visible and not s1.lost
+    d, angle = motion(s1.poses.X_WA, perception.graph.X_WA)
+    assert np.linalg.norm(d - SHIFT) < 5e-3, d
+    # Never held, the handle goes with the body (by the same rigid motion).
+    T_A = s1.poses.X_WA @ perception.graph.X_WA.inverse()
+    assert s1.poses.X_WP.IsNearlyEqualTo(T_A @ perception.graph.X_WP, 1e-9)
+    assert s0.poses.anchor_visible
+
+
+def test_points_near_the_hand_are_not_the_part():
+    from relafford_drake.perception.tracking import hand_exclusion
+
+    X_WE = RigidTransform([0.5, 0.0, 0.5])  # approach axis +z: the arm is behind, at -z
+    inside = hand_exclusion(X_WE, radius=0.05, reach=0.3)
+    pts = np.array(
+        [[0.5, 0.0, 0.5], [0.5, 0.0, 0.3], [0.5, 0.04, 0.25], [0.5, 0.0, 0.6], [0.5, 0.1, 0.4]]
+    )
+    assert inside(pts).tolist() == [True, True, True, False, False]

@@ -22,8 +22,8 @@ prompts from the colour and depth images and the camera's calibration alone:
      the mean depth of the object's surface around it (it stands off its panel);
    - a *panel* (door, drawer, window) is the region around the handle, else the largest
      region facing the robot;
-   - a *lid* (lid, screen, seat) is the top slab: the regions within ``lid_band`` of the
-     object's top;
+   - a *lid* (lid, screen, seat) is the top slab: the regions within ``lid_band`` (at most
+     half the object's height) of the object's top;
    - a *body* (body, base, frame, top) is the rest of the object: less the door and its
      handle where a handle was found, else less the lid.
 
@@ -61,12 +61,20 @@ class GeometricParams:
     min_region_px: int = 30
     horizontal_deg: float = 20.0
     join_distance: float = 0.03
-    handle_max_fraction: float = 0.06
+    handle_max_fraction: float = 0.12
     handle_protrusion: float = 0.012
+    handle_max_standoff: float = 0.12
+    handle_kernel_px: int = 31
+    handle_on_object: float = 0.6
+    panel_plane_band: float = 0.02
+    handle_min_peak: float = 0.02
+    handle_step_fraction: float = 0.25
     lid_band: float = 0.04
     table_height: float = 0.0
     table_tolerance: float = 0.02
-    centre_margin: float = 0.2
+    # A vertical region whose bottom is on a horizontal one and whose top is this much higher
+    # stands on it (the horizontal one is its support).
+    stands_above: float = 0.015
 
 
 @dataclass
@@ -153,6 +161,7 @@ def decompose(
     d = np.where(valid, smooth, 10.0).astype(np.float32)
     jump = cv2.morphologyEx(d, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8))
     edges = jump > np.maximum(p.depth_jump_min, p.depth_jump_rel * d)
+    depth_steps = edges.copy()
     cos_edge = np.cos(np.radians(p.normal_edge_deg))
     for dy, dx in ((0, 2), (2, 0)):
         dots = np.einsum("hwk,hwk->hw", N, _shift(N, dy, dx))
@@ -215,19 +224,21 @@ def decompose(
                 horizontal[s]
                 and not horizontal[r]
                 and abs(horizontal_level[s] - z_min[r]) < 0.02
-                and z_max[r] > horizontal_level[s] + 0.05
+                and z_max[r] > horizontal_level[s] + p.stands_above
             ):
                 continue  # r stands on s and rises from it
             members.add(s)
             frontier.append(s)
-    # A support taken in (the seed was on it): the lowest horizontal level on which vertical
-    # members stand and rise well above it; it and what is below it (a counter's front) go.
+    # A support taken in (the seed was on it): the lowest horizontal level, at the bottom of
+    # the object, on which vertical members stand and rise above it; it and what is below it
+    # (a counter's front) go. A box's bare deck is above its walls' bottom, so it stays.
+    vertical_bottom = min((z_min[s] for s in members if not horizontal[s]), default=np.inf)
     for r in sorted(members, key=lambda r: horizontal_level[r]):
         if not horizontal[r]:
             continue
         level = horizontal_level[r]
-        if any(
-            not horizontal[s] and abs(z_min[s] - level) < 0.02 and z_max[s] > level + 0.05
+        if level < vertical_bottom + 0.02 and any(
+            not horizontal[s] and abs(z_min[s] - level) < 0.02 and z_max[s] > level + p.stands_above
             for s in adjacency.get(r, ())
             if s in members
         ):
@@ -245,53 +256,107 @@ def decompose(
     ox0, oy0 = min(stats[r, 0] for r in ids), min(stats[r, 1] for r in ids)
     ox1 = max(stats[r, 0] + stats[r, 2] for r in ids)
     oy1 = max(stats[r, 1] + stats[r, 3] for r in ids)
-    # Stand-off: nearer than the mean depth of the object's surface around (a 41 px window;
-    # the mean of a slanted plane over a centred window is its depth at the centre).
-    win = (41, 41)
-    member_f = member_mask.astype(np.float32)
-    surface = cv2.boxFilter(np.where(member_mask, smooth, 0).astype(np.float32), -1, win)
-    surface /= np.maximum(cv2.boxFilter(member_f, -1, win), 1e-6)
-    support = cv2.boxFilter(member_f, -1, win) > 0.15
-    standoff = valid & support & (surface - smooth > p.handle_protrusion)
-    standoff[:oy0] = standoff[oy1:] = False
-    standoff[:, :ox0] = standoff[:, ox1:] = False
+    # Stand-off: a handle is a thin structure nearer the camera than the surface around it,
+    # a valley of the depth image narrower than ``handle_kernel_px``. The morphological
+    # black-hat (closing − image) measures how far each pixel stands out of the surface the
+    # closing fills in under it; OpenCV's, on the smoothed depth.
+    k = p.handle_kernel_px
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k))
+    filled = np.where(valid, smooth, 0).astype(np.float32)
+    filled[~valid] = cv2.dilate(filled, np.ones((5, 5), np.uint8))[~valid]
+    closed = cv2.morphologyEx(filled, cv2.MORPH_CLOSE, kernel)
+    standoff = valid & (closed - filled > p.handle_protrusion)
+    standoff &= (closed - filled) < p.handle_max_standoff
+    pad = k // 2
+    standoff[: max(0, oy0 - pad)] = False
+    standoff[oy1 + pad :] = False
+    standoff[:, : max(0, ox0 - pad)] = False
+    standoff[:, ox1 + pad :] = False
     standoff = cv2.morphologyEx(
         standoff.astype(np.uint8), cv2.MORPH_OPEN, np.ones((2, 2), np.uint8)
     )
     n_hd, hd, hd_stats, _ = cv2.connectedComponentsWithStats(standoff, connectivity=8)
     handle_ids: list[int] = []
+    candidates_h: list[tuple[float, int, int]] = []
     around: dict[int, int] = {}
     next_id = int(regions.max()) + 1
-    for k in range(1, n_hd):
-        a_k = hd_stats[k, cv2.CC_STAT_AREA]
+    for k_hd in range(1, n_hd):
+        a_k = hd_stats[k_hd, cv2.CC_STAT_AREA]
         if a_k < p.min_region_px or a_k > p.handle_max_fraction * total:
             continue
-        own = hd == k
+        own = hd == k_hd
+        if (closed - filled)[own].max() < p.handle_min_peak:
+            continue
         ring = (cv2.dilate(own.astype(np.uint8), np.ones((9, 9), np.uint8)) > 0) & ~own
         labels_around = regions[ring & member_mask]
-        if len(labels_around) < 0.7 * ring.sum():
-            continue  # not on the object's surface: an edge of its silhouette
+        if (ring & (member_mask | (regions == 0))).sum() < p.handle_on_object * ring.sum() or len(
+            labels_around
+        ) == 0:
+            continue  # not in front of the object's surface: an edge of its silhouette
+        rim = (cv2.dilate(own.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~own
+        if depth_steps[rim].mean() < p.handle_step_fraction:
+            continue  # bounded by a crease, not a step: a convex edge of the object
+        best = int(np.bincount(labels_around).argmax())
+        standout = float(np.median((closed - filled)[own]))
+        candidates_h.append((a_k * standout, k_hd, best))
+    # One handle: of the candidates on a region facing the robot (else any), the largest
+    # and farthest standing out; the panel is the region around it.
+    centre = np.average(mean_p[ids], axis=0, weights=area[ids])
+    front = -centre[:2] / (np.linalg.norm(centre[:2]) + 1e-12)
+    front3 = np.array([front[0], front[1], 0.0])
+    cos_front = np.cos(np.radians(60))
+    on_front = [c for c in candidates_h if mean_n[c[2]] @ front3 > cos_front]
+    if on_front or candidates_h:
+        _, k_hd, best = max(on_front or candidates_h)
+        own = hd == k_hd
         regions = np.where(own, next_id, regions)
         handle_ids.append(next_id)
-        best = int(np.bincount(labels_around).argmax())
-        around[best] = around.get(best, 0) + len(labels_around)
-        next_id += 1
+        # The panel is the part of the region around the handle in the handle's plane (a
+        # dark, uniform object can come out as one region over several faces).
+        ring = (cv2.dilate(own.astype(np.uint8), np.ones((15, 15), np.uint8)) > 0) & ~own
+        ring &= regions == best
+        pts = P[ring]
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        if len(pts) >= 20:
+            c = pts.mean(axis=0)
+            n_plane = np.linalg.svd(pts - c, full_matrices=False)[2][2]
+            in_region = regions == best
+            off_plane = np.abs(np.nan_to_num((P - c) @ n_plane, nan=1.0)) > p.panel_plane_band
+            off_plane |= np.abs(np.nan_to_num(N @ n_plane, nan=0.0)) < np.cos(np.radians(30))
+            rest = in_region & off_plane
+            if rest.any() and (in_region & ~off_plane).any():
+                regions = np.where(rest, next_id + 1, regions)
+                ids = ids + [next_id + 1]
+                # The new region's figures (the handle's id, next_id, has none: it is never
+                # looked up by them).
+                q = P[rest]
+                q = q[np.isfinite(q).all(axis=1)]
+                pad_n = next_id + 2 - len(area)
+                area = np.concatenate([area, np.zeros(pad_n)])
+                z_min = np.concatenate([z_min, np.full(pad_n, np.inf)])
+                z_max = np.concatenate([z_max, np.full(pad_n, -np.inf)])
+                area[next_id + 1] = rest.sum()
+                if len(q):
+                    z_min[next_id + 1], z_max[next_id + 1] = q[:, 2].min(), q[:, 2].max()
+        around[best] = 1
     roles["handle"] = handle_ids
     if around:
         roles["panel"] = [max(around, key=around.get)]
     else:
-        centre = np.average(mean_p[ids], axis=0, weights=area[ids])
-        front = -centre[:2] / (np.linalg.norm(centre[:2]) + 1e-12)
-        front3 = np.array([front[0], front[1], 0.0])
         facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
         if facing:
             roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
+    # The lid: the top slab, at most lid_band thick and at most half the object's height (a
+    # closed laptop's lid is a centimetre on a base as thin).
     top = max(z_max[r] for r in ids)
-    roles["lid"] = [r for r in ids if z_min[r] > top - p.lid_band]
+    bottom = min(z_min[r] for r in ids)
+    band = min(p.lid_band, 0.5 * (top - bottom))
+    roles["lid"] = [r for r in ids if z_min[r] > top - band]
     # The body is what the object's moving part is not: the door and its handle where a
     # handle stands out of the front, else the lid (a box, a laptop, a toilet has no handle).
     taken = set(roles["handle"]) | set(roles["panel"]) if roles["handle"] else set(roles["lid"])
     roles["body"] = [r for r in ids if r not in taken]
+    roles["object"] = ids + handle_ids
     return Decomposition(regions, roles)
 
 
@@ -319,6 +384,9 @@ class GeometricSegmenter:
     """:class:`~relafford_drake.perception.segmentation.PartSegmenter` from geometry, colour
     and priors (see the module's docstring); needs ``depth``, ``K`` and ``X_WC``."""
 
+    # The tracker does not ask again each frame: it crops by the predicted pose (tracking.py).
+    segments_every_frame = False
+
     def __init__(self, params: GeometricParams | None = None):
         self._params = params or GeometricParams()
         self._cache: tuple | None = None
@@ -332,8 +400,17 @@ class GeometricSegmenter:
             self._cache = (key, decompose(color, depth, K, X_WC, self._params))
         return self._cache[1]
 
-    def mask(self, part, color, label, depth=None, K=None, X_WC=None, **_):
+    def mask(self, part, color, label, depth=None, K=None, X_WC=None, prompts=(), **_):
+        """The part's mask; a body is the object less the roles of the other ``prompts``
+        (the frame's other part names), or, without prompts, less the door and its handle
+        where a handle was found, else less the lid."""
         if depth is None or K is None or X_WC is None:
             raise ValueError("GeometricSegmenter needs the depth image and the calibration")
         depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
-        return self.decomposition(color, depth, K, X_WC).mask(role_of(part))
+        dec = self.decomposition(color, depth, K, X_WC)
+        role = role_of(part)
+        others = {role_of(q) for q in prompts if q != part} - {"body"}
+        if role != "body" or not others:
+            return dec.mask(role)
+        taken = set().union(*(dec.roles.get(r, []) for r in others))
+        return np.isin(dec.regions, [r for r in dec.roles.get("object", []) if r not in taken])

@@ -128,7 +128,11 @@ def build_relational_graph(
     whatever the object stands on (20–40 cm for a counter), and it adds no volume that the
     image does not show to be the anchor's.
     """
-    frame = {"depth": depth, "K": K, "X_WC": X_WC}
+    # The frame, and every part name this graph asks for (a segmenter that splits an object
+    # into parts answers "body" with what the other prompts do not take).
+    panel_name = panel_part_name(topology.primary)
+    prompts = tuple(p for p in (topology.primary, topology.anchor, panel_name) if p)
+    frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": prompts}
     primary_mask = segmenter.mask(topology.primary, color, label, **frame)
     anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
     primary_pts = depth_to_points(depth, K, X_WC, primary_mask)

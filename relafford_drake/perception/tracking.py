@@ -45,12 +45,19 @@ class TemplateTracker:
         max_distance: float = 0.03,
         robust_scale: float = 0.01,
         coarse_factor: float = 3.0,
+        max_points: int = 2000,
     ):
+        # A large part (a cabinet's body) is downsampled more coarsely, to at most
+        # ``max_points``: the ICP's cost grows with its points, its accuracy hardly at all.
+        points = np.asarray(voxel_downsample(template_W, voxel))
+        while len(points) > max_points:
+            voxel *= 1.25
+            points = np.asarray(voxel_downsample(template_W, voxel))
         self._voxel = voxel
         self._max_distance = max_distance
         self._robust_scale = robust_scale
         self._coarse_factor = coarse_factor
-        self._points = np.asarray(voxel_downsample(template_W, voxel)).copy()
+        self._points = points.copy()
 
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
@@ -90,3 +97,67 @@ class TemplateTracker:
             rmse=float(result.inlier_rmse),
             fitness=float(result.fitness),
         )
+
+
+def predicted_part_points(
+    depth: np.ndarray,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    template_W: np.ndarray,
+    T: RigidTransform,
+    margin: float = 0.025,
+    exclude=None,
+    voxel: float = 0.004,
+) -> np.ndarray:
+    """The frame's points (downsampled to ``voxel``) within ``margin`` of the template moved
+    by ``T`` (its predicted
+    place), for tracking without a per-frame segmentation, as model-based trackers do: the
+    first frame's mask made the template, the prediction crops each later frame. Only the
+    pixels inside the predicted template's image box are back-projected. ``exclude``
+    (points → bool mask) drops points known not to be the part (the robot's own hand, from
+    its forward kinematics)."""
+    from scipy.spatial import cKDTree
+
+    from relafford_drake.perception.pointcloud import depth_to_points
+
+    depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+    if len(template_W) == 0:
+        return np.zeros((0, 3))
+    moved = np.asarray(template_W) @ T.rotation().matrix().T + T.translation()
+    X_CW = X_WC.inverse()
+    p_C = moved @ X_CW.rotation().matrix().T + X_CW.translation()
+    p_C = p_C[p_C[:, 2] > 0.05]
+    if len(p_C) == 0:
+        return np.zeros((0, 3))
+    u = K[0, 0] * p_C[:, 0] / p_C[:, 2] + K[0, 2]
+    v = K[1, 1] * p_C[:, 1] / p_C[:, 2] + K[1, 2]
+    pad = K[0, 0] * margin / p_C[:, 2].min() + 2
+    h, w = depth.shape
+    u0, u1 = int(max(0, u.min() - pad)), int(min(w, u.max() + pad + 1))
+    v0, v1 = int(max(0, v.min() - pad)), int(min(h, v.max() + pad + 1))
+    if u0 >= u1 or v0 >= v1:
+        return np.zeros((0, 3))
+    roi = np.zeros(depth.shape, bool)
+    roi[v0:v1, u0:u1] = True
+    pts = voxel_downsample(depth_to_points(depth, K, X_WC, roi), voxel)
+    if exclude is not None and len(pts):
+        pts = pts[~exclude(pts)]
+    if len(pts) == 0:
+        return pts
+    d, _ = cKDTree(moved).query(pts, distance_upper_bound=margin)
+    return pts[np.isfinite(d)]
+
+
+def hand_exclusion(X_WE: RigidTransform, radius: float = 0.09, reach: float = 0.35):
+    """Points → mask of those inside a capsule around the hand: from the end-effector frame's
+    origin back along its approach axis (−z_E) by ``reach`` (the hand, the wrist and the
+    forearm behind it), ``radius`` wide. The robot knows this from its own joint states."""
+    a = X_WE.translation()
+    axis = -X_WE.rotation().matrix()[:, 2]
+
+    def inside(points: np.ndarray) -> np.ndarray:
+        rel = points - a
+        t = np.clip(rel @ axis, 0.0, reach)
+        return np.linalg.norm(rel - t[:, None] * axis, axis=1) < radius
+
+    return inside

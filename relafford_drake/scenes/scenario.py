@@ -351,6 +351,10 @@ def validate_scenario(s: Scenario) -> None:
     finite(s.settle_time, "settle_time", 0.0)
     finite(s.tracker.period, "tracker.period", 0.0, strict=True)
     finite(s.perception.period, "perception.period", 0.0, strict=True)
+    if s.perception.segmenter not in ("label", "geometric"):
+        raise ScenarioError(
+            f"unknown perception.segmenter {s.perception.segmenter!r}; use 'label' or 'geometric'"
+        )
     if s.perception.camera not in s.cameras:
         raise ScenarioError(
             f"perception.camera {s.perception.camera!r} is not one of the cameras "

@@ -12,7 +12,11 @@ from relafford_drake.config import TrackerConfig
 from relafford_drake.graph import PerceptionState, RelationalGraph, TrackedPoses, TrackerState
 from relafford_drake.perception.relational import part_points
 from relafford_drake.perception.segmentation import PartSegmenter
-from relafford_drake.perception.tracking import TemplateTracker
+from relafford_drake.perception.tracking import (
+    TemplateTracker,
+    hand_exclusion,
+    predicted_part_points,
+)
 from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
 
@@ -26,7 +30,10 @@ class PoseTracker(LeafSystem):
     ``lost_after`` seconds without a registration. The ICP templates (the first frame's points
     of each part) are built at the first update after perception and kept in the context.
     With ``track_anchor`` false (the anchor-free ablation) the anchor is never registered: it
-    is assumed to stay where perception saw it.
+    is assumed to stay where perception saw it. A segmenter that segments the first frame
+    only (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's
+    points are the frame's points near its predicted place, less the robot's hand, and the
+    primary, until the robot holds it, moves with the anchor (nothing else has moved it).
 
     .. pydrake_system::
 
@@ -115,7 +122,13 @@ class PoseTracker(LeafSystem):
         anchor_visible, rmse = False, float("inf")
         T_A = T_A_prev
         pts = ()
-        if self._track_anchor:
+        by_prediction = not getattr(self._segmenter, "segments_every_frame", True)
+        exclude = hand_exclusion(X_WE) if by_prediction else None
+        if self._track_anchor and by_prediction:
+            pts = predicted_part_points(
+                depth, self._K, X_WC, graph.anchor.points_W, T_A_prev, exclude=exclude
+            )
+        elif self._track_anchor:
             pts = part_points(
                 self._segmenter, graph.topology.anchor, None, depth, label, self._K, X_WC
             )
@@ -137,9 +150,17 @@ class PoseTracker(LeafSystem):
             X_EP = None
             T_P_prev = prev.poses.X_WP @ graph.X_WP.inverse() if prev.poses else RigidTransform()
             T_P = T_P_prev
-            pts_p = part_points(
-                self._segmenter, graph.topology.primary, None, depth, label, self._K, X_WC
-            )
+            if by_prediction:
+                # Not segmented again. Never held, the part has not been moved by the robot,
+                # so it moves with the anchor (a knock moves the whole object); once let go,
+                # it stays where the hand left it.
+                pts_p = ()
+                if not prev.held_once:
+                    T_P = T_A
+            else:
+                pts_p = part_points(
+                    self._segmenter, graph.topology.primary, None, depth, label, self._K, X_WC
+                )
             if len(pts_p) >= self._min_primary:
                 reg = primary_tracker.register(pts_p, T_P_prev)
                 if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
@@ -159,4 +180,10 @@ class PoseTracker(LeafSystem):
             anchor_visible=anchor_visible,
             anchor_rmse=rmse,
         )
-        return TrackerState(poses=poses, X_EP=X_EP, anchor_lost_since=lost_since, lost=lost)
+        return TrackerState(
+            poses=poses,
+            X_EP=X_EP,
+            anchor_lost_since=lost_since,
+            lost=lost,
+            held_once=prev.held_once or held,
+        )
