@@ -16,7 +16,7 @@ from relafford_drake.perception.parts import (
     support_aligned_box,
 )
 from relafford_drake.perception.pointcloud import depth_to_points
-from relafford_drake.perception.segmentation import LabelImageSegmenter
+from relafford_drake.perception.segmentation import LabelImageSegmenter, instance_masks
 from relafford_drake.perception.tracking import TemplateTracker
 
 rng = np.random.default_rng(3)
@@ -223,3 +223,45 @@ def test_segmenter_instances_and_the_panel_a_handle_is_on():
     assert seg.instances("lid", None, label) == []
     assert panel_part_name("door handle") == "door" and panel_part_name("lid") is None
     assert panel_part_name("handle") is None
+
+
+def test_a_mask_spilling_onto_the_surface_behind_keeps_the_part():
+    from relafford_drake.perception.pointcloud import largest_cluster
+
+    rng = np.random.default_rng(0)
+    handle = rng.uniform([0.0, 0.0, 0.0], [0.02, 0.15, 0.02], (1200, 3))
+    door_ring = rng.uniform([0.04, -0.02, -0.02], [0.041, 0.17, 0.04], (600, 3))  # 2 cm behind
+    kept = largest_cluster(np.vstack([handle, door_ring]))
+    assert len(kept) == len(handle) and kept[:, 0].max() <= 0.02
+    assert len(largest_cluster(handle)) == len(handle)
+
+
+def test_a_prompted_mask_network_plugs_in_behind_the_segmenter_interface():
+    from relafford_drake.perception.segmentation import PromptedModelSegmenter
+
+    rgb = np.zeros((20, 30, 4), np.uint8)
+    calls = []
+
+    def stand_in(image, prompts):  # a fake SAM: fixed boxes per prompt, one low-score miss
+        calls.append(list(prompts))
+        assert image.shape == (20, 30, 3) and image.dtype == np.uint8
+        out = []
+        for p in prompts:
+            m = np.zeros((20, 30), bool)
+            if p == "door":
+                m[2:10, 3:8] = True
+                second = np.zeros((20, 30), bool)
+                second[2:10, 20:25] = True
+                out += [(p, m, 0.9), (p, second, 0.8)]
+            elif p == "door handle":
+                m[5:7, 6:7] = True
+                out.append((p, m, 0.3))  # below min_score
+        return out
+
+    seg = PromptedModelSegmenter(stand_in)
+    prompts = ("door handle", "door")
+    assert seg.mask("door", rgb, None, prompts=prompts).sum() == 80
+    assert len(instance_masks(seg, "door", rgb, None, prompts=prompts)) == 2
+    assert not seg.mask("door handle", rgb, None, prompts=prompts).any()
+    assert len(calls) == 1  # one network call per frame and prompt set
+    assert not seg.mask("wheel", rgb, None).any()

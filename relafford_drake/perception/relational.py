@@ -32,7 +32,7 @@ from relafford_drake.perception.parts import (
     observe_anchor,
     observe_part,
 )
-from relafford_drake.perception.pointcloud import depth_to_points
+from relafford_drake.perception.pointcloud import depth_to_points, largest_cluster
 from relafford_drake.perception.segmentation import PartSegmenter, instance_masks
 from relafford_drake.perception.support import SupportParams, estimate_support_from_depth
 
@@ -135,7 +135,9 @@ def build_relational_graph(
     frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": prompts}
     primary_mask = segmenter.mask(topology.primary, color, label, **frame)
     anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
-    primary_pts = depth_to_points(depth, K, X_WC, primary_mask)
+    # The primary's mask may spill over its edge onto the surface behind (the door around a
+    # handle): its points are the largest cluster of what the mask covers.
+    primary_pts = largest_cluster(depth_to_points(depth, K, X_WC, primary_mask))
     anchor_pts = depth_to_points(depth, K, X_WC, anchor_mask)
     plane = None
     if len(anchor_pts):

@@ -110,3 +110,64 @@ def make_segmenter(name: str, part_labels: dict[str, tuple[int, ...]]) -> PartSe
 
         return GeometricSegmenter()
     raise ValueError(f"unknown segmenter {name!r}; use one of {', '.join(SEGMENTERS)}")
+
+
+class PromptedMaskModel(Protocol):
+    """What a text-prompted segmentation network (SAM3, Grounded-SAM, OWL-ViT + SAM) is to
+    :class:`PromptedModelSegmenter`.
+
+    Called with the colour image, (H, W, 3) uint8 RGB, row-major with the origin at the top
+    left (as Drake's ``ImageRgba8U`` data without its alpha channel), and a list of part names;
+    returns detections ``(prompt, mask, score)``: ``prompt`` one of the names, ``mask`` an
+    (H, W) boolean array in the same pixel grid, ``score`` in [0, 1]. Several detections per
+    prompt are instances (two door leaves).
+    """
+
+    def __call__(
+        self, rgb: np.ndarray, prompts: list[str]
+    ) -> list[tuple[str, np.ndarray, float]]: ...
+
+
+class PromptedModelSegmenter:
+    """A :class:`PartSegmenter` around a text-prompted mask network (see
+    :class:`PromptedMaskModel`): the network runs once per frame on the frame's prompts (the
+    graph's part names, else the one asked), and a part's mask is the union of its
+    detections scoring at least ``min_score``. No network weights ship with this project; a
+    user plugs one in, e.g. ``PromptedModelSegmenter(lambda rgb, prompts: run_sam3(...))``.
+    """
+
+    segments_every_frame = True
+
+    def __init__(self, model: PromptedMaskModel, min_score: float = 0.5):
+        self._model = model
+        self._min_score = min_score
+        self._cache: tuple | None = None
+
+    def resolve(self, part: str) -> str | None:
+        return part.lower().strip() or None
+
+    def _detections(self, color, prompts) -> list[tuple[str, np.ndarray, float]]:
+        if color is None:
+            raise ValueError("PromptedModelSegmenter needs the colour image")
+        rgb = np.ascontiguousarray(np.asarray(color)[..., :3], np.uint8)
+        key = (id(color), tuple(prompts))
+        if self._cache is None or self._cache[0] != key:
+            found = self._model(rgb, list(prompts))
+            self._cache = (key, [(p.lower(), np.asarray(m, bool), float(s)) for p, m, s in found])
+        return self._cache[1]
+
+    def instances(self, part, color, label, prompts=(), **frame) -> list[np.ndarray]:
+        name = part.lower().strip()
+        asked = tuple(sorted({name, *(p.lower() for p in prompts)}))
+        return [
+            m
+            for p, m, s in self._detections(color, asked)
+            if p == name and s >= self._min_score and m.any()
+        ]
+
+    def mask(self, part, color, label, prompts=(), **frame) -> np.ndarray:
+        masks = self.instances(part, color, label, prompts=prompts)
+        if not masks:
+            h, w = np.asarray(color).shape[:2]
+            return np.zeros((h, w), bool)
+        return np.logical_or.reduce(masks)
