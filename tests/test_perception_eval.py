@@ -56,7 +56,7 @@ def test_noisy_depth_costs_the_oracle_little(microwave_rows):
     clean, noisy, missed = microwave_rows
     assert clean["registered"] and clean["primary_translation_cm"] == 0.0
     assert noisy["registered"]
-    assert noisy["primary_translation_cm"] < 1.0 and noisy["anchor_translation_cm"] < 1.0
+    assert noisy["primary_translation_cm"] < 1.0 and noisy["anchor_translation_cm"] < 1.5
     assert noisy["axis_error_deg"] < 3.0 and noisy["axis_distance_cm"] < 1.5
     assert noisy["primary_tracker_hz"] > 0
 

@@ -150,7 +150,7 @@ def evaluate_scene(
     from relafford_drake.perception.pointcloud import depth_to_points
     from relafford_drake.perception.relational import build_relational_graph
     from relafford_drake.perception.segmentation import LabelImageSegmenter
-    from relafford_drake.perception.tracking import TemplateTracker
+    from relafford_drake.perception.tracking import TemplateTracker, predicted_part_points
     from relafford_drake.scenes.depth_sensor import (
         CalibrationError,
         DepthNoise,
@@ -218,12 +218,22 @@ def evaluate_scene(
             # One tracker frame per part: segment, back-project, ICP from a 1 cm-off guess.
             from pydrake.math import RigidTransform
 
+            # A segmenter of the first frame only is not asked again: the tracker crops the
+            # frame by the predicted pose (as the PoseTracker does).
+            by_prediction = not getattr(seg, "segments_every_frame", True)
             for p in ("primary", "anchor"):
-                tracker = TemplateTracker(getattr(graph, p).points_W)
+                template = getattr(graph, p).points_W
+                tracker = TemplateTracker(template)
+                guess = RigidTransform([0.01, 0.0, 0.0])
                 t0 = time.perf_counter()
-                mask = seg.mask(getattr(topology, p), rgb, label, **frame)
-                pts = depth_to_points(d, K, X_WC, mask)
-                tracker.register(pts, RigidTransform([0.01, 0.0, 0.0]))
+                if by_prediction:
+                    pts = predicted_part_points(
+                        d, K, X_WC, tracker.points, guess, voxel=tracker.voxel
+                    )
+                else:
+                    mask = seg.mask(getattr(topology, p), rgb, label, **frame)
+                    pts = depth_to_points(d, K, X_WC, mask)
+                tracker.register(pts, guess)
                 row[f"{p}_tracker_hz"] = round(1.0 / (time.perf_counter() - t0), 1)
         rows.append(row)
     return rows

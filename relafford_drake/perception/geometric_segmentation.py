@@ -395,7 +395,12 @@ class GeometricSegmenter:
         return part.lower().strip() or None
 
     def decomposition(self, color, depth, K, X_WC) -> Decomposition:
-        key = (id(depth), depth.shape, float(np.nansum(depth[::37, ::41])))
+        # The same frame (its buffer, shape and a sample of its values) is decomposed once.
+        key = (
+            depth.__array_interface__["data"][0],
+            depth.shape,
+            float(np.nansum(depth[::37, ::41])),
+        )
         if self._cache is None or self._cache[0] != key:
             self._cache = (key, decompose(color, depth, K, X_WC, self._params))
         return self._cache[1]

@@ -54,6 +54,10 @@ class SupportParams:
     level_below_deg: float = 1.0
     # RANSAC inlier distance.
     inlier_threshold: float = 0.004
+    # Half-width of the band the winning plane is refitted on (least squares).
+    refit_band: float = 0.012
+    # Candidate pixels face up within this angle (their normals from the depth image).
+    candidate_normal_deg: float = 45.0
     # RANSAC hypotheses per plane.
     iterations: int = 256
     # At most this many candidate points are used (a fixed-seed random subset beyond it).
@@ -155,6 +159,20 @@ def ransac_horizontal_plane(
         return None
     inliers = np.abs(points @ normals[best] + offsets[best]) <= params.inlier_threshold
     n, d = _refit(points[inliers])
+    # Refit on a wider band, twice: with depth noise of a few millimetres the RANSAC band
+    # keeps only the points that agree with the hypothesis' own tilt, and a fit on them
+    # inherits it (1–5° on noisy frames); the wider band holds the whole noisy surface.
+    # The band is kept to the inliers' own footprint: beyond it lie other surfaces (a counter's
+    # edge, the table below) that a wide band would bridge into a tilted plane.
+    lo, hi = points[inliers, :2].min(axis=0), points[inliers, :2].max(axis=0)
+    within = np.all((points[:, :2] >= lo) & (points[:, :2] <= hi), axis=1)
+    for _ in range(2):
+        if n[2] < cos_tilt:
+            return None
+        band = within & (np.abs(points @ n + d) <= params.refit_band)
+        if band.sum() < 3:
+            break
+        n, d = _refit(points[band])
     if n[2] < cos_tilt:
         return None
     inliers = np.abs(points @ n + d) <= params.inlier_threshold
@@ -207,6 +225,24 @@ def estimate_support_plane(
     return best
 
 
+def facing_up(depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform, params) -> np.ndarray:
+    """Pixels whose surface faces up (normal within ``params.candidate_normal_deg`` of +z),
+    from the depth image's own normals (5×5 median, differences over 4 px): a support's
+    inliers cannot lie on a steep face, and a counter's front face, seen head-on, otherwise
+    outnumbers its noisy top in a tilted hypothesis."""
+    import cv2
+
+    from relafford_drake.perception.geometric_segmentation import normals, organised_points
+
+    depth = np.asarray(depth, np.float32).reshape(depth.shape[0], depth.shape[1])
+    valid = np.isfinite(depth) & (depth > 0)
+    smooth = cv2.medianBlur(np.where(valid, depth, 0).astype(np.float32), 5)
+    P = organised_points(np.where(valid & (smooth > 0), smooth, np.nan), K, X_WC)
+    n = normals(P, X_WC.translation(), 4)
+    up = np.nan_to_num(n[..., 2], nan=0.0)
+    return up >= np.cos(np.radians(params.candidate_normal_deg))
+
+
 def estimate_support_from_depth(
     depth: np.ndarray,
     K: np.ndarray,
@@ -218,5 +254,7 @@ def estimate_support_from_depth(
     """:func:`estimate_support_plane` on the whole depth image, less ``exclude_mask`` (the
     object's part pixels)."""
     keep = None if exclude_mask is None else ~np.asarray(exclude_mask, bool)
+    flat = facing_up(depth, K, X_WC, params or SupportParams())
+    keep = flat if keep is None else keep & flat
     scene = depth_to_points(depth, K, X_WC, keep)
     return estimate_support_plane(scene, anchor_points_W, params)

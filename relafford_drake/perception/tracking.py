@@ -59,6 +59,16 @@ class TemplateTracker:
         self._coarse_factor = coarse_factor
         self._points = points.copy()
 
+    @property
+    def voxel(self) -> float:
+        """The voxel (m) the template and each frame's points are downsampled to."""
+        return self._voxel
+
+    @property
+    def points(self) -> np.ndarray:
+        """The template (downsampled), in world, at the first frame's pose."""
+        return self._points
+
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
 
@@ -105,7 +115,7 @@ def predicted_part_points(
     X_WC: RigidTransform,
     template_W: np.ndarray,
     T: RigidTransform,
-    margin: float = 0.025,
+    margin: float = 0.04,
     exclude=None,
     voxel: float = 0.004,
 ) -> np.ndarray:

@@ -126,7 +126,13 @@ class PoseTracker(LeafSystem):
         exclude = hand_exclusion(X_WE) if by_prediction else None
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(
-                depth, self._K, X_WC, graph.anchor.points_W, T_A_prev, exclude=exclude
+                depth,
+                self._K,
+                X_WC,
+                anchor_tracker.points,
+                T_A_prev,
+                exclude=exclude,
+                voxel=anchor_tracker.voxel,
             )
         elif self._track_anchor:
             pts = part_points(
