@@ -8,7 +8,8 @@ The pipeline's input ports carry the station's output names and its output ports
 station's input names, so :func:`relafford_drake.episode.make_episode_diagram` connects it
 to the simulated station or to the hardware station by name, unchanged. It reads only what a
 real robot has: the perception camera's images, the joint states and the vacuum switch. The
-label image is the stand-in for a text-prompted segmentation model (``LabelImageSegmenter``).
+label image is the stand-in for a text-prompted segmentation model (``LabelImageSegmenter``,
+the default); ``perception.segmenter: geometric`` reads no label image at all.
 """
 
 from __future__ import annotations

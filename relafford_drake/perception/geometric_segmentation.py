@@ -52,15 +52,24 @@ PANEL_WORDS = {"door", "drawer", "window", "sash", "panel"}
 class GeometricParams:
     """Settings of :class:`GeometricSegmenter` (metres, degrees, pixels)."""
 
+    # Boundaries: a depth step (relative to the range, and absolute), a normal turn (normals
+    # from differences over normal_stencil_px), OpenCV Canny's thresholds on the grey image.
     depth_jump_rel: float = 0.015
     depth_jump_min: float = 0.008
     normal_stencil_px: int = 3
     normal_edge_deg: float = 30.0
     canny_low: float = 30.0
     canny_high: float = 90.0
+    # Regions: the smallest kept; "horizontal" within this of up; joined across a boundary
+    # when their points there are this close.
     min_region_px: int = 30
     horizontal_deg: float = 20.0
     join_distance: float = 0.03
+    # Handles: at most this fraction of the object's pixels; standing out of the surface by
+    # protrusion..max_standoff (the black-hat over a handle_kernel_px disc), peaking at least
+    # handle_min_peak; this fraction of its ring on the object; this fraction of its rim a
+    # depth step (not a crease). The panel: the ring's region within panel_plane_band of the
+    # handle's plane.
     handle_max_fraction: float = 0.12
     handle_protrusion: float = 0.012
     handle_max_standoff: float = 0.12
@@ -69,7 +78,9 @@ class GeometricParams:
     panel_plane_band: float = 0.02
     handle_min_peak: float = 0.02
     handle_step_fraction: float = 0.25
+    # The lid: the top slab, at most this thick.
     lid_band: float = 0.04
+    # The robot's table (its own mounting surface) is background.
     table_height: float = 0.0
     table_tolerance: float = 0.02
     # A vertical region whose bottom is on a horizontal one and whose top is this much higher
