@@ -120,9 +120,9 @@ def predicted_part_points(
     voxel: float = 0.004,
 ) -> np.ndarray:
     """The frame's points (downsampled to ``voxel``) within ``margin`` of the template moved
-    by ``T`` (its predicted
-    place), for tracking without a per-frame segmentation, as model-based trackers do: the
-    first frame's mask made the template, the prediction crops each later frame. Only the
+    by ``T`` (its predicted place), for tracking without a per-frame segmentation, as
+    model-based trackers do: the first frame's mask made the template, the prediction crops
+    each later frame. Only the
     pixels inside the predicted template's image box are back-projected. ``exclude``
     (points → bool mask) drops points known not to be the part (the robot's own hand, from
     its forward kinematics)."""

@@ -13,6 +13,24 @@ microwave:
   instruction: open the microwave door
   object: microwave
 
+# The depth camera as it is (noise, dropouts; scenes/depth_sensor.py), and with the
+# ground-truth-free segmenter as well.
+microwave_noisy:
+  <<: *base
+  instruction: open the microwave door
+  object: microwave
+  depth_noise:
+    enabled: true
+
+microwave_noisy_geometric:
+  <<: *base
+  instruction: open the microwave door
+  object: microwave
+  depth_noise:
+    enabled: true
+  perception:
+    segmenter: geometric
+
 microwave_disturbed:
   <<: *base
   instruction: open the microwave door
