@@ -58,6 +58,8 @@ class SupportParams:
     refit_band: float = 0.012
     # Candidate pixels face up within this angle (their normals from the depth image).
     candidate_normal_deg: float = 45.0
+    # The parts' masks are grown by this many pixels before their pixels are left out.
+    exclude_grow_px: int = 8
     # RANSAC hypotheses per plane.
     iterations: int = 256
     # At most this many candidate points are used (a fixed-seed random subset beyond it).
@@ -253,8 +255,17 @@ def estimate_support_from_depth(
 ) -> SupportPlane | None:
     """:func:`estimate_support_plane` on the whole depth image, less ``exclude_mask`` (the
     object's part pixels)."""
-    keep = None if exclude_mask is None else ~np.asarray(exclude_mask, bool)
-    flat = facing_up(depth, K, X_WC, params or SupportParams())
+    params = params or SupportParams()
+    keep = None
+    if exclude_mask is not None:
+        # The parts' masks grown by a few pixels: a segmenter's masks stop short of a part's
+        # edges, and the unmasked rim of an object's top would be a "support" on itself.
+        import cv2
+
+        k = 2 * params.exclude_grow_px + 1
+        grown = cv2.dilate(np.asarray(exclude_mask, np.uint8), np.ones((k, k), np.uint8))
+        keep = grown == 0
+    flat = facing_up(depth, K, X_WC, params)
     keep = flat if keep is None else keep & flat
     scene = depth_to_points(depth, K, X_WC, keep)
     return estimate_support_plane(scene, anchor_points_W, params)
