@@ -72,7 +72,7 @@ def test_geometric_segmenter_finds_the_door_without_labels():
     from relafford_drake.scenes.scenario import load_scenario
     from relafford_drake.scenes.station import make_station
 
-    station = make_station(load_scenario("microwave", seed=0))
+    station = make_station(load_scenario("microwave_noisy_geometric", seed=0))
     context = station.diagram.CreateDefaultContext()
 
     def image(kind):
@@ -89,6 +89,21 @@ def test_geometric_segmenter_finds_the_door_without_labels():
     assert iou(door, oracle.mask("door", None, label)) > 0.7
     with pytest.raises(ValueError, match="depth"):
         seg.mask("door", rgb, None)
+    # The whole graph from those masks, on the noisy frame: the body stands on the counter
+    # (the unmasked rim of its top between the segmenter's regions is no support), and the
+    # hinge is the door's far vertical edge.
+    from relafford_drake.evaluation import axis_errors
+    from relafford_drake.knowledge.grounding import ground_topology
+    from relafford_drake.perception.relational import build_relational_graph
+    from relafford_drake.systems.topology_source import TopologySource
+
+    instruction = "open the microwave door"
+    topology = ground_topology(TopologySource(instruction).topology, instruction, oracle.resolve)
+    graph = build_relational_graph(topology, seg, rgb, depth, None, calib.intrinsics(), calib.X_PC)
+    assert graph.anchor.box.extents[2] > 0.2
+    gt = station.ground_truth
+    angle, dist = axis_errors(graph, gt.object.joint, gt.root_pose(context))
+    assert angle < 3.0 and dist < 3.0
 
 
 def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):

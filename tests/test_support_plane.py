@@ -188,3 +188,20 @@ def test_the_highest_level_plane_under_the_anchor_wins_over_the_largest():
     shelf = np.column_stack([rng.uniform(-0.1, 0.4, (4000, 2)), np.full(4000, 0.6)])
     plane = estimate_support_plane(np.vstack([table, shelf]), anchor)
     assert plane is not None and abs(plane.height) < 1e-6
+
+
+def test_on_a_structured_light_sensor_the_support_stays_level(calib):
+    """Noise growing with distance and dropouts (the station's depth model): the block's top
+    is found level, not a plane tilted through the block's front face."""
+    from relafford_drake.scenes.depth_sensor import DepthNoise, corrupt_depth
+
+    depth, label = render(oven_scene(), calib)
+    K = calib.intrinsics()
+    body = np.isin(label, [BODY_LABEL, HANDLE_LABEL])
+    for seed in range(3):
+        noisy = corrupt_depth(depth, None, DepthNoise(enabled=True), np.random.default_rng(seed))
+        anchor_pts = depth_to_points(noisy, K, calib.X_PC, label == BODY_LABEL)
+        plane = estimate_support_from_depth(noisy, K, calib.X_PC, anchor_pts, exclude_mask=body)
+        assert plane is not None
+        assert abs(plane.height - BLOCK_TOP) < 0.01
+        assert plane.tilt_deg < 1.0, plane.tilt_deg
