@@ -7,16 +7,18 @@ puts the bottom edge of the anchor's front face, which is the hinge of a drop-do
 (``far_edge_of_front`` with a horizontal handle), as far below the true hinge as the counter is
 high. The visible support around the object gives the bottom instead.
 
-How: back-project the whole depth image, keep the points that are not the object's parts,
-within ``margin`` of the anchor's footprint (its minimum-area rectangle) and no higher than
-``above_tolerance`` over the anchor's bottom nearby (the lowest of its nearest points in xy,
-plus the rise of a support sloping by ``max_tilt_deg`` to them), and fit planes to them by
+How: back-project the whole depth image, keep the points that are not the object's parts
+(their masks grown by a few pixels) and whose surface faces up (the depth image's own normals:
+a counter's front face seen head-on must not vote for a tilted plane through it on a noisy
+frame), within ``margin`` of the anchor's footprint (its minimum-area rectangle) and no higher
+than ``above_tolerance`` over the anchor's bottom nearby (the lowest of its nearest points in
+xy, plus the rise of a support sloping by ``max_tilt_deg`` to them), and fit planes to them by
 RANSAC (Fischler & Bolles, "Random sample consensus", CACM 24(6), 1981), sampling only near-
-horizontal hypotheses (normal within ``max_tilt_deg`` of +z) and refitting each winner by least
-squares on its inliers. Planes are peeled off one after another (sequential RANSAC); of those
-with at least ``min_inliers`` inliers the highest is the one the object stands on (the table
-beyond a counter's edge is lower). The RANSAC is numpy with a fixed seed, so the result is
-deterministic.
+horizontal hypotheses (normal within ``max_tilt_deg`` of +z) and refitting each winner by
+least squares on a wider band (``refit_band``) within its inliers' footprint. Planes are
+peeled off one after another (sequential RANSAC); of those with at least ``min_inliers``
+inliers the highest is the one the object stands on (the table beyond a counter's edge is
+lower). The RANSAC is numpy with a fixed seed, so the result is deterministic.
 
 When no such plane is found (the support is out of view or occluded), the estimate is None and
 the caller falls back; see ``relational.build_relational_graph``.
