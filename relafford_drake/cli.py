@@ -367,6 +367,9 @@ def build_parser() -> ArgumentParser:
         "--corruption", default=None, help="perception: one condition (default: all of them)"
     )
     p.add_argument("--out", default=None, help="perception: JSON lines, appended, resumable")
+    p.add_argument(
+        "--distractors", type=int, default=0, help="perception: random objects around the object"
+    )
     return parser
 
 

@@ -109,5 +109,6 @@ def test_geometric_segmenter_finds_the_door_without_labels():
 def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):
     assert main(["eval", "perception", "--scenes", "0"]) == 2
     assert main(["eval", "perception", "--corruption", "fog"]) == 2
+    assert main(["eval", "perception", "--distractors", "-1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 2 and "fog" in err[1]
+    assert len(err) == 3 and "fog" in err[1] and "distractors" in err[2]

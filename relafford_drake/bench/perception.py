@@ -1,7 +1,7 @@
 """`relafford eval perception`: the first frame's perception, per segmenter and corruption.
 
     relafford eval perception [--scenes N] [--seed-base S] [--segmenter label|geometric]
-                              [--corruption NAME] [--json] [--out FILE.jsonl]
+                              [--corruption NAME] [--distractors N] [--json] [--out FILE.jsonl]
 
 For N scenes drawn across the procedural categories (scene i is category i mod 13 on seed
 S + i), the station renders the perception camera's first frame once. Then, for each
@@ -143,9 +143,10 @@ def _r(x, n=3):
 
 
 def evaluate_scene(
-    category: str, seed: int, segmenter_name: str, conditions=CONDITIONS
+    category: str, seed: int, segmenter_name: str, conditions=CONDITIONS, distractors: int = 0
 ) -> list[dict]:
-    """One scene's rows, one per condition (see the module's docstring)."""
+    """One scene's rows, one per condition (see the module's docstring), with ``distractors``
+    random objects scattered on the table around the object."""
     from relafford_drake.knowledge.grounding import ground_topology
     from relafford_drake.perception.pointcloud import depth_to_points
     from relafford_drake.perception.relational import build_relational_graph
@@ -162,7 +163,9 @@ def evaluate_scene(
     from relafford_drake.systems.topology_source import TopologySource
 
     instruction = CATEGORY_INSTRUCTIONS[category]
-    scenario = load_scenario("microwave", seed=seed, object=category, instruction=instruction)
+    scenario = load_scenario(
+        "microwave", seed=seed, object=category, instruction=instruction, distractors=distractors
+    )
     station = make_station(scenario)
     oracle = LabelImageSegmenter(station.part_labels)
     segmenter = make_segmenter(segmenter_name, station.part_labels)
@@ -185,7 +188,12 @@ def evaluate_scene(
     truth = {
         part: oracle.mask(getattr(topology, part), rgb, label) for part in ("primary", "anchor")
     }
-    base = {"category": category, "seed": seed, "segmenter": segmenter_name}
+    base = {
+        "category": category,
+        "seed": seed,
+        "segmenter": segmenter_name,
+        "distractors": distractors,
+    }
     reference = None
     rows = []
     for condition in conditions:
@@ -319,7 +327,13 @@ def format_table(summary: list[dict]) -> str:
 
 
 def _key(row: dict) -> tuple:
-    return (row["category"], int(row["seed"]), row["segmenter"], row["condition"])
+    return (
+        row["category"],
+        int(row["seed"]),
+        row["segmenter"],
+        row["condition"],
+        int(row.get("distractors", 0)),
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -328,6 +342,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.scenes <= 0:
         raise ScenarioError(f"--scenes must be positive, got {args.scenes}")
+    distractors = int(getattr(args, "distractors", 0) or 0)
+    if distractors < 0:
+        raise ScenarioError(f"--distractors must be ≥ 0, got {distractors}")
     if args.segmenter not in SEGMENTERS:
         raise ScenarioError(f"unknown segmenter {args.segmenter!r}; use {', '.join(SEGMENTERS)}")
     conditions = CONDITIONS if args.corruption in (None, "all") else ("clean", args.corruption)
@@ -346,11 +363,11 @@ def run(args: argparse.Namespace) -> int:
                 continue  # a line cut by a kill: that scene runs again
     rows = []
     for category, seed in scenes:
-        keys = [(category, seed, args.segmenter, c) for c in conditions]
+        keys = [(category, seed, args.segmenter, c, distractors) for c in conditions]
         if all(k in done for k in keys):
             rows += [done[k] for k in keys]
             continue
-        new = evaluate_scene(category, seed, args.segmenter, conditions)
+        new = evaluate_scene(category, seed, args.segmenter, conditions, distractors)
         rows += new
         if out is not None:
             out.parent.mkdir(parents=True, exist_ok=True)
