@@ -31,6 +31,7 @@ os.environ.setdefault("TQDM_DISABLE", "1")
 os.environ.setdefault("HF_HUB_DISABLE_PROGRESS_BARS", "1")
 os.environ.setdefault("TRANSFORMERS_VERBOSITY", "error")
 
+from relafford_drake.config import SEGMENTERS
 from relafford_drake.errors import RelaffordError
 
 # Meshcat serves its page (and accepts scene edits from it) on this address unless told
@@ -152,7 +153,7 @@ def _add_run_parser(sub) -> None:
     )
     p.add_argument(
         "--segmenter",
-        choices=["label", "geometric"],
+        choices=SEGMENTERS,
         default=None,
         help="part masks from the label image (an oracle; the default) or from geometry alone",
     )

@@ -8,6 +8,9 @@ settings and never on the simulated station.
 from dataclasses import dataclass, field
 from typing import Optional
 
+# The part segmenters a scenario may name (perception/segmentation.py: make_segmenter).
+SEGMENTERS = ("label", "geometric")
+
 
 @dataclass
 class PerceptionConfig:

@@ -42,10 +42,10 @@ from pathlib import Path
 import numpy as np
 
 from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
+from relafford_drake.config import SEGMENTERS
 from relafford_drake.errors import RelaffordError, ScenarioError
 
 CONDITIONS = ("clean", "depth_noise", "calibration", "erode", "dilate", "boundary", "missed_part")
-SEGMENTERS = ("label", "geometric")
 CALIBRATION_ERROR = (0.01, 1.0)  # m, deg
 MASK_PIXELS = 3
 
@@ -111,12 +111,6 @@ class CorruptedSegmenter:
         return [self._corrupt(part, m) for m in masks]
 
 
-def make_segmenter(name: str, part_labels: dict):
-    from relafford_drake.perception.segmentation import make_segmenter as make
-
-    return make(name, part_labels)
-
-
 def _graph_row(graph, reference, gt, X_WO) -> dict:
     from relafford_drake.evaluation import axis_errors
 
@@ -150,7 +144,7 @@ def evaluate_scene(
     from relafford_drake.knowledge.grounding import ground_topology
     from relafford_drake.perception.pointcloud import depth_to_points
     from relafford_drake.perception.relational import build_relational_graph
-    from relafford_drake.perception.segmentation import LabelImageSegmenter
+    from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
     from relafford_drake.perception.tracking import TemplateTracker, predicted_part_points
     from relafford_drake.scenes.depth_sensor import (
         CalibrationError,

@@ -43,6 +43,8 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform
 
+from relafford_drake.perception.pointcloud import normals, organised_points, shifted
+
 HANDLE_WORDS = {"handle", "knob", "lever", "button"}
 LID_WORDS = {"lid", "screen", "seat", "cover", "flap"}
 PANEL_WORDS = {"door", "drawer", "window", "sash", "panel"}
@@ -114,35 +116,6 @@ def role_of(part: str) -> str:
     return "body"
 
 
-def organised_points(depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
-    """(H, W, 3) world points of every pixel (NaN where the depth is invalid)."""
-    h, w = depth.shape
-    d = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan).astype(float)
-    u, v = np.meshgrid(np.arange(w), np.arange(h))
-    p_C = np.stack([(u - K[0, 2]) * d / K[0, 0], (v - K[1, 2]) * d / K[1, 1], d], axis=-1)
-    return p_C @ X_WC.rotation().matrix().T + X_WC.translation()
-
-
-def _shift(a: np.ndarray, dy: int, dx: int) -> np.ndarray:
-    out = np.full_like(a, np.nan)
-    h, w = a.shape[:2]
-    ys, yd = (slice(dy, h), slice(0, h - dy)) if dy >= 0 else (slice(0, h + dy), slice(-dy, h))
-    xs, xd = (slice(dx, w), slice(0, w - dx)) if dx >= 0 else (slice(0, w + dx), slice(-dx, w))
-    out[yd, xd] = a[ys, xs]
-    return out
-
-
-def normals(P: np.ndarray, camera_W: np.ndarray, stencil: int) -> np.ndarray:
-    """Unit normals (H, W, 3) of the organised points, facing the camera (NaN at borders)."""
-    dx = _shift(P, 0, stencil) - _shift(P, 0, -stencil)
-    dy = _shift(P, stencil, 0) - _shift(P, -stencil, 0)
-    n = np.cross(dx, dy)
-    n /= np.linalg.norm(n, axis=-1, keepdims=True) + 1e-12
-    flip = np.einsum("hwk,hwk->hw", n, camera_W - P) < 0
-    n[flip] *= -1
-    return n
-
-
 def decompose(
     color: np.ndarray | None,
     depth: np.ndarray,
@@ -175,7 +148,7 @@ def decompose(
     depth_steps = edges.copy()
     cos_edge = np.cos(np.radians(p.normal_edge_deg))
     for dy, dx in ((0, 2), (2, 0)):
-        dots = np.einsum("hwk,hwk->hw", N, _shift(N, dy, dx))
+        dots = np.einsum("hwk,hwk->hw", N, shifted(N, dy, dx))
         edges |= ~(np.nan_to_num(dots, nan=1.0) >= cos_edge)
     edges |= ~np.isfinite(N).all(axis=-1)
     if color is not None:
@@ -214,9 +187,9 @@ def decompose(
     # The table (the robot's own mounting surface) is background wherever it is seen.
     candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
 
-    # 3. The object: from its highest region (it stands on the table or a counter), every
-    # candidate joined to it in 3D, except a horizontal region that a joined vertical one
-    # stands on: that is its support (a counter's top), and the search does not go past it.
+    # 3. The object: from the seed (below), every candidate joined to it in 3D, except a
+    # horizontal region that a joined vertical one stands on: that is its support (a counter's
+    # top), and the search does not go past it.
     adjacency = _adjacency(regions, P, candidate, p.join_distance)
     sizable = candidate & (area >= max(p.min_region_px, 0.002 * h * w))
     # The seed is the region nearest the image's centre: the object is set up in view, the
@@ -289,7 +262,7 @@ def decompose(
     n_hd, hd, hd_stats, _ = cv2.connectedComponentsWithStats(standoff, connectivity=8)
     handle_ids: list[int] = []
     candidates_h: list[tuple[float, int, int]] = []
-    around: dict[int, int] = {}
+    panel: int | None = None  # the region around the handle
     next_id = int(regions.max()) + 1
     for k_hd in range(1, n_hd):
         a_k = hd_stats[k_hd, cv2.CC_STAT_AREA]
@@ -349,10 +322,10 @@ def decompose(
                 area[next_id + 1] = rest.sum()
                 if len(q):
                     z_min[next_id + 1], z_max[next_id + 1] = q[:, 2].min(), q[:, 2].max()
-        around[best] = 1
+        panel = best
     roles["handle"] = handle_ids
-    if around:
-        roles["panel"] = [max(around, key=around.get)]
+    if panel is not None:
+        roles["panel"] = [panel]
     else:
         facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
         if facing:
@@ -379,8 +352,8 @@ def _adjacency(
     pairs: dict[int, set[int]] = {}
     for dy, dx in ((0, 7), (7, 0), (0, 4), (4, 0), (5, 5), (5, -5)):
         a = regions
-        b = _shift(regions.astype(float), dy, dx)
-        pb = _shift(P, dy, dx)
+        b = shifted(regions.astype(float), dy, dx)
+        pb = shifted(P, dy, dx)
         ok = (a > 0) & np.isfinite(b) & (b > 0) & (a != b)
         ok &= np.linalg.norm(np.nan_to_num(P - pb, nan=1e3), axis=-1) < join
         ra, rb = a[ok], b[ok].astype(int)

@@ -66,3 +66,34 @@ def largest_cluster(points: np.ndarray, eps: float = 0.015, voxel: float = 0.005
     weight = np.bincount(labels[labels >= 0], weights=counts[labels >= 0])
     keep = labels[inverse] == int(np.argmax(weight))
     return points[keep]
+
+
+def organised_points(depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
+    """(H, W, 3) world points of every pixel (NaN where the depth is invalid)."""
+    h, w = depth.shape
+    d = np.where(np.isfinite(depth) & (depth > 0), depth, np.nan).astype(float)
+    u, v = np.meshgrid(np.arange(w), np.arange(h))
+    p_C = np.stack([(u - K[0, 2]) * d / K[0, 0], (v - K[1, 2]) * d / K[1, 1], d], axis=-1)
+    return p_C @ X_WC.rotation().matrix().T + X_WC.translation()
+
+
+def shifted(a: np.ndarray, dy: int, dx: int) -> np.ndarray:
+    """``a`` (an image, H × W [× k]) moved by (dy, dx) pixels: ``out[y, x] = a[y + dy, x + dx]``,
+    NaN where that falls outside."""
+    out = np.full_like(a, np.nan)
+    h, w = a.shape[:2]
+    ys, yd = (slice(dy, h), slice(0, h - dy)) if dy >= 0 else (slice(0, h + dy), slice(-dy, h))
+    xs, xd = (slice(dx, w), slice(0, w - dx)) if dx >= 0 else (slice(0, w + dx), slice(-dx, w))
+    out[yd, xd] = a[ys, xs]
+    return out
+
+
+def normals(P: np.ndarray, camera_W: np.ndarray, stencil: int) -> np.ndarray:
+    """Unit normals (H, W, 3) of the organised points, facing the camera (NaN at borders)."""
+    dx = shifted(P, 0, stencil) - shifted(P, 0, -stencil)
+    dy = shifted(P, stencil, 0) - shifted(P, -stencil, 0)
+    n = np.cross(dx, dy)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True) + 1e-12
+    flip = np.einsum("hwk,hwk->hw", n, camera_W - P) < 0
+    n[flip] *= -1
+    return n

@@ -13,6 +13,8 @@ from typing import Protocol
 
 import numpy as np
 
+from relafford_drake.config import SEGMENTERS
+
 
 class PartSegmenter(Protocol):
     def mask(
@@ -95,9 +97,6 @@ class LabelImageSegmenter:
             return []
         masks = [label == value for value in self._labels[name]]
         return [m for m in masks if m.any()]
-
-
-SEGMENTERS = ("label", "geometric")
 
 
 def make_segmenter(name: str, part_labels: dict[str, tuple[int, ...]]) -> PartSegmenter:

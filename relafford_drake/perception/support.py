@@ -34,7 +34,7 @@ from scipy.spatial import cKDTree
 
 from relafford_drake.errors import PerceptionError
 from relafford_drake.perception.parts import min_area_rectangle
-from relafford_drake.perception.pointcloud import depth_to_points
+from relafford_drake.perception.pointcloud import depth_to_points, normals, organised_points
 
 _UP = np.array([0.0, 0.0, 1.0])
 # How many of the anchor's points nearest a candidate (in xy) give the anchor's bottom there.
@@ -235,8 +235,6 @@ def facing_up(depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform, params) ->
     inliers cannot lie on a steep face, and a counter's front face, seen head-on, otherwise
     outnumbers its noisy top in a tilted hypothesis."""
     import cv2
-
-    from relafford_drake.perception.geometric_segmentation import normals, organised_points
 
     depth = np.asarray(depth, np.float32).reshape(depth.shape[0], depth.shape[1])
     valid = np.isfinite(depth) & (depth > 0)

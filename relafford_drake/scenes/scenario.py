@@ -20,6 +20,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from relafford_drake.config import (
+    SEGMENTERS,
     DifferentialIKConfig,
     PerceptionConfig,
     ReplannerConfig,
@@ -351,9 +352,10 @@ def validate_scenario(s: Scenario) -> None:
     finite(s.settle_time, "settle_time", 0.0)
     finite(s.tracker.period, "tracker.period", 0.0, strict=True)
     finite(s.perception.period, "perception.period", 0.0, strict=True)
-    if s.perception.segmenter not in ("label", "geometric"):
+    if s.perception.segmenter not in SEGMENTERS:
         raise ScenarioError(
-            f"unknown perception.segmenter {s.perception.segmenter!r}; use 'label' or 'geometric'"
+            f"unknown perception.segmenter {s.perception.segmenter!r}; use "
+            + " or ".join(repr(name) for name in SEGMENTERS)
         )
     if s.perception.camera not in s.cameras:
         raise ScenarioError(

@@ -60,6 +60,8 @@ class PoseTracker(LeafSystem):
         self._calibration = calibration
         self._K = calibration.intrinsics()
         self._segmenter = segmenter
+        # A first-frame-only segmenter is not asked again: parts are cropped by prediction.
+        self._by_prediction = not getattr(segmenter, "segments_every_frame", True)
         self._track_anchor = config.track_anchor
         self._min_anchor = config.min_anchor_points
         self._min_primary = config.min_primary_points
@@ -122,7 +124,7 @@ class PoseTracker(LeafSystem):
         anchor_visible, rmse = False, float("inf")
         T_A = T_A_prev
         pts = ()
-        by_prediction = not getattr(self._segmenter, "segments_every_frame", True)
+        by_prediction = self._by_prediction
         exclude = hand_exclusion(X_WE) if by_prediction else None
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(
