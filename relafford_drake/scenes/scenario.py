@@ -188,6 +188,11 @@ class Scenario:
     # How the object starts: "closed", or "open" (its generator's partly-open state), e.g. for
     # "close the door" tasks.
     object_state: str = "closed"
+    # Where a procedural object is set up: "reach" moves it (keeping its seeded yaw and
+    # sideways offset) to where the arm follows its task part's whole opening motion, in the
+    # camera's view, as a person sets up a workspace (scenes/placement.py; loaded PartNet
+    # models always are); "generated" keeps its generator's seeded distance and counter.
+    placement: str = "reach"
     # Shift (m, world frame) added to the object's generated placement, e.g. to put it out of
     # reach; its counter moves with it.
     object_offset: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])

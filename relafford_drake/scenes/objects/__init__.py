@@ -49,6 +49,20 @@ def describe_categories() -> list[dict]:
     return rows
 
 
+def _with_task_opening(obj: GeneratedObject) -> GeneratedObject:
+    """``obj`` with ``params["opening"]``, how far its task opens the part (rad or m): the
+    knowledge base's default target for its category and primary part, as for a loaded model
+    (what the set-up makes reachable); unchanged when the knowledge base has no such entry."""
+    from relafford_drake.knowledge.kb import load_knowledge_base
+
+    try:
+        entry = load_knowledge_base().entry(obj.category, obj.primary)
+    except KeyError:
+        return obj
+    opening = float(entry.relation.open_target)
+    return dataclasses.replace(obj, params={**obj.params, "opening": opening})
+
+
 def _placed_for_reach(obj: GeneratedObject, scenario) -> GeneratedObject:
     """A loaded model set up within the scenario robot's reach and its camera's view
     (scenes/placement.py); the placement is recorded in ``params["placement"]``."""
@@ -108,6 +122,12 @@ def load_object(scenario) -> GeneratedObject:
         obj = _placed_for_reach(obj, scenario)
     else:
         obj = generate(scenario.object, scenario.random_seed)
+        if scenario.placement == "reach":
+            obj = _placed_for_reach(_with_task_opening(obj), scenario)
+        elif scenario.placement != "generated":
+            raise UnknownObjectError(
+                f"unknown placement {scenario.placement!r}; use 'reach' or 'generated'"
+            )
     offset = np.asarray(scenario.object_offset, float)
     if np.any(offset):
         obj = dataclasses.replace(obj, X_WO=RigidTransform(offset) @ obj.X_WO)

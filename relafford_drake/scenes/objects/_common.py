@@ -166,6 +166,18 @@ def vertical_door(
     return door, hinge
 
 
+# A drop-down door's hinge holds this many times the door's largest gravity torque, as the
+# spring-balanced hinges of real ovens and dishwashers hold the door wherever it is left.
+DROP_DOOR_HOLD = 1.25
+
+
+def drop_door_holding(door_mass: float, height: float, handle_mass: float) -> float:
+    """The holding torque (N·m) of a drop-down door's hinge: ``DROP_DOOR_HOLD`` times the
+    gravity torque of the door lying flat (its centre of mass ``height``/2 from the hinge,
+    the handle's near its top edge)."""
+    return DROP_DOOR_HOLD * 9.81 * (door_mass * height / 2 + handle_mass * height)
+
+
 def bottom_door(
     D: float,
     width: float,
@@ -209,16 +221,20 @@ def hinged_door_object(
     X_WO: RigidTransform,
     footprint: tuple[float, float],
     params: dict,
+    holding: float = 0.0,
 ):
     """A body with a door on a revolute hinge (``axis_O`` through ``hinge``, opening in
     [0, ``upper``]) and a bar handle welded to the door: the cabinet, refrigerator, safe, oven
-    and dishwasher all are this, with their own shells, doors and placements."""
+    and dishwasher all are this, with their own shells, doors and placements. ``holding`` > 0
+    makes the hinge hold that much torque (N·m) wherever the door is left."""
     from relafford_drake.graph import JointType
     from relafford_drake.scenes.objects.base import GeneratedObject, JointGroundTruth
     from relafford_drake.scenes.sdf import Joint, model_text
 
     joints = [
-        Joint("door_hinge", "revolute", "body", "door", axis_O, 0.0, upper, damping),
+        Joint(
+            "door_hinge", "revolute", "body", "door", axis_O, 0.0, upper, damping, holding=holding
+        ),
         Joint("handle_weld", "fixed", "door", "handle"),
     ]
     return GeneratedObject(

@@ -9,6 +9,7 @@ from relafford_drake.scenes.objects._common import (
     WHITE_GOODS,
     bar_handle,
     bottom_door,
+    drop_door_holding,
     hinged_door_object,
     pick,
     shell,
@@ -27,8 +28,9 @@ COUNTER_HEIGHT = 0.15
 def make_dishwasher(rng: np.random.Generator) -> GeneratedObject:
     """Countertop dishwashers are 43–55 cm wide, 42–46 cm deep, 43–50 cm tall.
 
-    The full-width door hinges along its bottom edge and drops open to 85° (gravity rests it
-    there); a horizontal bar handle runs under its top edge, beside a strip of visual buttons.
+    The full-width door hinges along its bottom edge and drops open to 85°; its hinge is
+    spring-balanced, holding the door wherever it is left (``drop_door_holding``). A
+    horizontal bar handle runs under its top edge, beside a strip of visual buttons.
     """
     W = rng.uniform(0.43, 0.55)
     D = rng.uniform(0.42, 0.46)
@@ -63,7 +65,10 @@ def make_dishwasher(rng: np.random.Generator) -> GeneratedObject:
         )
         for k in range(4)
     ]
-    door, hinge = bottom_door(D, width, 0.0, height, f + 0.004, td, rgba, 3.0, extra=buttons)
+    door_mass, handle_mass = 3.0, 0.2
+    door, hinge = bottom_door(
+        D, width, 0.0, height, f + 0.004, td, rgba, door_mass, extra=buttons
+    )
     bar_len = rng.uniform(0.45, 0.65) * width
     handle, X_LG = bar_handle(
         "handle",
@@ -72,7 +77,7 @@ def make_dishwasher(rng: np.random.Generator) -> GeneratedObject:
         tuple(hinge + [standoff + 0.01, 0.0, height - inset]),
         handle_rgba,
         horizontal=True,
-        mass=0.2,
+        mass=handle_mass,
     )
     upper = 1.48
     return hinged_door_object(
@@ -88,4 +93,5 @@ def make_dishwasher(rng: np.random.Generator) -> GeneratedObject:
         X_WO=place_facing_robot(rng, depth=D, distance=(0.58, 0.64), z=COUNTER_HEIGHT),
         footprint=(D, W),
         params={"width": W, "depth": D, "height": H, "q_open": upper},
+        holding=drop_door_holding(door_mass, height, handle_mass),
     )

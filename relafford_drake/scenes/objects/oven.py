@@ -9,6 +9,7 @@ from relafford_drake.scenes.objects._common import (
     WHITE_GOODS,
     bar_handle,
     bottom_door,
+    drop_door_holding,
     hinged_door_object,
     pick,
     shell,
@@ -21,6 +22,8 @@ from relafford_drake.scenes.objects.base import (
 from relafford_drake.scenes.sdf import Shape
 
 COUNTER_HEIGHT = 0.20
+# Door and handle masses (kg).
+DOOR_MASS, HANDLE_MASS = 2.0, 0.12
 
 
 @register("oven")
@@ -28,8 +31,8 @@ def make_oven(rng: np.random.Generator) -> GeneratedObject:
     """Countertop ovens are 46–56 cm wide, 36–42 cm deep, 28–34 cm tall.
 
     A control panel (10–14 cm, with visual knobs) takes one side of the front; the glass door
-    covers the rest, hinged along its bottom edge, and drops outward to 85°, where gravity
-    rests it on its limit. A horizontal bar handle runs along the door's top. Tall feet (4 cm)
+    covers the rest, hinged along its bottom edge, and drops outward to 85°; its hinge is
+    spring-balanced, holding the door wherever it is left (``drop_door_holding``). A horizontal bar handle runs along the door's top. Tall feet (4 cm)
     let the open door clear the counter.
     """
     W = rng.uniform(0.46, 0.56)
@@ -73,7 +76,7 @@ def make_oven(rng: np.random.Generator) -> GeneratedObject:
         collision=False,
     )
     door, hinge = bottom_door(
-        D, width, (lo + hi) / 2, height, f + 0.004, td, body_rgba, 2.0, extra=[glass]
+        D, width, (lo + hi) / 2, height, f + 0.004, td, body_rgba, DOOR_MASS, extra=[glass]
     )
     bar_len = rng.uniform(0.6, 0.8) * width
     handle, X_LG = bar_handle(
@@ -83,6 +86,7 @@ def make_oven(rng: np.random.Generator) -> GeneratedObject:
         tuple(hinge + [standoff + 0.01, 0.0, height - inset]),
         handle_rgba,
         horizontal=True,
+        mass=HANDLE_MASS,
     )
     upper = 1.48
     return hinged_door_object(
@@ -98,4 +102,5 @@ def make_oven(rng: np.random.Generator) -> GeneratedObject:
         X_WO=place_facing_robot(rng, depth=D, distance=(0.55, 0.62), z=COUNTER_HEIGHT),
         footprint=(D, W),
         params={"width": W, "depth": D, "height": H, "panel_side": panel_side, "q_open": upper},
+        holding=drop_door_holding(DOOR_MASS, height, HANDLE_MASS),
     )
