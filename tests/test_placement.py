@@ -54,6 +54,33 @@ def test_a_loaded_model_is_placed_and_the_placement_recorded():
     json.dumps(placement)  # goes into the result record
 
 
+def test_a_procedural_object_is_set_up_for_its_task_unless_asked_not_to():
+    """The default placement moves a generated cabinet (yaw and sideways offset kept) to where
+    the arm follows its door through the knowledge base's 70° opening, which from its
+    generator's seeded spot it does not; ``placement: generated`` keeps that spot."""
+    generated = load_object(Scenario(object="cabinet", random_seed=30, placement="generated"))
+    assert np.allclose(generated.X_WO.GetAsMatrix4(), generate("cabinet", 30).X_WO.GetAsMatrix4())
+    assert "placement" not in generated.params
+    spec = robot_spec("panda")
+    assert generated.params.get("opening") is None
+    opened = dataclasses.replace(
+        generated, params={**generated.params, "opening": np.radians(70.0)}
+    )
+    assert _follow(opened, spec) < 1.0
+    placed = load_object(Scenario(object="cabinet", random_seed=30))
+    assert placed.params["opening"] == pytest.approx(np.radians(70.0), abs=1e-5)
+    assert placed.params["placement"]["followed"] == 1.0
+    assert _follow(placed, spec) == 1.0
+    assert np.allclose(placed.X_WO.rotation().matrix(), generated.X_WO.rotation().matrix())
+
+
+def test_an_unknown_placement_is_refused():
+    from relafford_drake.errors import UnknownObjectError
+
+    with pytest.raises(UnknownObjectError, match="placement"):
+        load_object(Scenario(object="cabinet", placement="anywhere"))
+
+
 def test_a_door_closed_at_its_upper_limit_starts_there_and_opens_downwards(tmp_path):
     # The fixture's hinge mirrored: axis +y, range [-100°, 0]. The door is closed at 0, the
     # upper limit, and opens towards -100°; starting at the lower limit would start it open.

@@ -74,6 +74,14 @@ def test_a_laptop_screen_stays_where_it_is_left():
     assert moved == {}, moved
 
 
+@pytest.mark.parametrize("category", ["oven", "dishwasher"])
+def test_a_drop_down_door_stays_where_it_is_left(category):
+    """Spring-balanced hinges hold an oven's or dishwasher's door part-open (0.8 rad, where
+    gravity pulls hardest short of flat); without them the door falls to its stop."""
+    moved = {k: v for k, v in joint_motion(category, q_task=0.8).items() if not v <= TOLERANCE}
+    assert moved == {}, moved
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not DEV_OBJECTS, reason=f"no PartNet-Mobility objects at {PARTNET_DEV}")
 @pytest.mark.parametrize("name", DEV_OBJECTS or ["none"])
