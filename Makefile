@@ -25,7 +25,7 @@ $(STAMP): pyproject.toml
 	@ls $(WHEELS)/llama_cpp_python-$(LLAMA_VERSION)-*.whl >/dev/null 2>&1 || \
 	  CMAKE_ARGS="$(LLAMA_CMAKE)" $(BIN)/pip wheel -q --no-cache-dir --no-deps \
 	    llama-cpp-python==$(LLAMA_VERSION) -w $(WHEELS)
-	$(BIN)/pip install -q --find-links $(WHEELS) -e ".[dev]"
+	$(BIN)/pip install -q --find-links $(WHEELS) -e ".[dev,bench]"
 	@touch $(STAMP)
 
 setup: $(STAMP)

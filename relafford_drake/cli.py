@@ -6,6 +6,7 @@ Subcommands:
   objects                the articulated object categories the station can build
   eval topology          accuracy and latency of the reasoners on the evaluation set
   eval perception        first-frame perception per segmenter and sensor corruption
+  bench --suite S        the benchmark suites, resumable (``relafford_drake.bench.suite``)
 
 ``run`` resolves one scenario, as Drake's ``hardware_sim`` does: the named scenario from
 ``--scenario_file`` (default: the package's scenarios.yaml), ``--scenario_text`` YAML laid on
@@ -356,6 +357,10 @@ def build_parser() -> ArgumentParser:
     p = sub.add_parser("objects", help="list the object categories")
     p.add_argument("--json", action="store_true")
 
+    from relafford_drake.bench.suite import add_parser as add_bench_parser
+
+    add_bench_parser(sub)
+
     p = sub.add_parser("eval", help="evaluations")
     p.add_argument("what", choices=["topology", "perception"])
     p.add_argument("--reasoner", default=None, help="topology: comma-separated reasoners")
@@ -374,7 +379,19 @@ def build_parser() -> ArgumentParser:
     return parser
 
 
-_COMMANDS = {"run": _cmd_run, "topology": _cmd_topology, "objects": _cmd_objects, "eval": _cmd_eval}
+def _cmd_bench(args) -> int:
+    from relafford_drake.bench.suite import command
+
+    return command(args)
+
+
+_COMMANDS = {
+    "run": _cmd_run,
+    "topology": _cmd_topology,
+    "objects": _cmd_objects,
+    "eval": _cmd_eval,
+    "bench": _cmd_bench,
+}
 
 
 def one_line(error: BaseException) -> str:

@@ -138,18 +138,24 @@ def read_done(path: Path, key) -> dict:
     return done
 
 
-def run_cases(cases: list, run, path: Path, key, jobs: int, describe) -> dict:
-    """Run the ``cases`` not yet in the results file ``path`` (by ``key`` of a row; ``case``
-    must equal ``key`` of its row) with ``run(case) -> row`` in ``jobs`` spawned worker
-    processes, appending each row as it finishes (:func:`append_row`) and printing
-    ``describe(row)``; a killed run loses only the cases in flight. Returns every row by key.
+def run_cases(
+    cases: list, run, path: Path, key, jobs: int, describe, case_key=None, on_start=None
+) -> dict:
+    """Run the ``cases`` not yet in the results file ``path`` (by ``key`` of a row, which
+    must equal ``case_key(case)``, the case itself by default) with ``run(case) -> row`` in
+    ``jobs`` spawned worker processes, appending each row as it finishes (:func:`append_row`)
+    and printing ``describe(row)`` (nothing for None); a killed run loses only the cases in
+    flight. ``on_start(todo)`` is told the cases that will run. Returns every row by key.
     """
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
+    case_key = case_key or (lambda c: c)
     path.parent.mkdir(parents=True, exist_ok=True)
     done = read_done(path, key)
-    todo = [c for c in cases if c not in done]
+    todo = [c for c in cases if case_key(c) not in done]
+    if on_start is not None:
+        on_start(todo)
     context = multiprocessing.get_context("spawn")
     batch = max(1, jobs) * CASES_PER_WORKER
     for start in range(0, len(todo), batch):
@@ -159,7 +165,9 @@ def run_cases(cases: list, run, path: Path, key, jobs: int, describe) -> dict:
                 row = future.result()
                 append_row(path, row)
                 done[key(row)] = row
-                print(describe(row), flush=True)
+                text = describe(row)
+                if text is not None:
+                    print(text, flush=True)
     return done
 
 

@@ -256,9 +256,9 @@ def shared_edge(
     points. A primary lying flat on the anchor's top (a closed lid or laptop) is equally near
     all four top edges: the hinge is the one whose cue the lid's points show
     (:func:`lid_hinge_edge`: knuckles, or the deck it is mounted on), the line then at the
-    lid's own edge there, at the height where the lid rests; with no cue, the prior that objects face the robot and lids hinge at
-    the back: the top edge farthest from the robot (``robot_W``, the world origin by default:
-    the robot's base).
+    lid's own edge there, at the height where the lid rests; with no cue, the prior that
+    objects face the robot and lids hinge at the back: the top edge farthest from the robot
+    (``robot_W``, the world origin by default: the robot's base).
     """
     if joint == JointType.PRISMATIC:
         return slide_across(primary, anchor, joint)

@@ -66,9 +66,7 @@ def make_dishwasher(rng: np.random.Generator) -> GeneratedObject:
         for k in range(4)
     ]
     door_mass, handle_mass = 3.0, 0.2
-    door, hinge = bottom_door(
-        D, width, 0.0, height, f + 0.004, td, rgba, door_mass, extra=buttons
-    )
+    door, hinge = bottom_door(D, width, 0.0, height, f + 0.004, td, rgba, door_mass, extra=buttons)
     bar_len = rng.uniform(0.45, 0.65) * width
     handle, X_LG = bar_handle(
         "handle",

@@ -32,8 +32,9 @@ def make_oven(rng: np.random.Generator) -> GeneratedObject:
 
     A control panel (10–14 cm, with visual knobs) takes one side of the front; the glass door
     covers the rest, hinged along its bottom edge, and drops outward to 85°; its hinge is
-    spring-balanced, holding the door wherever it is left (``drop_door_holding``). A horizontal bar handle runs along the door's top. Tall feet (4 cm)
-    let the open door clear the counter.
+    spring-balanced, holding the door wherever it is left (``drop_door_holding``). A
+    horizontal bar handle runs along the door's top. Tall feet (4 cm) let the open door
+    clear the counter.
     """
     W = rng.uniform(0.46, 0.56)
     D = rng.uniform(0.36, 0.42)

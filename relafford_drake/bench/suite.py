@@ -1,0 +1,633 @@
+"""``relafford bench``: the paper's tables on our Drake tasks, in one resumable command.
+
+    relafford bench --suite {articulated,rigid,ablation,robustness,disturbance,oracle,latency,all}
+                    [--trials N] [--seed-base S] [--workers W] [--executor local|ray]
+                    [--out DIR] [--resume] [--json]
+
+A suite is a list of independent trials (:class:`Trial`: suite, variant, object, seed, the
+named scenario and the YAML laid over it). Each runs one ``run_episode`` in a worker process
+(a local process pool, or Ray tasks with ``--executor ray``: ``ray.init()`` starts Ray on this
+machine, ``RAY_ADDRESS=ray://HEAD:10001`` or ``ray start --address`` joins a cluster). Every
+finished trial is appended to ``DIR/results.jsonl`` as one JSON line (one ``write`` then
+``fsync``: a killed run loses only the trials in flight) with the suite, variant, seed, the
+resolved scenario as YAML, the result (latencies and failure reason included) and the
+package, Drake and Python versions. Trials are keyed by a hash of the suite, the variant and
+the resolved scenario, so ``--resume`` skips exactly what is recorded; without it an existing
+non-empty results file is refused, never overwritten. A trial that raises is recorded as a
+failure with its error and the run goes on.
+
+From the results file it writes ``summary.md`` and ``summary.json`` (the tables, every
+figure naming its suite, segmentation backend and seeds) and PNG plots. A suite whose
+capability is not built says "not available" and why; it never makes up a number.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import statistics
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from relafford_drake.errors import RelaffordError
+
+SUITES = ("articulated", "rigid", "ablation", "robustness", "disturbance", "oracle", "latency")
+# Suites whose capability the project does not have yet: what each would need.
+NOT_AVAILABLE = {
+    "rigid": "the rigid-object tasks (PickCube, StackCube, PushCube) are not built (issue 11)",
+    "oracle": "handing ground-truth part poses and joint axes to the executor is not built",
+}
+# Seeds used while developing the methods (not for reported figures; see summary.md).
+DEVELOPMENT_SEEDS = "0–29 (categories, objects, ablations), 100–112 (perception)"
+DEFAULT_SEED_BASE = 1000
+DEFAULT_TRIALS = 30
+# The paper's figures (RelAfford6D; SAPIEN PartNet-Mobility, not our Drake tasks).
+PAPER_ARTICULATED = {
+    "Where2Act": 0.27,
+    "FlowBot3D": 0.40,
+    "ManipLLM": 0.62,
+    "RoboMamba": 0.68,
+    "RelAfford6D": 0.74,
+}
+PAPER_ABLATION = {
+    "full": 0.744,
+    "no_knowledge": 0.65,
+    "other_segmenter": 0.685,
+    "anchor_free": 0.485,
+    "open_loop": 0.35,
+}
+PAPER_ROBUSTNESS = {
+    "microwave": {"clean": 0.78, "distractors": 0.75, "occlusion": 0.72},
+    "cabinet_drawer": {"clean": 0.82, "distractors": 0.79, "occlusion": 0.74},
+}
+PAPER_LATENCY = {
+    "init": "20.7 s",
+    "tracking": "5 Hz",
+    "replan": "< 50 ms",
+    "control": "< 10 ms",
+}
+# Objects of the ablation and robustness suites (the paper's microwave and drawer, and a
+# cabinet door), and their variants: the named scenario and what is laid over it.
+ABLATION_OBJECTS = ("microwave", "cabinet", "cabinet_drawer")
+ABLATION_VARIANTS = {
+    "full": ("microwave", {}),
+    "no_knowledge": ("microwave", {"reasoner": "rules-nok"}),
+    "other_segmenter": ("microwave", {"perception": {"segmenter": "geometric"}}),
+    # Under the movable-base disturbance, where tracking and replanning matter:
+    "full_disturbed": ("moved_base", {}),
+    "anchor_free": ("moved_base", {"tracker": {"track_anchor": False}}),
+    "open_loop": ("moved_base", {"replanner": {"enabled": False}}),
+}
+ROBUSTNESS_OBJECTS = ("microwave", "cabinet_drawer")
+ROBUSTNESS_VARIANTS = {"clean": ("microwave", {}), "distractors": ("microwave", {"distractors": 3})}
+ROBUSTNESS_MISSING = {"occlusion": "a 30 % occluder in the scene is not built"}
+DISTURBANCE_VARIANTS = {
+    "replanning": ("moved_base", {}),
+    "open_loop": ("moved_base", {"replanner": {"enabled": False}}),
+}
+
+
+class BenchError(RelaffordError):
+    """A benchmark run that cannot start (an unknown suite, a results file in the way, no
+    Ray)."""
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One independent episode of a suite."""
+
+    suite: str
+    variant: str
+    object: str
+    seed: int
+    scenario: str = "microwave"  # the named scenario
+    overrides: str = "{}"  # JSON laid over it
+
+    def resolve(self):
+        """The Scenario this trial runs."""
+        from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
+        from relafford_drake.scenes.scenario import load_scenario
+
+        return load_scenario(
+            self.scenario,
+            None,
+            self.overrides,
+            seed=self.seed,
+            object=self.object,
+            instruction=CATEGORY_INSTRUCTIONS.get(self.object, "open the door"),
+        )
+
+    def key(self) -> str:
+        """The trial's identity: its suite and variant and the resolved scenario's YAML."""
+        from relafford_drake.scenes.scenario import dump_scenario
+
+        text = f"{self.suite}\n{self.variant}\n{dump_scenario(self.resolve())}"
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _trials(suite, variants: dict, objects, seeds) -> list[Trial]:
+    return [
+        Trial(suite, v, o, s, scenario, json.dumps(over))
+        for v, (scenario, over) in variants.items()
+        for o in objects
+        for s in seeds
+    ]
+
+
+def suite_trials(suite: str, trials: int, seed_base: int) -> list[Trial]:
+    """The trials of ``suite``: ``trials`` seeds from ``seed_base`` per object and variant."""
+    from relafford_drake.scenes.objects import categories
+
+    seeds = range(seed_base, seed_base + trials)
+    if suite == "articulated":
+        return _trials(suite, {"full": ("microwave", {})}, categories(), seeds)
+    if suite == "ablation":
+        return _trials(suite, ABLATION_VARIANTS, ABLATION_OBJECTS, seeds)
+    if suite == "robustness":
+        return _trials(suite, ROBUSTNESS_VARIANTS, ROBUSTNESS_OBJECTS, seeds)
+    if suite == "disturbance":
+        return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds)
+    if suite == "latency":  # its own microwave episodes (and every other suite's rows)
+        return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds)
+    if suite in NOT_AVAILABLE:
+        return []
+    raise BenchError(f"unknown suite {suite!r}; choose one of {', '.join((*SUITES, 'all'))}")
+
+
+def versions() -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"python": sys.version.split()[0]}
+    for name in ("relafford-drake", "drake"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def run_trial(trial: Trial) -> dict:
+    """One trial → its results row (an error is a failed row, not an exception)."""
+    import logging
+
+    from relafford_drake.episode import run_episode
+    from relafford_drake.scenes.scenario import dump_scenario
+
+    logging.getLogger("drake").setLevel(logging.ERROR)
+    scenario = None
+    try:
+        scenario = trial.resolve()
+        result = run_episode(scenario).to_dict()
+    except Exception as e:  # one trial's crash must not end the benchmark
+        reason = str(e) if isinstance(e, RelaffordError) else f"{type(e).__name__}: {e}"
+        result = {"success": False, "reached_target": False, "failure_reason": f"error: {reason}"}
+        result["error_type"] = type(e).__name__
+    return trial_row(trial, result, None if scenario is None else dump_scenario(scenario))
+
+
+def trial_row(trial: Trial, result: dict, scenario_yaml: str | None) -> dict:
+    """The results row of ``trial``: who it is, what it ran, what came out, on what."""
+    return {
+        "trial": dataclasses.asdict(trial),
+        "trial_key": trial.key(),
+        "suite": trial.suite,
+        "variant": trial.variant,
+        "object": trial.object,
+        "seed": trial.seed,
+        "scenario_yaml": scenario_yaml,
+        "versions": versions(),
+        "result": result,
+    }
+
+
+def _row_key(row: dict) -> str:
+    return row["trial_key"]
+
+
+class Progress:
+    """A tqdm bar over the trials that run, with the running success rate."""
+
+    def __init__(self, enabled: bool = True):
+        self._enabled = enabled
+        self._bar = None
+        self._ok = self._n = 0
+
+    def start(self, todo: list) -> None:
+        from tqdm import tqdm
+
+        self._bar = tqdm(total=len(todo), unit="trial", disable=not self._enabled, file=sys.stderr)
+
+    def describe(self, row: dict):
+        self._n += 1
+        self._ok += bool(row["result"].get("success"))
+        if self._bar is not None:
+            self._bar.set_postfix_str(f"success {self._ok}/{self._n}")
+            self._bar.update(1)
+        return None
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def run_local(trials: list[Trial], path: Path, workers: int, runner, progress: Progress) -> None:
+    from relafford_drake.bench.episodes import run_cases
+
+    keys = {t: t.key() for t in trials}
+    run_cases(
+        trials,
+        runner,
+        path,
+        _row_key,
+        workers,
+        progress.describe,
+        case_key=keys.__getitem__,
+        on_start=progress.start,
+    )
+
+
+def run_ray(trials: list[Trial], path: Path, workers: int, runner, progress: Progress) -> None:
+    """The same as :func:`run_local` on Ray: each trial a task (one CPU), at most ``workers``
+    in flight, each row appended here as its task finishes. ``ray.init()`` joins the cluster
+    that ``RAY_ADDRESS`` names, else starts one on this machine."""
+    try:
+        import ray
+    except ImportError as e:
+        raise BenchError(
+            "--executor ray needs Ray: pip install 'ray[default]>=2.40' (or use --executor local)"
+        ) from e
+    from relafford_drake.bench.episodes import append_row, read_done
+
+    done = read_done(path, _row_key)
+    todo = [t for t in trials if t.key() not in done]
+    progress.start(todo)
+    if not ray.is_initialized():
+        ray.init(include_dashboard=False, logging_level="ERROR")
+    remote = ray.remote(num_cpus=1)(runner)
+    pending, queue = [], list(todo)
+    while queue or pending:
+        while queue and len(pending) < max(1, workers):
+            pending.append(remote.remote(queue.pop(0)))
+        finished, pending = ray.wait(pending, num_returns=1)
+        for ref in finished:
+            row = ray.get(ref)
+            append_row(path, row)
+            progress.describe(row)
+
+
+def run_bench(
+    suites: list[str],
+    out: Path,
+    trials: int = DEFAULT_TRIALS,
+    seed_base: int = DEFAULT_SEED_BASE,
+    workers: int = 2,
+    executor: str = "local",
+    resume: bool = False,
+    runner=run_trial,
+    progress: bool = True,
+) -> dict:
+    """Run ``suites`` into ``out`` (results.jsonl, summary.md, summary.json, plots); returns
+    the summary. ``runner(trial) -> row`` runs one trial (a module-level function: it is sent
+    to worker processes)."""
+    from relafford_drake.bench.episodes import read_rows
+
+    out = Path(out)
+    path = out / "results.jsonl"
+    if path.exists() and path.stat().st_size > 0 and not resume:
+        raise BenchError(f"{path} already holds results: add --resume, or choose another --out")
+    if executor not in ("local", "ray"):
+        raise BenchError(f"unknown executor {executor!r}; use 'local' or 'ray'")
+    todo = [t for s in suites for t in suite_trials(s, trials, seed_base)]
+    out.mkdir(parents=True, exist_ok=True)
+    path.touch()
+    bar = Progress(progress)
+    try:
+        (run_local if executor == "local" else run_ray)(todo, path, workers, runner, bar)
+    finally:
+        bar.close()
+    rows = [r for r in read_rows(path) if "trial_key" in r]
+    summary = summarize(rows, suites, trials, seed_base)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    (out / "summary.md").write_text(summary_markdown(summary))
+    summary["plots"] = plot(rows, summary, out)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    return summary
+
+
+# --- summary ------------------------------------------------------------------------------
+
+
+def _rate(rows, field="success") -> float | None:
+    return sum(bool(r["result"].get(field)) for r in rows) / len(rows) if rows else None
+
+
+def _median(values):
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def _segmenter(row: dict) -> str:
+    """The segmentation backend a row's scenario used: the label image is an oracle."""
+    text = row.get("scenario_yaml") or ""
+    for line in text.splitlines():
+        if line.strip().startswith("segmenter:"):
+            name = line.split(":", 1)[1].strip().strip("'\"")
+            return "label image (oracle)" if name == "label" else name
+    return "label image (oracle)"
+
+
+def _group(rows, *fields) -> dict:
+    out: dict = {}
+    for r in rows:
+        out.setdefault(tuple(r[f] for f in fields), []).append(r)
+    return out
+
+
+def _cell(rows) -> dict:
+    return {
+        "trials": len(rows),
+        "success": _rate(rows),
+        "reached": _rate(rows, "reached_target"),
+        "axis_error_deg": _median(r["result"].get("axis_error_deg") for r in rows),
+        "axis_distance_cm": _median(r["result"].get("axis_distance_cm") for r in rows),
+        "segmenter": sorted({_segmenter(r) for r in rows}),
+        "seeds": sorted({r["seed"] for r in rows}),
+        "failures": sorted(
+            f"{r['object']} seed {r['seed']}: {r['result'].get('failure_reason')}"
+            for r in rows
+            if not r["result"].get("success")
+        ),
+    }
+
+
+def _latency(rows) -> dict:
+    """Per stage: the median over trials of each trial's mean (ms), and the largest p95."""
+    stages: dict[str, dict] = {}
+    for name in ("init", "topology", "perception", "tracking", "replan", "control"):
+        means = [((r["result"].get("latency_ms") or {}).get(name)) for r in rows]
+        p95 = [
+            ((r["result"].get("latency_ms") or {}).get("detail") or {}).get(name, {}).get("p95")
+            for r in rows
+        ]
+        m = _median(means)
+        stages[name] = {
+            "median_ms": m,
+            "max_p95_ms": max([v for v in p95 if v is not None], default=None),
+        }
+    rtf = [
+        r["result"]["sim_time_s"] / r["result"]["wall_time_s"]
+        for r in rows
+        if r["result"].get("sim_time_s") and r["result"].get("wall_time_s")
+    ]
+    tracking = stages["tracking"]["median_ms"]
+    return {
+        "stages": stages,
+        "tracker_hz": None if not tracking else 1000.0 / tracking,
+        "real_time_factor": _median(rtf),
+        "wall_time_s": _median(r["result"].get("wall_time_s") for r in rows),
+        "trials": len(rows),
+    }
+
+
+def summarize(rows: list[dict], suites: list[str], trials: int, seed_base: int) -> dict:
+    """The tables of ``suites`` from the results ``rows`` (a suite's own rows only)."""
+    by_suite = _group(rows, "suite")
+    out = {
+        "trials_per_cell": trials,
+        "seed_base": seed_base,
+        "development_seeds": DEVELOPMENT_SEEDS,
+        "versions": versions(),
+        "suites": {},
+    }
+    for suite in suites:
+        mine = by_suite.get((suite,), [])
+        if suite in NOT_AVAILABLE:
+            out["suites"][suite] = {"available": False, "why": NOT_AVAILABLE[suite]}
+            continue
+        table: dict = {"available": True, "trials": len(mine)}
+        if suite == "articulated":
+            cells = {o: _cell(rs) for (o,), rs in sorted(_group(mine, "object").items())}
+            table["categories"] = cells
+            rates = [c["success"] for c in cells.values()]
+            reach = [c["reached"] for c in cells.values()]
+            table["average_success"] = statistics.mean(rates) if rates else None
+            table["average_reached"] = statistics.mean(reach) if reach else None
+            table["paper"] = PAPER_ARTICULATED
+            table["note"] = "their suite is SAPIEN PartNet-Mobility, ours is Drake procedural"
+        elif suite in ("ablation", "robustness", "disturbance"):
+            cells = {
+                f"{v} / {o}": _cell(rs)
+                for (v, o), rs in sorted(_group(mine, "variant", "object").items())
+            }
+            variants = {v: _cell(rs) for (v,), rs in sorted(_group(mine, "variant").items())}
+            table["cells"], table["variants"] = cells, variants
+            if suite == "ablation":
+                table["paper"] = PAPER_ABLATION
+            if suite == "robustness":
+                table["paper"] = PAPER_ROBUSTNESS
+                table["not_available"] = ROBUSTNESS_MISSING
+            if suite == "disturbance":
+                table["by_displacement"] = _by_displacement(mine)
+        if suite == "latency":
+            table["ours"] = _latency(rows)  # every suite's trials of this run
+            table["paper"] = PAPER_LATENCY
+        out["suites"][suite] = table
+    return out
+
+
+DISPLACEMENT_BINS = (0.0, 0.05, 0.10, 0.15, 1.0)  # m
+
+
+def _by_displacement(rows) -> dict:
+    """Success per variant against how far the object was pushed (ground truth, m)."""
+    out = {}
+    for (v,), rs in sorted(_group(rows, "variant").items()):
+        cells = []
+        for lo, hi in zip(DISPLACEMENT_BINS[:-1], DISPLACEMENT_BINS[1:], strict=True):
+            inside = [r for r in rs if lo <= (r["result"].get("object_displacement_m") or 0.0) < hi]
+            cells.append(
+                {"from_m": lo, "to_m": hi, "trials": len(inside), "success": _rate(inside)}
+            )
+        out[v] = cells
+    return out
+
+
+def _pct(v) -> str:
+    return "–" if v is None else f"{100 * v:.0f} %"
+
+
+def _num(v, unit="", digits=2) -> str:
+    return "–" if v is None else f"{v:.{digits}f}{unit}"
+
+
+def summary_markdown(summary: dict) -> str:
+    lines = [
+        "# relafford bench",
+        "",
+        f"Seeds {summary['seed_base']}… ({summary['trials_per_cell']} per cell). Seeds used "
+        f"while developing the methods: {summary['development_seeds']}. "
+        f"Versions: {summary['versions']}.",
+        "",
+    ]
+    for suite, t in summary["suites"].items():
+        lines.append(f"## {suite}")
+        lines.append("")
+        if not t["available"]:
+            lines += [f"Not available: {t['why']}.", ""]
+            continue
+        if suite == "articulated":
+            lines += [
+                "| category | trials | success | reached | axis error | segmentation |",
+                "|---|---|---|---|---|---|",
+            ]
+            for c, cell in t["categories"].items():
+                lines.append(
+                    f"| {c} | {cell['trials']} | {_pct(cell['success'])} | "
+                    f"{_pct(cell['reached'])} | {_num(cell['axis_error_deg'], '°')} / "
+                    f"{_num(cell['axis_distance_cm'], ' cm')} | {', '.join(cell['segmenter'])} |"
+                )
+            lines.append(
+                f"| **average** | | **{_pct(t['average_success'])}** | "
+                f"**{_pct(t['average_reached'])}** | | |"
+            )
+            paper = ", ".join(f"{k} {v:.2f}" for k, v in t["paper"].items())
+            lines += ["", f"The paper's averages ({t['note']}): {paper}.", ""]
+        elif suite in ("ablation", "robustness", "disturbance"):
+            lines += [
+                "| variant / object | trials | success | reached | segmentation |",
+                "|---|---|---|---|---|",
+            ]
+            for name, cell in t["cells"].items():
+                lines.append(
+                    f"| {name} | {cell['trials']} | {_pct(cell['success'])} | "
+                    f"{_pct(cell['reached'])} | {', '.join(cell['segmenter'])} |"
+                )
+            for name, cell in t["variants"].items():
+                paper = t.get("paper", {}).get(name) if suite == "ablation" else None
+                ref = "" if paper is None else f" (paper {_pct(paper)})"
+                lines.append(
+                    f"| **{name}** | {cell['trials']} | **{_pct(cell['success'])}**{ref} | "
+                    f"{_pct(cell['reached'])} | |"
+                )
+            for name, why in t.get("not_available", {}).items():
+                lines.append(f"| {name} | – | not available: {why} | | |")
+            if suite == "robustness":
+                lines += ["", f"The paper: {t['paper']}."]
+            lines.append("")
+        if suite == "latency":
+            ours = t["ours"]
+            lines += ["| stage | ours (median of means / max p95) | paper |", "|---|---|---|"]
+            for name, v in ours["stages"].items():
+                lines.append(
+                    f"| {name} | {_num(v['median_ms'], ' ms')} / {_num(v['max_p95_ms'], ' ms')} "
+                    f"| {t['paper'].get(name, '–')} |"
+                )
+            lines += [
+                f"| tracker rate | {_num(ours['tracker_hz'], ' Hz', 1)} | 5 Hz |",
+                f"| real-time factor | {_num(ours['real_time_factor'])} | – |",
+                "",
+                f"Over {ours['trials']} trials of this run; median wall time per trial "
+                f"{_num(ours['wall_time_s'], ' s', 1)}.",
+                "",
+            ]
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict], summary: dict, out: Path) -> list[str]:
+    """PNG plots of what the run holds; returns their file names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    written = []
+    art = summary["suites"].get("articulated")
+    if art and art.get("available") and art["categories"]:
+        names = list(art["categories"])
+        fig, ax = plt.subplots(figsize=(10, 4))
+        x = range(len(names))
+        ax.bar([i - 0.2 for i in x], [art["categories"][n]["success"] for n in names], 0.4,
+               label="success")  # fmt: skip
+        ax.bar([i + 0.2 for i in x], [art["categories"][n]["reached"] for n in names], 0.4,
+               label="reached target")  # fmt: skip
+        for k, (method, v) in enumerate(art["paper"].items()):
+            ax.axhline(v, ls="--", lw=0.8, color=f"C{k + 2}", label=f"{method} (paper) {v:.2f}")
+        ax.set_xticks(list(x), names, rotation=40, ha="right")
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("rate")
+        ax.set_title("articulated: ours on Drake procedural, the paper's on SAPIEN PartNet")
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        fig.savefig(out / "articulated_success.png", dpi=110)
+        plt.close(fig)
+        written.append("articulated_success.png")
+    stages = ("perception", "tracking", "replan", "control")
+    data = [
+        [
+            (r["result"].get("latency_ms") or {}).get(s)
+            for r in rows
+            if (r["result"].get("latency_ms") or {}).get(s) is not None
+        ]
+        for s in stages
+    ]
+    if any(data):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.boxplot([d or [0.0] for d in data])
+        ax.set_xticks(range(1, len(stages) + 1), stages)
+        ax.set_yscale("log")
+        ax.set_ylabel("per-trial mean latency (ms)")
+        ax.set_title("latency, every trial of the run")
+        fig.tight_layout()
+        fig.savefig(out / "latency.png", dpi=110)
+        plt.close(fig)
+        written.append("latency.png")
+    dist = summary["suites"].get("disturbance")
+    if dist and dist.get("available") and dist.get("by_displacement"):
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for variant, cells in dist["by_displacement"].items():
+            xs = [(c["from_m"] + min(c["to_m"], 0.2)) / 2 for c in cells if c["trials"]]
+            ys = [c["success"] for c in cells if c["trials"]]
+            ax.plot(xs, ys, "o-", label=variant)
+        ax.set_xlabel("object displacement (m, ground truth)")
+        ax.set_ylabel("success")
+        ax.set_ylim(-0.05, 1.05)
+        ax.legend()
+        ax.set_title("disturbance: success against push size")
+        fig.tight_layout()
+        fig.savefig(out / "disturbance.png", dpi=110)
+        plt.close(fig)
+        written.append("disturbance.png")
+    return written
+
+
+def command(args) -> int:
+    """``relafford bench``."""
+    suites = list(SUITES) if args.suite == "all" else [args.suite]
+    summary = run_bench(
+        suites,
+        Path(args.out),
+        trials=args.trials,
+        seed_base=args.seed_base,
+        workers=args.workers,
+        executor=args.executor,
+        resume=args.resume,
+    )
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print((Path(args.out) / "summary.md").read_text())
+    return 0
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("bench", help="the benchmark suites (resumable, parallel, with tables)")
+    p.add_argument("--suite", default="articulated", choices=[*SUITES, "all"])
+    p.add_argument("--trials", type=int, default=DEFAULT_TRIALS, help="seeds per cell")
+    p.add_argument("--seed-base", type=int, default=DEFAULT_SEED_BASE)
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--executor", default="local", choices=["local", "ray"])
+    p.add_argument("--out", default="results/bench")
+    p.add_argument("--resume", action="store_true", help="skip the trials already recorded")
+    p.add_argument("--json", action="store_true", help="print summary.json instead")

@@ -1,0 +1,144 @@
+"""``relafford bench`` (bench/suite.py): trials, resumable results, summary and plots.
+
+The harness is tested with stand-in runners (tests/bench_fakes.py) that run no episode; one
+test runs a real trial through the command line."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from bench_fakes import fake_runner
+
+from relafford_drake.bench.suite import (
+    NOT_AVAILABLE,
+    SUITES,
+    BenchError,
+    Trial,
+    run_bench,
+    suite_trials,
+)
+from relafford_drake.cli import main
+from relafford_drake.scenes.objects import categories
+
+
+def _rows(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_each_suite_lists_its_trials_with_distinct_stable_keys():
+    articulated = suite_trials("articulated", 2, 500)
+    assert len(articulated) == 2 * len(categories())
+    keys = [t.key() for t in articulated]
+    assert len(set(keys)) == len(keys)
+    assert Trial("articulated", "full", "microwave", 500).key() in keys  # the same trial
+    # The key is the resolved scenario's: another variant or override is another trial.
+    a = Trial("ablation", "full", "microwave", 500)
+    b = Trial("ablation", "open_loop", "microwave", 500, "moved_base",
+              '{"replanner": {"enabled": false}}')  # fmt: skip
+    assert a.key() != b.key()
+    ablation = {t.variant for t in suite_trials("ablation", 1, 500)}
+    assert {"full", "no_knowledge", "other_segmenter", "anchor_free", "open_loop"} <= ablation
+    for suite in NOT_AVAILABLE:
+        assert suite_trials(suite, 3, 500) == []
+    with pytest.raises(BenchError, match="unknown suite"):
+        suite_trials("everything", 1, 0)
+
+
+def test_a_run_writes_results_tables_and_plots_and_resumes_without_repeating(tmp_path):
+    out = tmp_path / "bench"
+    summary = run_bench(
+        list(SUITES), out, trials=2, seed_base=40, workers=2, runner=fake_runner, progress=False
+    )
+    rows = _rows(out / "results.jsonl")
+    expected = sum(len(suite_trials(s, 2, 40)) for s in SUITES)
+    assert len(rows) == expected and len({r["trial_key"] for r in rows}) == expected
+    row = rows[0]
+    for field in ("suite", "variant", "seed", "scenario_yaml", "result", "versions"):
+        assert field in row
+    assert row["versions"]["drake"]
+    assert json.loads((out / "summary.json").read_text())["suites"].keys() == set(SUITES)
+    md = (out / "summary.md").read_text()
+    assert "Not available: the rigid-object tasks" in md and "label image (oracle)" in md
+    art = summary["suites"]["articulated"]
+    assert art["categories"]["microwave"]["success"] == 0.5  # seeds 40 (ok) and 41 (failed)
+    assert art["average_success"] == pytest.approx(0.5)
+    assert summary["suites"]["latency"]["ours"]["tracker_hz"] == pytest.approx(50.0)
+    assert summary["suites"]["oracle"] == {"available": False, "why": NOT_AVAILABLE["oracle"]}
+    for name in ("articulated_success.png", "latency.png", "disturbance.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # A second run without --resume refuses to touch the results; with it, runs nothing.
+    with pytest.raises(BenchError, match="--resume"):
+        run_bench(["articulated"], out, trials=2, seed_base=40, runner=fake_runner)
+    run_bench(list(SUITES), out, trials=2, seed_base=40, resume=True, runner=fake_runner,
+              progress=False)  # fmt: skip
+    assert len(_rows(out / "results.jsonl")) == expected
+
+
+def test_a_killed_run_resumes_and_loses_or_repeats_no_trial(tmp_path):
+    out = tmp_path / "bench"
+    tests = Path(__file__).parent
+    code = (
+        f"import sys; sys.path.insert(0, {str(tests)!r})\n"
+        "from bench_fakes import slow_fake_runner\n"
+        "from relafford_drake.bench.suite import run_bench\n"
+        f"run_bench(['articulated'], {str(out)!r}, trials=2, seed_base=7, workers=1,"
+        " runner=slow_fake_runner, progress=False)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    results = out / "results.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if results.exists() and len(results.read_text().splitlines()) >= 3:
+            break
+        time.sleep(0.1)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = _rows(results)
+    total = len(suite_trials("articulated", 2, 7))
+    assert 3 <= len(before) < total  # killed part-way
+    run_bench(["articulated"], out, trials=2, seed_base=7, workers=2, resume=True,
+              runner=fake_runner, progress=False)  # fmt: skip
+    after = _rows(results)
+    keys = [r["trial_key"] for r in after]
+    assert len(after) == total and len(set(keys)) == total
+    assert after[: len(before)] == before  # what was recorded stays as it was
+
+
+def test_the_ray_executor_runs_the_same_trials_and_resumes(tmp_path):
+    """On a Ray started on this machine (a cluster is ``ray.init(address=...)``)."""
+    ray = pytest.importorskip("ray")
+    tests = str(Path(__file__).parent)
+    ray.init(num_cpus=2, include_dashboard=False, runtime_env={"env_vars": {"PYTHONPATH": tests}})
+    try:
+        out = tmp_path / "bench"
+        kwargs = dict(trials=2, seed_base=3, workers=2, executor="ray", progress=False)
+        run_bench(["disturbance"], out, runner=fake_runner, **kwargs)
+        rows = _rows(out / "results.jsonl")
+        assert (
+            len(rows)
+            == len(suite_trials("disturbance", 2, 3))
+            == len({r["trial_key"] for r in rows})
+        )
+        run_bench(["disturbance"], out, runner=fake_runner, resume=True, **kwargs)
+        assert _rows(out / "results.jsonl") == rows
+    finally:
+        ray.shutdown()
+
+
+def test_the_command_runs_a_real_trial_and_bad_options_are_one_line_errors(tmp_path, capsys):
+    out = tmp_path / "bench"
+    argv = ["bench", "--suite", "latency", "--trials", "1", "--seed-base", "0", "--workers", "1"]
+    assert main([*argv, "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    (row,) = _rows(out / "results.jsonl")
+    assert row["result"]["success"] and row["result"]["failure_reason"] is None
+    ours = summary["suites"]["latency"]["ours"]
+    assert ours["trials"] == 1 and ours["real_time_factor"] > 0
+    assert main([*argv, "--out", str(out)]) == 2  # results in the way, no --resume
+    assert "--resume" in capsys.readouterr().err
+    assert main(["bench", "--executor", "slurm"]) == 2
