@@ -178,6 +178,11 @@ def _add_run_parser(sub) -> None:
         metavar="FILE.html",
         help="save a self-contained Meshcat recording of the episode (serves Meshcat too)",
     )
+    p.add_argument(
+        "--show-truth-axis",
+        action="store_true",
+        help="with Meshcat: also draw the simulator's joint axis (evaluation, green)",
+    )
 
 
 def _check_record_path(record: str | None) -> str | None:
@@ -297,7 +302,9 @@ def _cmd_run(args) -> int:
     # Looked up at call time (not imported at the top) so that `relafford objects` and the
     # error paths above stay fast, and tests can stand in a fake episode module.
     episode = importlib.import_module("relafford_drake.episode")
-    built = episode.make_episode_diagram(scenario, meshcat=meshcat)
+    built = episode.make_episode_diagram(
+        scenario, meshcat=meshcat, show_truth=getattr(args, "show_truth_axis", False)
+    )
     # Only now that the episode is known to build: nothing is printed for a refused input.
     info = sys.stderr if args.json else sys.stdout
     if meshcat is not None:

@@ -55,9 +55,14 @@ class EpisodeDiagram:
 
 
 def make_episode_diagram(
-    scenario: Scenario, meshcat: Meshcat | None = None, station: Station | None = None
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    station: Station | None = None,
+    show_truth: bool = False,
 ) -> EpisodeDiagram:
-    """Station + pipeline (+ the disturbance harness), wired by port name.
+    """Station + pipeline (+ the disturbance harness), wired by port name; with ``meshcat``,
+    also what the pipeline thought (``systems/meshcat_overlay.py``), and with ``show_truth``
+    the simulator's joint axis beside it (evaluation only).
 
     ``station`` defaults to ``make_station(scenario, meshcat)``; pass one to use a station
     built elsewhere (e.g. a hardware station on a given LCM). Resolves the instruction first,
@@ -113,6 +118,17 @@ def make_episode_diagram(
         builder.Connect(
             pusher.GetOutputPort("spatial_forces"), st.GetInputPort("object.applied_spatial_force")
         )
+    if meshcat is not None:
+        from relafford_drake.systems.meshcat_overlay import MeshcatOverlay
+
+        truth = None
+        if show_truth and station.ground_truth is not None:
+            gt = station.ground_truth
+            X_WO = gt.object.X_WO
+            truth = (X_WO @ gt.object.joint.point_O, X_WO.rotation() @ gt.object.joint.axis_O)
+        overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, truth=truth))
+        for name in ("perception", "tracked_poses", "manifold_plan", "replanner_status"):
+            builder.Connect(pl.GetOutputPort(name), overlay.GetInputPort(name))
     diagram = builder.Build()
     diagram.set_name("relafford_episode")
     return EpisodeDiagram(
@@ -178,7 +194,10 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
 
 
 def run_episode(
-    scenario: Scenario, meshcat: Meshcat | None = None, record: str | None = None
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    record: str | None = None,
+    show_truth: bool = False,
 ) -> EpisodeResult:
     """Build and simulate one episode of ``scenario``; returns its EpisodeResult."""
-    return simulate(make_episode_diagram(scenario, meshcat), record=record)
+    return simulate(make_episode_diagram(scenario, meshcat, show_truth=show_truth), record=record)

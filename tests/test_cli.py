@@ -89,7 +89,7 @@ def episode(monkeypatch):
     fake = types.ModuleType("relafford_drake.episode")
     fake.calls = []
 
-    def make_episode_diagram(scenario, meshcat=None):
+    def make_episode_diagram(scenario, meshcat=None, show_truth=False):
         fake.calls.append(("build", scenario, meshcat))
         if scenario.instruction.strip() in ("", "make me coffee"):
             raise InstructionError("not a manipulation request")
