@@ -34,6 +34,11 @@ demo: $(STAMP)
 	$(BIN)/relafford run "open the microwave door" --seed 0
 
 test: $(STAMP)
+	@# The recording test looks at a Meshcat recording in headless Chromium (Debian's
+	@# chromium); installed when we can (root, apt), else that one test is skipped.
+	@command -v chromium >/dev/null || (command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ] \
+	  && apt-get install -y -q chromium >/dev/null 2>&1) \
+	  || echo "note: no chromium; tests/test_recording.py will be skipped"
 	$(BIN)/python -m pytest -q
 
 test-all: $(STAMP)

@@ -34,6 +34,8 @@ PLAN_RGBA = Rgba(0.1, 0.3, 1.0, 1.0)
 REPLAN_RGBA = Rgba(0.1, 0.8, 0.3, 1.0)
 REACH_RGBA = Rgba(0.3, 0.3, 0.3, 1.0)
 POINTS_RGBA = {"primary": Rgba(1.0, 0.2, 0.2, 1.0), "anchor": Rgba(0.2, 0.5, 1.0, 1.0)}
+# Meshcat's camera (world frame, m): beside and in front of the robot, looking at the object.
+CAMERA_POSITION, CAMERA_TARGET = (0.1, -1.3, 0.9), (0.62, 0.0, 0.3)
 # Samples along a drawn manifold, and how long (m) an axis arrow is drawn.
 PATH_SAMPLES = 40
 AXIS_LENGTH = 0.5
@@ -134,6 +136,7 @@ class MeshcatOverlay(LeafSystem):
         self._plans: set[int] = set()
         self._refined = False
         meshcat.Delete(ROOT)
+        meshcat.SetCameraPose(np.array(CAMERA_POSITION), np.array(CAMERA_TARGET))
         if truth is not None:
             point, direction = truth
             u = np.asarray(direction, float) / np.linalg.norm(direction)
