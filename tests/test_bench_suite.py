@@ -139,6 +139,7 @@ def test_the_command_runs_a_real_trial_and_bad_options_are_one_line_errors(tmp_p
     assert row["result"]["success"] and row["result"]["failure_reason"] is None
     ours = summary["suites"]["latency"]["ours"]
     assert ours["trials"] == 1 and ours["real_time_factor"] > 0
+    assert ours["worker_max_rss_mb"] > 100 and ours["trials_per_hour_per_worker"] > 0
     assert main([*argv, "--out", str(out)]) == 2  # results in the way, no --resume
     assert "--resume" in capsys.readouterr().err
     assert main(["bench", "--executor", "slurm"]) == 2

@@ -184,7 +184,16 @@ def run_trial(trial: Trial) -> dict:
         reason = str(e) if isinstance(e, RelaffordError) else f"{type(e).__name__}: {e}"
         result = {"success": False, "reached_target": False, "failure_reason": f"error: {reason}"}
         result["error_type"] = type(e).__name__
-    return trial_row(trial, result, None if scenario is None else dump_scenario(scenario))
+    row = trial_row(trial, result, None if scenario is None else dump_scenario(scenario))
+    row["worker_max_rss_mb"] = _max_rss_mb()
+    return row
+
+
+def _max_rss_mb() -> float:
+    """The worker process's peak resident memory so far (MiB)."""
+    import resource
+
+    return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
 
 
 def trial_row(trial: Trial, result: dict, scenario_yaml: str | None) -> dict:
@@ -382,11 +391,17 @@ def _latency(rows) -> dict:
         if r["result"].get("sim_time_s") and r["result"].get("wall_time_s")
     ]
     tracking = stages["tracking"]["median_ms"]
+    wall = _median(r["result"].get("wall_time_s") for r in rows)
+    rss = [r.get("worker_max_rss_mb") for r in rows if r.get("worker_max_rss_mb") is not None]
     return {
         "stages": stages,
         "tracker_hz": None if not tracking else 1000.0 / tracking,
         "real_time_factor": _median(rtf),
-        "wall_time_s": _median(r["result"].get("wall_time_s") for r in rows),
+        "wall_time_s": wall,
+        # Trials an hour per worker at the median wall time (the run's workers share the
+        # machine, so its wall times already include their contention).
+        "trials_per_hour_per_worker": None if not wall else 3600.0 / wall,
+        "worker_max_rss_mb": max(rss, default=None),
         "trials": len(rows),
     }
 
@@ -529,7 +544,9 @@ def summary_markdown(summary: dict) -> str:
                 f"| real-time factor | {_num(ours['real_time_factor'])} | – |",
                 "",
                 f"Over {ours['trials']} trials of this run; median wall time per trial "
-                f"{_num(ours['wall_time_s'], ' s', 1)}.",
+                f"{_num(ours['wall_time_s'], ' s', 1)} "
+                f"({_num(ours['trials_per_hour_per_worker'], '', 0)} trials an hour per worker); "
+                f"a worker's peak memory {_num(ours['worker_max_rss_mb'], ' MiB', 0)}.",
                 "",
             ]
     return "\n".join(lines) + "\n"
