@@ -74,6 +74,25 @@ def test_a_procedural_object_is_set_up_for_its_task_unless_asked_not_to():
     assert np.allclose(placed.X_WO.rotation().matrix(), generated.X_WO.rotation().matrix())
 
 
+def test_a_tall_object_is_set_up_in_full_view_of_the_camera_where_that_can_be():
+    """A refrigerator raised so that its top leaves the static camera's image loses the
+    panel its hinge is read from (180° off, seeds 30, 31, 36, 38 before): placement prefers
+    a spot where the camera sees the whole object."""
+    from relafford_drake.scenes.cameras import camera_config
+    from relafford_drake.scenes.placement import _in_view, object_corners_O
+
+    scenario = Scenario(object="refrigerator", random_seed=30)
+    camera = scenario.perception.camera
+    _, calibration = camera_config(camera, scenario.cameras[camera], scenario.renderer)
+    obj = load_object(scenario)
+    R, p = obj.X_WO.rotation().matrix(), obj.X_WO.translation()
+    assert _in_view((R @ object_corners_O(obj).T).T + p, calibration)
+    assert "whole object" not in obj.params["placement"]["reason"]
+    raised = dataclasses.replace(obj, X_WO=RigidTransform([0.0, 0.0, 0.3]) @ obj.X_WO)
+    R, p = raised.X_WO.rotation().matrix(), raised.X_WO.translation()
+    assert not _in_view((R @ object_corners_O(raised).T).T + p, calibration)
+
+
 def test_an_unknown_placement_is_refused():
     from relafford_drake.errors import UnknownObjectError
 

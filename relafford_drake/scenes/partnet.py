@@ -419,6 +419,7 @@ def load_partnet(
             "folder": str(folder),
             "scale": s,
             "partnet_category": partnet_cat,
+            "height": float(hi_O[2] - lo_O[2]),  # O's box is the footprint up to this
             "joint_drag": {name: dataclasses.asdict(d) for name, d in drag.items()},
             # How far the task opens the part (rad or m), from the knowledge base: what
             # placement (scenes/placement.py) makes reachable.

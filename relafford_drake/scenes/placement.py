@@ -123,6 +123,23 @@ def _candidate(X_WO: RigidTransform, depth: float, distance: float, height: floa
     return RigidTransform(R, np.array([distance, y, height]) - x_O * depth / 2)
 
 
+def object_corners_O(obj: GeneratedObject) -> np.ndarray | None:
+    """The 8 corners of the object's box in O (its footprint, from the table up to its
+    ``params["height"]``), or None when its height is not known."""
+    height = obj.params.get("height")
+    if height is None:
+        return None
+    length, width = obj.footprint
+    return np.array(
+        [
+            [sx * length / 2, sy * width / 2, z]
+            for sx in (-1.0, 1.0)
+            for sy in (-1.0, 1.0)
+            for z in (0.0, float(height))
+        ]
+    )
+
+
 def _comfort(p_W: np.ndarray, p_home: np.ndarray) -> float:
     """Lower is better: how far the path leaves the arm's comfortable zone (metres outside a
     ring ``REACH_RING`` around the base, ``REACH_HEIGHT`` high), then its farthest point from
@@ -194,17 +211,26 @@ def place_for_reach(
 
     path_O = grasp_path_O(obj)
     p_O = np.array([X.translation() for X in path_O])
+    corners_O = object_corners_O(obj)
     depth = obj.footprint[0]
     candidates = []
     for d in DISTANCES:
         for h in HEIGHTS:
             X_WO = _candidate(obj.X_WO, depth, d, h)
-            p_W = (X_WO.rotation().matrix() @ p_O.T).T + X_WO.translation()
+            R, p = X_WO.rotation().matrix(), X_WO.translation()
+            p_W = (R @ p_O.T).T + p
             if calibration is not None and not _in_view(p_W, calibration):
                 continue
+            # Perception reads the hinge off the whole front (its edges, the panel the handle
+            # is on): where some candidate shows the whole object, those come first.
+            whole = (
+                calibration is None
+                or corners_O is None
+                or _in_view((R @ corners_O.T).T + p, calibration)
+            )
             score = _comfort(p_W, p_home) + 0.1 * h  # a counter only where it helps
-            candidates.append((score, d, h, X_WO))
-    candidates.sort(key=lambda c: c[0])
+            candidates.append((not whole, score, d, h, X_WO))
+    candidates.sort(key=lambda c: (c[0], c[1]))
     if not candidates:
         return obj, Placement(
             obj.X_WO,
@@ -215,17 +241,20 @@ def place_for_reach(
             "no candidate keeps the task part in the camera's view",
         )
     best, checked = None, 0
-    for _, d, h, X_WO in candidates[:MAX_IK_CHECKS]:
+    for hidden, _, d, h, X_WO in candidates[:MAX_IK_CHECKS]:
         f = follow_fraction(robot, ee_frame, [X_WO @ X for X in path_O], q_home)
         checked += 1
-        if best is None or f > best[0] + 1e-9:
-            best = (f, d, h, X_WO)
+        # The whole object in view first, then how much of the motion the arm follows.
+        if best is None or (not hidden, f) > (not best[4], best[0] + 1e-9):
+            best = (f, d, h, X_WO, hidden)
         if f >= 1.0:
             break
-    f, d, h, X_WO = best
+    f, d, h, X_WO, hidden = best
     if f >= 1.0:
         reason = "the arm follows the whole opening motion"
     else:
         reason = f"best found: the arm follows {f:.0%} of the opening motion"
+    if hidden:
+        reason += " (no candidate shows the whole object)"
     placement = Placement(X_WO, d, h, f, checked, reason)
     return dataclasses.replace(obj, X_WO=X_WO), placement
