@@ -33,7 +33,10 @@ def test_knocked_microwave_reaches_its_target_only_with_the_anchor_tracked(track
     the replanner re-instantiates the manifold and the door reaches 60° ± 5°; without anchor
     tracking the plan stays where the microwave was, and the door ends well short, while the
     pipeline wrongly believes it reached the target."""
-    text = "{tracker: {track_anchor: %s}}" % ("true" if track_anchor else "false")
+    # The generator's own spot for the microwave (the scene this test was set up on).
+    text = "{placement: generated, tracker: {track_anchor: %s}}" % (
+        "true" if track_anchor else "false"
+    )
     r = run_episode(load_scenario("microwave_disturbed", scenario_text=text, seed=0))
     assert r.object_displacement_m > 0.1  # the knock happened
     if track_anchor:
@@ -49,7 +52,7 @@ def test_a_moved_base_defeats_the_open_loop_plan(open_loop):
     microwave moves it 12.5 cm sideways and turns it 20° (``moved_base``, seed 30). The full
     system replans from the live anchor and reaches 60°; executing the first plan open loop
     pulls the door along the old arc and tears the cup off the handle."""
-    text = "{replanner: {enabled: %s}}" % ("false" if open_loop else "true")
+    text = "{placement: generated, replanner: {enabled: %s}}" % ("false" if open_loop else "true")
     r = run_episode(load_scenario("moved_base", scenario_text=text, seed=30))
     assert r.object_displacement_m > 0.05  # the base moved it
     if open_loop:
