@@ -267,23 +267,16 @@ def test_a_centred_round_door_without_a_handle_hinges_on_a_vertical_edge():
     assert abs(u_W[2]) > 1.0 - 1e-6
 
 
-def closed_box_with_lid(
-    hinge_side: str, knuckles: bool = True, deck: float = 0.0, seed: int = 0, rest: float = 0.0
-):
+def closed_box_with_lid(hinge_side: str, knuckles: bool = True, deck: float = 0.0, seed: int = 0):
     """A 30 × 40 × 20 cm body at x = 0.6 with a 2 cm lid lying closed on its top, hinged at
     its ``hinge_side`` ("+y" or "-y": to the robot's left or right) edge: with two 3 cm hinge
     knuckles standing 8 mm out beyond the body there, or (``deck`` > 0) the lid that much
-    short of that edge, the body's top strip left bare. ``rest`` > 0 lifts the lid that far
-    above the body (it rests on something unseen, as a toilet's lid on its seat)."""
+    short of that edge, the body's top strip left bare."""
     s = 1.0 if hinge_side == "+y" else -1.0
     base = box_points((0.3, 0.4, 0.2), RigidTransform([0.6, 0.0, 0.1]), 5000, (0, 1, 2, 3, 4))
     lid_w = 0.4 - deck
     lid = box_points(
-        (0.3, lid_w, 0.02),
-        RigidTransform([0.6, -s * deck / 2, 0.21 + rest]),
-        3000,
-        (0, 1, 2, 3, 4),
-        seed,
+        (0.3, lid_w, 0.02), RigidTransform([0.6, -s * deck / 2, 0.21]), 3000, (0, 1, 2, 3, 4), seed
     )
     if knuckles:
         rng = np.random.default_rng(seed)
@@ -293,7 +286,7 @@ def closed_box_with_lid(
                 [
                     x + rng.uniform(-0.015, 0.015, 60),
                     s * 0.2 + s * 0.008 * np.sin(t),
-                    0.21 + rest + 0.008 * np.cos(t),
+                    0.21 + 0.008 * np.cos(t),
                 ]
             )
             lid = np.vstack([lid, knuckle])
@@ -328,13 +321,3 @@ def test_a_closed_lid_with_no_hinge_cue_keeps_the_prior_of_the_far_edge():
     axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
     u_W, p_W = in_world(anchor, axis)
     assert abs(abs(u_W[1]) - 1.0) < 1e-6 and p_W[0] == pytest.approx(0.75, abs=0.01)
-
-
-def test_a_closed_lid_resting_above_its_body_hinges_at_its_own_underside():
-    """A lid resting 3 cm above the body's top (on a seat) hinges where it rests, at 23 cm,
-    not at the body box's top (20 cm)."""
-    primary, anchor, s = closed_box_with_lid("+y", rest=0.03)
-    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
-    u_W, p_W = in_world(anchor, axis)
-    assert abs(abs(u_W[0]) - 1.0) < 1e-6 and p_W[1] == pytest.approx(s * 0.2, abs=0.01)
-    assert p_W[2] == pytest.approx(0.23, abs=0.005)

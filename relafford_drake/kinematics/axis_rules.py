@@ -190,8 +190,6 @@ KNUCKLE_BIN = 0.01
 DECK_MIN_INSET = 0.02
 DECK_DOMINANCE = 2.0
 LID_EDGE_PERCENTILE = 99.0
-# A closed lid's underside: this percentile of its points' height (robust to stray points).
-LID_REST_PERCENTILE = 1.0
 
 
 def lid_hinge_edge(pts_A: np.ndarray, half: np.ndarray) -> tuple[int, float] | None:
@@ -256,9 +254,9 @@ def shared_edge(
     points. A primary lying flat on the anchor's top (a closed lid or laptop) is equally near
     all four top edges: the hinge is the one whose cue the lid's points show
     (:func:`lid_hinge_edge`: knuckles, or the deck it is mounted on), the line then at the
-    lid's own edge there, at the height where the lid rests; with no cue, the prior that
-    objects face the robot and lids hinge at the back: the top edge farthest from the robot
-    (``robot_W``, the world origin by default: the robot's base).
+    lid's own edge there; with no cue, the prior that objects face the robot and lids hinge at
+    the back: the top edge farthest from the robot (``robot_W``, the world origin by default:
+    the robot's base).
     """
     if joint == JointType.PRISMATIC:
         return slide_across(primary, anchor, joint)
@@ -281,10 +279,6 @@ def shared_edge(
     else:
         robot = np.zeros(3) if robot_W is None else np.asarray(robot_W, float)
         k, p = _shared_edge_prior(pts_A, half, on_top, anchor.X_WB.inverse() @ robot)
-    if on_top:
-        # The hinge is where the closed lid rests: at its underside (its lowest points seen),
-        # not lower than the body's top; a toilet's lid rests on its seat, above the rim.
-        p[2] = max(half[2], float(np.percentile(pts_A[:, 2], LID_REST_PERCENTILE)))
     u = np.zeros(3)
     u[k] = 1.0
     # Opening moves the primary away from the anchor's centre (the origin of A): up, for a lid.
