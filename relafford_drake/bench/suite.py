@@ -119,11 +119,14 @@ class Trial:
             instruction=CATEGORY_INSTRUCTIONS.get(self.object, "open the door"),
         )
 
-    def key(self) -> str:
-        """The trial's identity: its suite and variant and the resolved scenario's YAML."""
+    def key(self, scenario_yaml: str | None = None) -> str:
+        """The trial's identity: its suite and variant and the resolved scenario's YAML
+        (``scenario_yaml`` when the caller has it already, else resolved here)."""
         from relafford_drake.scenes.scenario import dump_scenario
 
-        text = f"{self.suite}\n{self.variant}\n{dump_scenario(self.resolve())}"
+        if scenario_yaml is None:
+            scenario_yaml = dump_scenario(self.resolve())
+        text = f"{self.suite}\n{self.variant}\n{scenario_yaml}"
         return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -184,7 +187,9 @@ def run_trial(trial: Trial) -> dict:
         reason = str(e) if isinstance(e, RelaffordError) else f"{type(e).__name__}: {e}"
         result = {"success": False, "reached_target": False, "failure_reason": f"error: {reason}"}
         result["error_type"] = type(e).__name__
-    row = trial_row(trial, result, None if scenario is None else dump_scenario(scenario))
+    text = None if scenario is None else dump_scenario(scenario)
+    # The scenario resolved once: its YAML is both the row's record and the trial's key.
+    row = trial_row(trial, result, text, None if text is None else trial.key(text))
     row["worker_max_rss_mb"] = _max_rss_mb()
     return row
 
@@ -196,11 +201,14 @@ def _max_rss_mb() -> float:
     return round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, 1)
 
 
-def trial_row(trial: Trial, result: dict, scenario_yaml: str | None) -> dict:
-    """The results row of ``trial``: who it is, what it ran, what came out, on what."""
+def trial_row(
+    trial: Trial, result: dict, scenario_yaml: str | None, key: str | None = None
+) -> dict:
+    """The results row of ``trial``: who it is, what it ran, what came out, on what.
+    ``key`` is ``trial.key()`` when the caller has it already."""
     return {
         "trial": dataclasses.asdict(trial),
-        "trial_key": trial.key(),
+        "trial_key": key or trial.key(),
         "suite": trial.suite,
         "variant": trial.variant,
         "object": trial.object,
@@ -339,12 +347,11 @@ def _median(values):
 
 def _segmenter(row: dict) -> str:
     """The segmentation backend a row's scenario used: the label image is an oracle."""
-    text = row.get("scenario_yaml") or ""
-    for line in text.splitlines():
-        if line.strip().startswith("segmenter:"):
-            name = line.split(":", 1)[1].strip().strip("'\"")
-            return "label image (oracle)" if name == "label" else name
-    return "label image (oracle)"
+    import yaml
+
+    scenario = yaml.safe_load(row.get("scenario_yaml") or "") or {}
+    name = (scenario.get("perception") or {}).get("segmenter", "label")
+    return "label image (oracle)" if name == "label" else name
 
 
 def _group(rows, *fields) -> dict:

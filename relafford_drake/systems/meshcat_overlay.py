@@ -168,7 +168,7 @@ class MeshcatOverlay(LeafSystem):
         if isinstance(plan, ManifoldPlan) and plan.version not in self._plans:
             self._plans.add(plan.version)
             path = f"{ROOT}/plan/v{plan.version}"
-            rgba = PLAN_RGBA if not self._plans - {plan.version} else REPLAN_RGBA
+            rgba = PLAN_RGBA if len(self._plans) == 1 else REPLAN_RGBA  # the first is the plan
             m.SetLine(path, plan_path_W(plan), 3.0, rgba)
             m.SetProperty(path, "visible", True, t)
         status = self._status.Eval(context)
