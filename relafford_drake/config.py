@@ -190,3 +190,48 @@ class SequencerConfig:
     release_time: float = 1.0
     # The transit's collision-free planner.
     planner: ReachPlannerConfig = field(default_factory=ReachPlannerConfig)
+
+
+@dataclass
+class CubeTaskConfig:
+    """The rigid tasks (PickCube, StackCube, PushCube): the cubes, the fingers' grip and the
+    task controller's distances and timings (``systems/cube_controller.py``)."""
+
+    # Cube half-size (m) and mass (kg): ManiSkill3's 4 cm cube, 50–100 g.
+    cube_half_size: float = 0.02
+    cube_mass: float = 0.08
+    # Friction of cubes and finger pads.
+    mu: float = 1.0
+    # Where the tasks' cubes are spawned around (m, world): the ±0.1 m square's centre.
+    workspace_centre: list[float] = field(default_factory=lambda: [0.45, 0.0])
+    # Perception of the cubes and the goal: its period (s) and the smallest masks it trusts.
+    perception_period: float = 0.1
+    min_points: int = 30
+    # The finger command when grasping: this far (m) inside the cube's faces per finger, so the
+    # position-controlled fingers squeeze (kp · depth N each, within the effort limit).
+    squeeze_depth: float = 0.015
+    # The grasp is taken as held when the fingers stop within this of the cube's width (m);
+    # narrower means nothing is between them (missed or dropped).
+    grip_tolerance: float = 0.008
+    # Heights (m) of the pre-grasp above the grasp and of the lift after it.
+    pregrasp_height: float = 0.10
+    lift_height: float = 0.08
+    # End-effector speed along straight segments (m/s) and joint speed of transits (rad/s).
+    linear_speed: float = 0.15
+    transit_speed: float = 1.0
+    # Time the fingers take to close or open (s).
+    finger_time: float = 0.6
+    # Grasps tried before failing with "grasp missed".
+    max_grasp_attempts: int = 3
+    # The cube's approach is planned again when it moved this far (m) since it was planned.
+    replan_distance: float = 0.01
+    # Stack: release the top cube this far (m) above its resting height.
+    release_clearance: float = 0.003
+    # Push: the hand's fingertips' height above the table (m), the stand-off behind the cube
+    # before a push (m), the longest push stroke between looks (m), and how far the cube may
+    # stray sideways off the push line (m) before the hand backs off and re-approaches.
+    push_height: float = 0.015
+    push_standoff: float = 0.04
+    push_stroke: float = 0.04
+    push_lateral_tolerance: float = 0.012
+    max_push_strokes: int = 12

@@ -75,7 +75,12 @@ def make_episode_diagram(
     with latency.time("topology"):
         topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
     station = station or make_station(scenario, meshcat)
-    pipeline = make_pipeline(scenario, station, latency, topology=topology)
+    if scenario.task:
+        from relafford_drake.pipeline import make_cube_pipeline
+
+        pipeline = make_cube_pipeline(scenario, station, latency, topology=topology)
+    else:
+        pipeline = make_pipeline(scenario, station, latency, topology=topology)
 
     builder = DiagramBuilder()
     st = builder.AddNamedSystem("station", station.diagram)
@@ -118,7 +123,7 @@ def make_episode_diagram(
         builder.Connect(
             pusher.GetOutputPort("spatial_forces"), st.GetInputPort("object.applied_spatial_force")
         )
-    if meshcat is not None:
+    if meshcat is not None and not scenario.task:
         from relafford_drake.systems.meshcat_overlay import MeshcatOverlay
 
         truth = None
@@ -182,6 +187,12 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
         meshcat.PublishRecording()
         with open(record, "w") as f:
             f.write(meshcat.StaticHtml())
+    if scenario.task:
+        from relafford_drake.evaluation_cubes import measure_cube_task
+
+        return measure_cube_task(
+            episode, root, ended["timed_out"], time.perf_counter() - episode.started
+        )
     return measure(
         episode,
         root,

@@ -86,7 +86,7 @@ class ReachContacts:
         if self._ok:
             self._robot = {
                 int(plant.get_body(b).index())
-                for m in (robot.instance, robot.cup_instance)
+                for m in robot.instances
                 for b in plant.GetBodyIndices(m)
             }
             self._object = {int(b) for b in plant.GetBodyIndices(gt.object_instance)}

@@ -19,15 +19,29 @@ from pydrake.math import RigidTransform
 
 
 class JointType(str, enum.Enum):
-    """The kinematic edge between primary and anchor."""
+    """The kinematic edge between primary and anchor.
+
+    ``REVOLUTE``, ``PRISMATIC`` and ``HELICAL`` are the 1-DoF joints of articulated objects
+    (the knowledge base K). ``FIXED`` and ``PLANAR`` are object-level relations between two
+    rigid bodies (knowledge/rigid_tasks.py): a fixed SE(3) target of the primary relative to
+    the anchor (pick to a goal, stack on a cube), and a planar SE(2) motion along the support
+    (push to a goal on the table).
+    """
 
     REVOLUTE = "revolute"
     PRISMATIC = "prismatic"
     HELICAL = "helical"
+    FIXED = "fixed"
+    PLANAR = "planar"
 
 
 class Action(str, enum.Enum):
-    """Action tokens of the knowledge base: how the primary is driven along its joint."""
+    """Action tokens: how the primary is driven along its joint.
+
+    The articulated tokens are those of the knowledge base; ``PICK`` (grasp and carry to a
+    target) and ``PLACE`` (put down on the anchor) are object-level, and so is ``PUSH`` when
+    the joint is ``PLANAR``.
+    """
 
     PULL = "pull"
     PUSH = "push"
@@ -36,6 +50,8 @@ class Action(str, enum.Enum):
     PRESS = "press"
     SLIDE = "slide"
     TWIST = "twist"
+    PICK = "pick"
+    PLACE = "place"
 
 
 class Direction(str, enum.Enum):
@@ -46,12 +62,17 @@ class Direction(str, enum.Enum):
 
 
 class AxisRule(str, enum.Enum):
-    """How the joint axis is read off the two parts' poses and boxes (DESIGN.md §2)."""
+    """How the joint axis is read off the two parts' poses and boxes (DESIGN.md §2).
+
+    ``NONE``: the relation has no joint axis (the object-level relations of
+    knowledge/rigid_tasks.py); no axis rule applies to it.
+    """
 
     FRONT_NORMAL = "front_normal"
     FAR_EDGE_OF_FRONT = "far_edge_of_front"
     SHARED_EDGE = "shared_edge"
     OWN_AXIS = "own_axis"
+    NONE = "none"
 
 
 @dataclass(frozen=True)
@@ -76,7 +97,10 @@ class Topology:
     """The relational topology the reasoner outputs for one instruction.
 
     ``q_target`` is the *change* of the joint coordinate the motion should achieve, signed in
-    the opening sense (positive opens); a close instruction has a negative ``q_target``.
+    the opening sense (positive opens); a close instruction has a negative ``q_target``. For
+    an object-level relation (joint ``FIXED`` or ``PLANAR``, axis rule ``NONE``) it is the
+    height (m) of the primary's target centre above the anchor's centre: 0.04 for stacking one
+    4 cm cube on another, 0 for a pick or push goal.
     """
 
     category: str
@@ -264,9 +288,43 @@ class EpisodeResult:
     # distractor, a counter), during the reach (evaluation.ReachContacts).
     reach_contact_object_s: float | None = None
     reach_contact_table_s: float | None = None
+    # A rigid task ("pick_cube", "stack_cube", "push_cube"; empty for articulated) and its own
+    # measures (distance to goal, offsets, final_error_m; evaluation_cubes.py).
+    task: str = ""
+    task_metrics: dict | None = None
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """Plain JSON-ready values; a rigid task's record has its own measures instead of
+        the joint fields."""
+        out = dataclasses.asdict(self)
+        if self.task:
+            for name in JOINT_FIELDS:
+                out.pop(name, None)
+        else:
+            out.pop("task", None)
+            out.pop("task_metrics", None)
+        return out
+
+
+# EpisodeResult fields about the articulated joint, left out of a rigid task's record.
+JOINT_FIELDS = (
+    "joint_type",
+    "joint_delta",
+    "q_target",
+    "joint_delta_held",
+    "joint_delta_estimated",
+    "axis_error_deg",
+    "axis_distance_cm",
+    "axis_error_refined_deg",
+    "axis_distance_refined_cm",
+    "completion_replans",
+    "stall_replans",
+    "refinements",
+    "placement",
+    "reach_contact_object_s",
+    "reach_contact_table_s",
+    "object_displacement_m",
+)
 
 
 @dataclass(frozen=True)

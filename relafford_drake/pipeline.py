@@ -188,3 +188,58 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     diagram = builder.Build()
     diagram.set_name("pipeline")
     return Pipeline(diagram=diagram, topology=topology_source.topology, latency=latency)
+
+
+def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, topology=None):
+    """The rigid tasks' pipeline (``systems/cube_task.py``): the object-level topology →
+    CubePerception → CubeTaskSequencer → desired state (arm and fingers) → robot.
+
+    Same port names as the articulated pipeline (``robot.state_estimated``, the perception
+    camera's images in; ``robot.desired_state``, ``status`` out) and ``cube_scene``, its
+    perceived poses, for evaluation and visualization."""
+    from relafford_drake.scenes.robots import home_positions, make_robot_plant
+    from relafford_drake.systems.cube_task import CubePerception, CubeTaskSequencer
+
+    latency = latency or LatencyLog()
+    if topology is None:
+        with latency.time("topology"):
+            topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
+    spec = station.robot_spec
+    robot, handles = make_robot_plant(spec, end_effector="fingers")
+    n = robot.num_positions()
+    dt = scenario.control_period
+    camera = scenario.perception.camera
+    segmenter = make_segmenter(scenario.perception.segmenter, station.part_labels)
+    builder = DiagramBuilder()
+    perception = builder.AddNamedSystem(
+        "perception",
+        CubePerception(
+            station.calibrations[camera], segmenter, scenario.cube_task, topology, latency
+        ),
+    )
+    sequencer = builder.AddNamedSystem(
+        "sequencer",
+        CubeTaskSequencer(
+            robot,
+            handles.ee_frame(robot),
+            home_positions(spec),
+            dt,
+            scenario.cube_task,
+            topology,
+            latency,
+        ),
+    )
+    desired = builder.AddNamedSystem(
+        "desired_state", StateInterpolatorWithDiscreteDerivative(n, dt, True)
+    )
+    builder.ExportInput(sequencer.GetInputPort("robot_state"), "robot.state_estimated")
+    for port in ("color_image", "depth_image_32f", "label_image"):
+        builder.ExportInput(perception.GetInputPort(port), f"{camera}.{port}")
+    builder.Connect(perception.GetOutputPort("cube_scene"), sequencer.GetInputPort("cube_scene"))
+    builder.Connect(sequencer.GetOutputPort("q_desired"), desired.get_input_port())
+    builder.ExportOutput(desired.get_output_port(), "robot.desired_state")
+    builder.ExportOutput(sequencer.GetOutputPort("status"), "status")
+    builder.ExportOutput(perception.GetOutputPort("cube_scene"), "cube_scene")
+    diagram = builder.Build()
+    diagram.set_name("pipeline")
+    return Pipeline(diagram=diagram, topology=topology, latency=latency)

@@ -4,6 +4,8 @@ Public API::
 
     resolve_topology("open the microwave door")      # -> [Topology(...)]
     load_knowledge_base().by_category("microwave")  # -> [KinematicRelation, ...]
+    resolve_topology("stack the red cube on the green one")  # object-level: [Topology(cube...)]
+    task_of(topology)                               # -> "stack_cube" (None if articulated)
 """
 
 from __future__ import annotations
@@ -16,18 +18,33 @@ from relafford_drake.knowledge.kb import (
     load_knowledge_base,
     parse_knowledge_base,
 )
-from relafford_drake.knowledge.reasoners import DEFAULT_REASONER, REASONERS, get_reasoner
+from relafford_drake.knowledge.reasoners import (
+    DEFAULT_REASONER,
+    REASONERS,
+    get_reasoner,
+    reasoner_key,
+)
+from relafford_drake.knowledge.rigid_tasks import (
+    RIGID_RELATIONS,
+    RIGID_TASKS,
+    parse_rigid_instruction,
+    task_of,
+)
 
 __all__ = [
     "DEFAULT_REASONER",
     "REASONERS",
+    "RIGID_RELATIONS",
+    "RIGID_TASKS",
     "Category",
     "KnowledgeBase",
     "RelationEntry",
     "get_reasoner",
     "load_knowledge_base",
     "parse_knowledge_base",
+    "parse_rigid_instruction",
     "resolve_topology",
+    "task_of",
 ]
 
 
@@ -41,5 +58,14 @@ def resolve_topology(
     the scene, used when the instruction names only a part ("open the door"). Raises
     :class:`~relafford_drake.errors.InstructionError` (with the nearest candidates) for empty,
     overlong, non-manipulation or unmatchable instructions and below the confidence threshold.
+
+    An instruction that names a cube or block (or ``category="cube"``) is object-level: it
+    resolves, for every reasoner, to the one rigid-task topology of
+    :func:`~relafford_drake.knowledge.rigid_tasks.parse_rigid_instruction` (pick, stack or
+    push the cube) before any articulated reasoner runs; anything else goes to the reasoner.
     """
+    reasoner_key(reasoner)  # an unknown reasoner is an error for rigid instructions too
+    rigid = parse_rigid_instruction(instruction, category=category)
+    if rigid is not None:
+        return [rigid]
     return get_reasoner(reasoner).resolve(instruction, category=category)

@@ -14,7 +14,8 @@ def topology_command(args) -> int:
         print(json.dumps([t.to_dict() for t in topologies]))
         return 0
     for i, t in enumerate(topologies, 1):
-        unit = "m" if t.joint.value == "prismatic" else "rad"
+        # prismatic joints and the object-level edges (fixed, planar) have targets in metres
+        unit = "rad" if t.joint.value in ("revolute", "helical") else "m"
         print(
             f"{i}. {t.category}: {t.primary} -> {t.anchor} | {t.action.value} {t.joint.value} "
             f"({t.axis_rule.value}) | {t.direction.value} q_target={t.q_target:+.4f} {unit} "

@@ -32,9 +32,17 @@ def default_reasoner_name() -> str:
     return os.environ.get("RELAFFORD_REASONER", DEFAULT_REASONER).strip().lower()
 
 
+def reasoner_key(name: str | None = None) -> str:
+    """The registry key of ``name`` (``None``: the default), checked without building it."""
+    key = (name or default_reasoner_name()).strip().lower()
+    if key not in REASONERS:
+        raise ReasonerError(f"unknown reasoner {name!r}; choose one of {', '.join(REASONERS)}")
+    return key
+
+
 def get_reasoner(name: str | None = None) -> Reasoner:
     """The (cached) reasoner called ``name``; ``None`` gives the default."""
-    key = (name or default_reasoner_name()).strip().lower()
+    key = reasoner_key(name)
     with _LOCK:
         r = _CACHE.get(key)
         if r is not None:

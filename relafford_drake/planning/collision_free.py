@@ -95,7 +95,7 @@ class ReachPlanner:
         plant.Finalize()
         params = CollisionCheckerParams()
         params.model = builder.Build()
-        params.robot_model_instances = [handles.instance, handles.cup_instance]
+        params.robot_model_instances = list(handles.instances)
         params.edge_step_size = config.edge_step
         params.env_collision_padding = config.padding
         params.self_collision_padding = 0.0
@@ -104,9 +104,7 @@ class ReachPlanner:
         # The base stands on the table: that contact is the mount, not a collision.
         base = plant.GetBodyByName(handles.spec.base_link, handles.instance)
         self._robot_bodies = [
-            plant.get_body(b)
-            for m in (handles.instance, handles.cup_instance)
-            for b in plant.GetBodyIndices(m)
+            plant.get_body(b) for m in handles.instances for b in plant.GetBodyIndices(m)
         ]
         self._checker.SetCollisionFilteredBetween(base, self._obstacle_bodies[0], True)
         self._lower = plant.GetPositionLowerLimits()

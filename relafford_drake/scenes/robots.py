@@ -29,6 +29,11 @@ from relafford_drake.scenes.sdf import Link, Shape, model_text
 # Distance from the hand frame to the suction cup's tip along the hand's z axis (m). The closed
 # fingertips end ≈ 0.112 m out, so the tip clears them.
 SUCTION_TIP_Z = 0.13
+# Distance from the Panda's hand frame to the centre of its finger pads (m): Franka's own TCP
+# (0.1034); the pads span ≈ 0.092–0.112 of the hand's z.
+FINGER_TCP_Z = 0.1034
+# The end effectors a scenario may pick (``Scenario.end_effector``).
+END_EFFECTORS = ("suction", "fingers")
 
 
 @dataclass(frozen=True)
@@ -235,9 +240,19 @@ def suction_cup_sdf() -> str:
 class RobotHandles:
     spec: RobotSpec
     instance: ModelInstanceIndex
-    cup_instance: ModelInstanceIndex
+    # The suction tool's model instance; None with the parallel-jaw fingers.
+    cup_instance: ModelInstanceIndex | None
+    end_effector: str = "suction"
+
+    @property
+    def instances(self) -> tuple[ModelInstanceIndex, ...]:
+        """Every model instance of the robot (the arm, and its suction tool if any)."""
+        return (self.instance,) if self.cup_instance is None else (self.instance, self.cup_instance)
 
     def ee_frame(self, plant: MultibodyPlant):
+        """The controller's end-effector frame E: the cup's tip, or the fingers' TCP."""
+        if self.cup_instance is None:
+            return plant.GetFrameByName("finger_tcp", self.instance)
         return plant.GetFrameByName("suction_tip", self.cup_instance)
 
 
@@ -247,8 +262,18 @@ def add_robot(
     spec: RobotSpec,
     X_WBase: RigidTransform | None = None,
     actuate: bool = True,
+    end_effector: str = "suction",
 ) -> RobotHandles:
-    """Add the arm, its suction cup and (when ``actuate``) PD-controlled actuators to ``plant``."""
+    """Add the arm, its end effector and (when ``actuate``) PD-controlled actuators to ``plant``.
+
+    ``end_effector`` is ``"suction"`` (the cup welded to the hand; the articulated tasks) or
+    ``"fingers"`` (the arm's own parallel-jaw fingers, E at their pads; the rigid tasks)."""
+    if end_effector not in END_EFFECTORS:
+        raise UnknownObjectError(
+            f"unknown end effector {end_effector!r}; use one of {', '.join(END_EFFECTORS)}"
+        )
+    if end_effector == "fingers" and not spec.finger_joints:
+        raise UnknownObjectError(f"the {spec.name} has no fingers; use end_effector: suction")
     register_robot_packages(parser, spec)
     if "://" in spec.url:
         (instance,) = parser.AddModels(url=spec.url)
@@ -259,14 +284,24 @@ def add_robot(
         plant.GetFrameByName(spec.base_link, instance),
         X_WBase or RigidTransform(),
     )
-    (cup,) = parser.AddModelsFromString(suction_cup_sdf(), "sdf")
-    cup_body = plant.GetBodyByName("cup", cup)
-    plant.WeldFrames(plant.GetFrameByName(spec.hand_link, instance), cup_body.body_frame())
-    plant.AddFrame(
-        FixedOffsetFrame(
-            "suction_tip", cup_body.body_frame(), RigidTransform([0, 0, SUCTION_TIP_Z])
+    cup = None
+    if end_effector == "fingers":
+        plant.AddFrame(
+            FixedOffsetFrame(
+                "finger_tcp",
+                plant.GetFrameByName(spec.hand_link, instance),
+                RigidTransform([0, 0, FINGER_TCP_Z]),
+            )
         )
-    )
+    else:
+        (cup,) = parser.AddModelsFromString(suction_cup_sdf(), "sdf")
+        cup_body = plant.GetBodyByName("cup", cup)
+        plant.WeldFrames(plant.GetFrameByName(spec.hand_link, instance), cup_body.body_frame())
+        plant.AddFrame(
+            FixedOffsetFrame(
+                "suction_tip", cup_body.body_frame(), RigidTransform([0, 0, SUCTION_TIP_Z])
+            )
+        )
     if actuate:
         for name, effort, kp, kd in zip(
             spec.arm_joints + spec.finger_joints, spec.efforts, spec.kp, spec.kd, strict=True
@@ -274,18 +309,20 @@ def add_robot(
             joint = plant.GetJointByName(name, instance)
             actuator = plant.AddJointActuator(f"{name}_actuator", joint, effort)
             actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
-    return RobotHandles(spec=spec, instance=instance, cup_instance=cup)
+    return RobotHandles(spec=spec, instance=instance, cup_instance=cup, end_effector=end_effector)
 
 
-def make_robot_plant(spec: RobotSpec) -> tuple[MultibodyPlant, RobotHandles]:
-    """The controller's own model: the arm and cup alone, continuous, finalized.
+def make_robot_plant(
+    spec: RobotSpec, end_effector: str = "suction"
+) -> tuple[MultibodyPlant, RobotHandles]:
+    """The controller's own model: the arm and its end effector alone, continuous, finalized.
 
     Used for gravity compensation, forward kinematics, IK and differential IK: what a real
     robot's controller knows about itself.
     """
     plant = MultibodyPlant(0.0)
     parser = Parser(plant)
-    handles = add_robot(plant, parser, spec, actuate=False)
+    handles = add_robot(plant, parser, spec, actuate=False, end_effector=end_effector)
     plant.Finalize()
     return plant, handles
 

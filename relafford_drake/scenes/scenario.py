@@ -21,6 +21,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from relafford_drake.config import (
     SEGMENTERS,
+    CubeTaskConfig,
     DifferentialIKConfig,
     PerceptionConfig,
     ReplannerConfig,
@@ -199,6 +200,11 @@ class Scenario:
     # Tilt the object by a seeded roll and pitch, each uniform in ±object_tilt_deg (≤ 10°), as
     # if it stood on a wedge: it stands on a counter block tilted with it. 0 keeps it level.
     object_tilt_deg: float = 0.0
+    # A rigid task instead of an articulated object: "pick_cube", "stack_cube" or
+    # "push_cube" (scenes/cubes.py; ``object`` is then unused); empty for articulated.
+    task: str = ""
+    # The rigid tasks' cubes, grip and controller (config.CubeTaskConfig).
+    cube_task: CubeTaskConfig = field(default_factory=CubeTaskConfig)
     # Robot: "panda", "rm75", or "PATH.urdf#HAND_FRAME" for another arm.
     robot: str = "panda"
     # Number of random boxes, cylinders and mugs scattered on the table around the object.
@@ -266,6 +272,7 @@ def load_scenario(
     disturbance: float | None = None,
     object_state: str | None = None,
     distractors: int | None = None,
+    task: str | None = None,
 ) -> Scenario:
     """The named scenario from ``filename`` (default: the package's scenarios.yaml), with the
     YAML mapping ``scenario_text`` laid on top, then the keyword overrides (the CLI's flags).
@@ -305,6 +312,8 @@ def load_scenario(
         overrides["object_state"] = object_state
     if distractors is not None:
         overrides["distractors"] = int(distractors)
+    if task is not None:
+        overrides["task"] = task
     if disturbance is not None:
         # Only the distance: a disturbance from the named scenario or the text keeps the rest.
         overrides["disturbance"] = dataclasses.replace(
@@ -350,6 +359,19 @@ def validate_scenario(s: Scenario) -> None:
         raise ScenarioError(
             f"object_tilt_deg must be ≤ {MAX_OBJECT_TILT_DEG}, got {s.object_tilt_deg!r}"
         )
+    if s.task:
+        from relafford_drake.scenes.cubes import TASKS
+
+        if s.task not in TASKS:
+            raise ScenarioError(f"unknown task {s.task!r}; use one of {', '.join(TASKS)}")
+        if s.hardware:
+            raise ScenarioError("the rigid tasks run in simulation only (hardware: false)")
+        c = s.cube_task
+        finite(c.cube_half_size, "cube_task.cube_half_size", 0.0, strict=True)
+        finite(c.cube_mass, "cube_task.cube_mass", 0.0, strict=True)
+        finite(c.perception_period, "cube_task.perception_period", 0.0, strict=True)
+        if len(c.workspace_centre) != 2:
+            raise ScenarioError("cube_task.workspace_centre must be two numbers (x, y in m)")
     if s.renderer not in ("vtk", "gl"):
         raise ScenarioError(f"unknown renderer {s.renderer!r}; use 'vtk' or 'gl'")
     finite(s.control_period, "control_period", 0.0, strict=True)

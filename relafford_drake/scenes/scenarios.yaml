@@ -66,3 +66,35 @@ moved_base:
     duration: 0.5
     distance_range: [0.05, 0.15]
     turn_range_deg: [10.0, 25.0]
+
+# The rigid tasks (scenes/cubes.py; `relafford run --task NAME`): ManiSkill3's PickCube,
+# StackCube and PushCube with the Panda's fingers. The static camera looks at the cubes'
+# workspace from the front-right, facing the robot, so that the hand behind a pushed cube
+# does not hide it and PickCube's highest goals stay in view.
+cube_base: &cube_base
+  <<: *base
+  max_sim_time: 25.0
+  cameras:
+    static_camera:
+      parent: world
+      position: [1.05, -0.45, 0.6]
+      target: [0.5, 0.0, 0.1]
+      width: 640
+      height: 480
+      fov_y_deg: 50.0
+      fps: 10.0
+
+pick_cube:
+  <<: *cube_base
+  task: pick_cube
+  instruction: pick up the red cube and lift it to the target
+
+stack_cube:
+  <<: *cube_base
+  task: stack_cube
+  instruction: stack the red cube on the green one
+
+push_cube:
+  <<: *cube_base
+  task: push_cube
+  instruction: push the cube to the goal

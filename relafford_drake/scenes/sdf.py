@@ -47,6 +47,9 @@ class Shape:
     collision: bool = True
     mu: float = 0.8
     stiffness: float = 2.0e5
+    # Hydroelastic contact: "" (point contact), "rigid", or "compliant" with the modulus (Pa).
+    hydroelastic: str = ""
+    hydroelastic_modulus: float = 1.0e7
 
     def geometry(self) -> str:
         if self.kind == "box":
@@ -75,9 +78,21 @@ class Shape:
                 f"<drake:point_contact_stiffness>{self.stiffness:.6g}"
                 "</drake:point_contact_stiffness>"
                 "<drake:hunt_crossley_dissipation>10</drake:hunt_crossley_dissipation>"
-                f"</drake:proximity_properties></collision>"
+                f"{self._hydroelastic()}</drake:proximity_properties></collision>"
             )
         return out
+
+    def _hydroelastic(self) -> str:
+        if self.hydroelastic == "rigid":
+            return "<drake:rigid_hydroelastic/>"
+        if self.hydroelastic == "compliant":
+            return (
+                "<drake:compliant_hydroelastic/><drake:hydroelastic_modulus>"
+                f"{self.hydroelastic_modulus:.6g}</drake:hydroelastic_modulus>"
+            )
+        if self.hydroelastic:
+            raise ValueError(f"unknown hydroelastic kind {self.hydroelastic!r}")
+        return ""
 
 
 @dataclass

@@ -64,8 +64,12 @@ TABLE_SIZE = (1.3, 1.5, 0.05)
 TABLE_CENTRE = (0.45, 0.0, -0.025)
 
 
-def table_sdf() -> str:
-    top = Shape("top", "box", TABLE_SIZE, rgba=(0.55, 0.42, 0.3, 1.0), mu=0.8)
+def table_sdf(hydroelastic: str = "") -> str:
+    """The table; ``hydroelastic="rigid"`` gives it a rigid hydroelastic top (the rigid tasks'
+    compliant cubes rest on it without the point-contact box–box sinking)."""
+    top = Shape(
+        "top", "box", TABLE_SIZE, rgba=(0.55, 0.42, 0.3, 1.0), mu=0.8, hydroelastic=hydroelastic
+    )
     return model_text("table", [Link("table", 20.0, TABLE_SIZE, shapes=[top])], [])
 
 
@@ -123,6 +127,8 @@ class Station:
     scene_graph: SceneGraph | None = None
     robot: RobotHandles | None = None
     suction: SuctionCup | None = None
+    # The rigid tasks' cubes (scenes/cubes.py), for evaluation only; None otherwise.
+    cubes: object | None = None
 
     # -- ground truth, for evaluation only ---------------------------------------------------
     @property
@@ -147,6 +153,10 @@ def make_station(
         from relafford_drake.scenes.hardware_station import make_hardware_station
 
         return make_hardware_station(scenario, meshcat)
+    if scenario.task:
+        from relafford_drake.scenes.cubes import make_cube_station
+
+        return make_cube_station(scenario, meshcat)
     return make_simulated_station(scenario, load_object(scenario), meshcat)
 
 
@@ -223,31 +233,7 @@ def make_simulated_station(
     builder.Connect(suction.GetOutputPort("spatial_forces"), forces.GetInputPort("forces_0"))
     builder.Connect(forces.get_output_port(), plant.get_applied_spatial_force_input_port())
 
-    _add_renderer(scene_graph, scenario.renderer)
-    calibrations = {}
-    for index, (name, mount) in enumerate(sorted(scenario.cameras.items())):
-        parent = "world" if mount.parent == "world" else hand_frame_name(robot.spec)
-        config, calib = camera_config(name, mount, scenario.renderer, parent)
-        ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
-        sensor = builder.GetSubsystemByName(f"rgbd_sensor_{name}")
-        ports = {port: sensor.GetOutputPort(port) for port in CAMERA_PORTS}
-        if scenario.depth_noise.enabled:
-            # The real sensor's noise and dropouts, between the renderer and the robot.
-            model = builder.AddNamedSystem(
-                f"depth_sensor_model_{name}",
-                DepthSensorModel(
-                    scenario.depth_noise, scenario.random_seed, index, calib.width, calib.height
-                ),
-            )
-            builder.Connect(ports["depth_image_32f"], model.GetInputPort("depth_image_32f"))
-            builder.Connect(ports["color_image"], model.GetInputPort("color_image"))
-            ports["depth_image_32f"] = model.GetOutputPort("depth_image_32f")
-        for port, output in ports.items():
-            builder.ExportOutput(output, f"{name}.{port}")
-        # What the robot's software believes about the camera: the true mount, or one off by
-        # the scenario's calibration error (seeded per camera).
-        rng = np.random.default_rng([scenario.random_seed, index, 0xCA1B])
-        calibrations[name] = perturb_calibration(calib, scenario.calibration_error, rng)
+    calibrations = add_cameras(builder, plant, scene_graph, scenario, robot)
 
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(
@@ -281,6 +267,44 @@ def make_simulated_station(
         robot=robot,
         suction=suction,
     )
+
+
+def add_cameras(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    scene_graph: SceneGraph,
+    scenario: Scenario,
+    robot: RobotHandles,
+) -> dict[str, CameraCalibration]:
+    """The scenario's renderer and RGB-D cameras (with the depth sensor model when enabled),
+    their images exported as ``{camera}.{port}``; returns what the robot's software believes
+    about each camera (its calibration, perturbed by the scenario's calibration error)."""
+    _add_renderer(scene_graph, scenario.renderer)
+    calibrations = {}
+    for index, (name, mount) in enumerate(sorted(scenario.cameras.items())):
+        parent = "world" if mount.parent == "world" else hand_frame_name(robot.spec)
+        config, calib = camera_config(name, mount, scenario.renderer, parent)
+        ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
+        sensor = builder.GetSubsystemByName(f"rgbd_sensor_{name}")
+        ports = {port: sensor.GetOutputPort(port) for port in CAMERA_PORTS}
+        if scenario.depth_noise.enabled:
+            # The real sensor's noise and dropouts, between the renderer and the robot.
+            model = builder.AddNamedSystem(
+                f"depth_sensor_model_{name}",
+                DepthSensorModel(
+                    scenario.depth_noise, scenario.random_seed, index, calib.width, calib.height
+                ),
+            )
+            builder.Connect(ports["depth_image_32f"], model.GetInputPort("depth_image_32f"))
+            builder.Connect(ports["color_image"], model.GetInputPort("color_image"))
+            ports["depth_image_32f"] = model.GetOutputPort("depth_image_32f")
+        for port, output in ports.items():
+            builder.ExportOutput(output, f"{name}.{port}")
+        # What the robot's software believes about the camera: the true mount, or one off by
+        # the scenario's calibration error (seeded per camera).
+        rng = np.random.default_rng([scenario.random_seed, index, 0xCA1B])
+        calibrations[name] = perturb_calibration(calib, scenario.calibration_error, rng)
+    return calibrations
 
 
 # Fractions of the explicit-integration stability bounds (damping d < 2 m / h, stiffness
