@@ -92,9 +92,10 @@ def _add_run_parser(sub) -> None:
     )
     p.add_argument(
         "--scenario",
-        default="microwave",
+        default=None,
         metavar="NAME",
-        help="named scenario in the scenario file ('' starts from the defaults)",
+        help="named scenario in the scenario file (default: microwave, or the --task's own; "
+        "'' starts from the defaults)",
     )
     p.add_argument(
         "--scenario_file",
@@ -117,6 +118,12 @@ def _add_run_parser(sub) -> None:
         "--seed", type=int, default=None, metavar="S", help="random seed (scene and noise)"
     )
     p.add_argument("--object", default=None, help="object category or PartNet-Mobility folder")
+    p.add_argument(
+        "--task",
+        default=None,
+        choices=["pick_cube", "stack_cube", "push_cube"],
+        help="a rigid task instead of an articulated object (not with --object)",
+    )
     p.add_argument(
         "--robot", default=None, help="robot: panda (default), rm75 or ARM.urdf#HAND_FRAME"
     )
@@ -241,8 +248,12 @@ def _merged(text: str, overrides: dict) -> str:
 def _scenario_from_args(args):
     from relafford_drake.scenes.scenario import load_scenario
 
+    task = getattr(args, "task", None)
+    if task and args.object:
+        raise CommandLineError("--task and --object are exclusive: a rigid task has no object")
+    name = args.scenario if args.scenario is not None else (task or "microwave")
     return load_scenario(
-        args.scenario,
+        name,
         args.scenario_file,
         _merged(args.scenario_text, _variant_overrides(args)),
         seed=args.seed,
@@ -253,6 +264,7 @@ def _scenario_from_args(args):
         disturbance=args.disturb,
         object_state=args.start,
         distractors=args.distractors,
+        task=task,
     )
 
 
@@ -279,8 +291,15 @@ def format_result(r) -> list[str]:
     if r.axis_error_deg is not None:
         extra = f", {r.axis_distance_cm:.2f} cm" if r.axis_distance_cm is not None else ""
         lines.append(f"axis error: {r.axis_error_deg:.2f} deg{extra}")
-    unit = "m" if r.joint_type == "prismatic" else "rad"
     verdict = "SUCCESS" if r.success else f"FAILED ({r.failure_reason})"
+    if r.task:
+        metrics = ", ".join(f"{k} {v}" for k, v in (r.task_metrics or {}).items())
+        lines.append(
+            f"{r.task}: {metrics}; {r.sim_time_s:.1f} s simulated in {r.wall_time_s:.1f} s: "
+            f"{verdict}"
+        )
+        return lines
+    unit = "m" if r.joint_type == "prismatic" else "rad"
     lines.append(
         f"joint moved {r.joint_delta:+.3f} {unit} (target {r.q_target:+.3f}); replans {r.replans}; "
         f"{r.sim_time_s:.1f} s simulated in {r.wall_time_s:.1f} s: {verdict}"

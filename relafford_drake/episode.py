@@ -74,6 +74,7 @@ def make_episode_diagram(
 
     with latency.time("topology"):
         topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
+    check_task(scenario, topology)
     station = station or make_station(scenario, meshcat)
     if scenario.task:
         from relafford_drake.pipeline import make_cube_pipeline
@@ -143,6 +144,27 @@ def make_episode_diagram(
         pipeline=pipeline,
         meshcat=meshcat,
         started=started,
+    )
+
+
+def check_task(scenario: Scenario, topology: Topology) -> None:
+    """Refuse an instruction that asks for another kind of task than the scenario sets up
+    (a cube instruction for an articulated object, or for another rigid task, and the
+    reverse), with a ScenarioError that says which task the instruction is."""
+    from relafford_drake.errors import ScenarioError
+    from relafford_drake.knowledge.rigid_tasks import task_of
+
+    asked = task_of(topology)
+    if asked == (scenario.task or None):
+        return
+    if asked is None:
+        raise ScenarioError(
+            f"the instruction {scenario.instruction!r} is about a {topology.category}, not the "
+            f"rigid task {scenario.task!r}; drop --task (and name the object with --object)"
+        )
+    raise ScenarioError(
+        f"the instruction {scenario.instruction!r} is the rigid task {asked!r}; "
+        f"run it with --task {asked}"
     )
 
 

@@ -63,7 +63,12 @@ def test_a_run_writes_results_tables_and_plots_and_resumes_without_repeating(tmp
     assert row["versions"]["drake"]
     assert json.loads((out / "summary.json").read_text())["suites"].keys() == set(SUITES)
     md = (out / "summary.md").read_text()
-    assert "Not available: the rigid-object tasks" in md and "label image (oracle)" in md
+    assert "Not available: handing ground-truth" in md and "label image (oracle)" in md
+    rigid = summary["suites"]["rigid"]["tasks"]
+    assert set(rigid) == {"pick_cube", "stack_cube", "push_cube"}
+    assert rigid["stack_cube"]["success"] == 0.5
+    assert rigid["stack_cube"]["failures"] == [{"seed": 41, "reason": "grasp_lost: made up"}]
+    assert "| stack_cube | 2 | 50 % |" in md and "stack_cube seed 41: grasp_lost" in md
     art = summary["suites"]["articulated"]
     assert art["categories"]["microwave"]["success"] == 0.5  # seeds 40 (ok) and 41 (failed)
     assert art["average_success"] == pytest.approx(0.5)

@@ -36,7 +36,6 @@ from relafford_drake.errors import RelaffordError
 SUITES = ("articulated", "rigid", "ablation", "robustness", "disturbance", "oracle", "latency")
 # Suites whose capability the project does not have yet: what each would need.
 NOT_AVAILABLE = {
-    "rigid": "the rigid-object tasks (PickCube, StackCube, PushCube) are not built (issue 11)",
     "oracle": "handing ground-truth part poses and joint axes to the executor is not built",
 }
 # Seeds used while developing the methods (not for reported figures; see summary.md).
@@ -51,6 +50,13 @@ PAPER_ARTICULATED = {
     "RoboMamba": 0.68,
     "RelAfford6D": 0.74,
 }
+# PickCube / StackCube / PushCube success (ManiSkill3, SAPIEN; 250 trials each in the paper).
+PAPER_RIGID = {
+    "RelAfford6D": {"pick_cube": 1.0, "stack_cube": 1.0, "push_cube": 1.0},
+    "RDT": {"pick_cube": 0.772, "stack_cube": 0.74, "push_cube": 1.0},
+    "Diffusion Policy": {"pick_cube": 0.40, "stack_cube": 0.80, "push_cube": 0.88},
+}
+RIGID_TASKS = ("pick_cube", "stack_cube", "push_cube")
 PAPER_ABLATION = {
     "full": 0.744,
     "no_knowledge": 0.65,
@@ -106,10 +112,12 @@ class Trial:
     overrides: str = "{}"  # JSON laid over it
 
     def resolve(self):
-        """The Scenario this trial runs."""
+        """The Scenario this trial runs (a rigid trial's object is its task)."""
         from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
         from relafford_drake.scenes.scenario import load_scenario
 
+        if self.object in RIGID_TASKS:  # the task's own scenario and instruction
+            return load_scenario(self.scenario, None, self.overrides, seed=self.seed)
         return load_scenario(
             self.scenario,
             None,
@@ -152,6 +160,8 @@ def suite_trials(suite: str, trials: int, seed_base: int) -> list[Trial]:
         return _trials(suite, ROBUSTNESS_VARIANTS, ROBUSTNESS_OBJECTS, seeds)
     if suite == "disturbance":
         return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds)
+    if suite == "rigid":
+        return [Trial(suite, "full", t, s, t) for t in RIGID_TASKS for s in seeds]
     if suite == "latency":  # its own microwave episodes (and every other suite's rows)
         return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds)
     if suite in NOT_AVAILABLE:
@@ -452,11 +462,35 @@ def summarize(rows: list[dict], suites: list[str], trials: int, seed_base: int) 
                 table["not_available"] = ROBUSTNESS_MISSING
             if suite == "disturbance":
                 table["by_displacement"] = _by_displacement(mine)
+        if suite == "rigid":
+            table["tasks"] = {
+                o: _rigid_cell(rs) for (o,), rs in sorted(_group(mine, "object").items())
+            }
+            table["paper"] = PAPER_RIGID
+            table["note"] = (
+                "their tasks are ManiSkill3's in SAPIEN, ours the same definitions in Drake"
+            )
         if suite == "latency":
             table["ours"] = _latency(rows)  # every suite's trials of this run
             table["paper"] = PAPER_LATENCY
         out["suites"][suite] = table
     return out
+
+
+def _rigid_cell(rows) -> dict:
+    """A rigid task's figures: success, median final error and wall time, every failure."""
+    errors = [(r["result"].get("task_metrics") or {}).get("final_error_m") for r in rows]
+    return {
+        "trials": len(rows),
+        "success": _rate(rows),
+        "median_final_error_m": _median(errors),
+        "median_wall_time_s": _median(r["result"].get("wall_time_s") for r in rows),
+        "failures": [
+            {"seed": r["seed"], "reason": r["result"].get("failure_reason")}
+            for r in rows
+            if not r["result"].get("success")
+        ],
+    }
 
 
 DISPLACEMENT_BINS = (0.0, 0.05, 0.10, 0.15, 1.0)  # m
@@ -537,6 +571,30 @@ def summary_markdown(summary: dict) -> str:
                 lines.append(f"| {name} | – | not available: {why} | | |")
             if suite == "robustness":
                 lines += ["", f"The paper: {t['paper']}."]
+            lines.append("")
+        if suite == "rigid":
+            methods = list(t["paper"])
+            lines += [
+                "| task | trials | success | median final error | median wall time | "
+                + " | ".join(f"{m} (paper)" for m in methods)
+                + " |",
+                "|---|---|---|---|---|" + "---|" * len(methods),
+            ]
+            for task in RIGID_TASKS:
+                cell = t["tasks"].get(task)
+                if cell is None:
+                    continue
+                paper = " | ".join(_pct(t["paper"][m][task]) for m in methods)
+                error = cell["median_final_error_m"]
+                lines.append(
+                    f"| {task} | {cell['trials']} | {_pct(cell['success'])} | "
+                    f"{_num(None if error is None else 1000 * error, ' mm', 1)} | "
+                    f"{_num(cell['median_wall_time_s'], ' s', 1)} | {paper} |"
+                )
+            lines += ["", f"{t['note']}.", ""]
+            for task, cell in t["tasks"].items():
+                for f in cell["failures"]:
+                    lines.append(f"- {task} seed {f['seed']}: {f['reason']}")
             lines.append("")
         if suite == "latency":
             ours = t["ours"]

@@ -31,6 +31,22 @@ from relafford_drake.planning.grasp_ik import solve_pose_ik
 FINGER_HALF_WIDTH = 0.0105
 # The fingertips end this far beyond the TCP along the hand's z (m): 0.1122 − 0.1034.
 FINGERTIP_BEYOND_TCP = 0.0088
+# IK tolerances of the rigid tasks' poses (m, rad): a 4 cm cube leaves millimetres.
+POSITION_TOLERANCE = 0.0005
+ANGLE_TOLERANCE = 0.01
+
+
+def _ik(robot, ee_frame, X, q_seed, what, limit_margin=0.2):
+    return solve_pose_ik(
+        robot,
+        ee_frame,
+        X,
+        q_seed,
+        position_tolerance=POSITION_TOLERANCE,
+        angle_tolerance=ANGLE_TOLERANCE,
+        what=what,
+        limit_margin=limit_margin,
+    )
 
 
 def hand_down(yaw: float) -> RotationMatrix:
@@ -71,6 +87,11 @@ class ReachableGrasp:
     q_grasp: np.ndarray
 
 
+def solve_cube_ik(robot, ee_frame, X, q_seed, what: str = "pose"):
+    """IK at the rigid tasks' tolerances (UnreachablePoseError naming ``what``)."""
+    return _ik(robot, ee_frame, X, q_seed, what)
+
+
 def rank_by_reach(
     robot, ee_frame, grasps, q_now: np.ndarray, pregrasp_height: float, weights=None
 ) -> list[ReachableGrasp]:
@@ -82,8 +103,8 @@ def rank_by_reach(
     for i, X in enumerate(grasps):
         X_pre = RigidTransform(X.rotation(), X.translation() + [0.0, 0.0, pregrasp_height])
         try:
-            q_pre = solve_pose_ik(robot, ee_frame, X_pre, q_now, what="pre-grasp")
-            q_grasp = solve_pose_ik(robot, ee_frame, X, q_pre, what="grasp")
+            q_pre = _ik(robot, ee_frame, X_pre, q_now, "pre-grasp")
+            q_grasp = _ik(robot, ee_frame, X, q_pre, "grasp")
         except UnreachablePoseError:
             continue
         cost = float(np.sum(w * np.abs(q_pre - q_now)))
@@ -203,6 +224,6 @@ class JointPath:
                 RotationMatrix(R0.slerp(float(ai), R1)) if angle > 1e-6 else X0.rotation(),
                 p0 + ai * (p1 - p0),
             )
-            q = solve_pose_ik(robot, ee_frame, X, q, what="straight move", limit_margin=0.05)
+            q = _ik(robot, ee_frame, X, q, "straight move", limit_margin=0.05)
             qs.append(q)
         return JointPath(t0 + s * T, qs)

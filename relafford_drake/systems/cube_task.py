@@ -39,6 +39,7 @@ from relafford_drake.planning.cube_tasks import (
     lateral_offset,
     push_geometry,
     rank_by_reach,
+    solve_cube_ik,
     topdown_grasps,
 )
 from relafford_drake.sensors import CameraCalibration
@@ -444,10 +445,8 @@ class CubeTaskSequencer(LeafSystem):
             c.push_standoff,
         )
         above = RigidTransform(g.X_WE_pre.rotation(), g.X_WE_pre.translation() + [0, 0, 0.08])
-        from relafford_drake.planning.grasp_ik import solve_pose_ik
-
         closed = self._with_fingers(q_cmd, 0.0)
-        q_above = solve_pose_ik(self._robot, self._frame, above, closed, what="pre-push")
+        q_above = solve_cube_ik(self._robot, self._frame, above, closed, what="pre-push")
         path = JointPath.transit(closed, self._with_fingers(q_above, 0.0), t, c.transit_speed)
         return self._to(
             m,
