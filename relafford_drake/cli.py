@@ -279,7 +279,13 @@ def format_topology(t) -> str:
 
 def format_result(r) -> list[str]:
     """The lines ``relafford run`` prints for an EpisodeResult (phases, latency, outcome)."""
-    lines = ["phases: " + " -> ".join(f"{p['phase']}@{p['t']:.2f}s" for p in r.phases)]
+    lines = [
+        "phases: "
+        + " -> ".join(
+            f"{p['phase']}@{p['t']:.2f}s" + (f" [{p['event']}]" if "event" in p else "")
+            for p in r.phases
+        )
+    ]
     lines.append(
         "latency (ms): "
         + ", ".join(

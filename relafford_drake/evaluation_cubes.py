@@ -160,7 +160,8 @@ def measure_cube_task(episode, root_context, timed_out: bool, wall_time_s: float
             if k in ("category", "primary", "anchor", "action", "joint", "direction")
         },
         phases=list(status.log),
-        replans=sum(1 for p in status.log if p.get("phase") == "perceive") - 1,
+        # Plans redone from the live poses (the cube moved, was missed, dropped, turned).
+        replans=sum(1 for p in status.log if "event" in p),
         latency_ms={
             **{stage: latency.mean(stage) for stage in ("init", "topology", "perception", "plan")},
             "detail": latency.summary(),

@@ -264,3 +264,60 @@ def test_rendered_pick_and_push_episodes_succeed(task):
 
     result = run_episode(load_scenario(task, seed=1))
     assert result.success, result.failure_reason
+
+
+def test_a_cube_knocked_before_the_grasp_is_grasped_where_it_now_is():
+    """Closed loop: the cube is moved 5 cm while the arm reaches for it (a harness teleport,
+    which the pipeline does not know); the sequencer sees it in the camera, plans the grasp
+    again from the live pose and still lifts it to the goal. With re-planning disabled (a
+    re-reach threshold beyond any move, one grasp attempt) the same episode misses. (With
+    re-reaching off but three attempts, the miss itself is detected from the finger joints and
+    the cube is grasped again: the second loop.)"""
+    import dataclasses
+
+    from pydrake.systems.analysis import Simulator
+
+    from relafford_drake.episode import make_episode_diagram
+    from relafford_drake.evaluation_cubes import measure_cube_task
+    from relafford_drake.graph import Phase
+    from relafford_drake.scenes.scenario import load_scenario
+
+    def run(replan_distance, attempts=3):
+        scenario = load_scenario("pick_cube", seed=5)
+        config = dataclasses.replace(
+            scenario.cube_task, replan_distance=replan_distance, max_grasp_attempts=attempts
+        )
+        scenario = dataclasses.replace(scenario, cube_task=config)
+        episode = make_episode_diagram(scenario)
+        simulator = Simulator(episode.diagram)
+        root = simulator.get_mutable_context()
+        simulator.Initialize()
+        t = 0.0
+        while episode.pipeline_output("status", root).phase != Phase.REACH:
+            t += 0.05
+            simulator.AdvanceTo(t)
+        t += 0.5
+        simulator.AdvanceTo(t)
+        station = episode.station
+        body = station.cubes.bodies["red_cube"]
+        plant_context = station.plant.GetMyMutableContextFromRoot(root)
+        X = station.plant.EvalBodyPoseInWorld(plant_context, body)
+        station.plant.SetFreeBodyPose(
+            plant_context, body, RigidTransform(X.rotation(), X.translation() + [0.0, 0.05, 0.0])
+        )
+        while t < scenario.max_sim_time:
+            t += 0.25
+            simulator.AdvanceTo(t)
+            if episode.pipeline_output("status", root).phase in (Phase.DONE, Phase.FAILED):
+                simulator.AdvanceTo(t + scenario.settle_time)
+                break
+        return measure_cube_task(episode, root, False, 0.0)
+
+    result = run(0.01)
+    assert result.success, result.failure_reason
+    assert any(p.get("event", "").startswith("cube_moved") for p in result.phases)
+    assert result.replans >= 1
+    # Open loop (no re-reach, one grasp): it closes the fingers where the cube was (it
+    # misses, or catches an edge and drops it).
+    blind = run(1.0, attempts=1)
+    assert not blind.success and blind.failure_reason in ("grasp_missed", "cube_dropped")

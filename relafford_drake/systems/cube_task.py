@@ -277,8 +277,20 @@ class CubeTaskSequencer(LeafSystem):
         if new is not m:
             state.get_mutable_abstract_state(self._memory).set_value(new)
 
-    def _to(self, m: CubeMemory, t: float, phase: Phase | None = None, **changes) -> CubeMemory:
+    def _to(
+        self,
+        m: CubeMemory,
+        t: float,
+        phase: Phase | None = None,
+        event: str | None = None,
+        **changes,
+    ) -> CubeMemory:
+        """``m`` moved on at ``t``: into ``phase`` (logged), with ``event`` (a replan from the
+        live pose, logged as ``{"phase", "t", "event"}``) and the other ``changes``."""
         status = m.status
+        if event is not None:
+            entry = {"phase": status.phase.value, "t": round(t, 3), "event": event}
+            status = replace(status, log=status.log + (entry,))
         if phase is not None and phase != status.phase:
             failure = changes.pop("failure", None)
             log = status.log + ({"phase": phase.value, "t": round(t, 3)},)
@@ -314,13 +326,14 @@ class CubeTaskSequencer(LeafSystem):
             return self._to(m, t, Phase.PERCEIVE, stage="wait")
         if phase == Phase.REACH and m.stage == "transit":
             moved = (
-                scene.X_WP is not None
-                and np.linalg.norm(scene.X_WP.translation() - m.X_WP_planned.translation())
-                > c.replan_distance
+                0.0
+                if scene.X_WP is None
+                else float(np.linalg.norm(scene.X_WP.translation() - m.X_WP_planned.translation()))
             )
-            if moved and m.rereaches < 3:
+            if moved > c.replan_distance and m.rereaches < 3:
                 with self._latency.time("plan"):
                     m = replace(m, rereaches=m.rereaches + 1)
+                    m = self._to(m, t, event=f"cube_moved {moved:.3f} m")
                     return self._plan_grasp(m, t, q_cmd, scene, count=False)
             path = self._line(q_cmd, m.X_WE_grasp, t, FINGERS_OPEN)
             return self._to(m, t, stage="descend", path=path)
@@ -427,7 +440,9 @@ class CubeTaskSequencer(LeafSystem):
         path = self._line(opened, up, t + c.finger_time, FINGERS_OPEN)
         times = np.concatenate([[t], path.times])
         qs = np.vstack([q_cmd, path.qs])
-        return self._to(m, t, stage="recover", path=JointPath(times, qs), last_recovery=reason)
+        return self._to(
+            m, t, stage="recover", path=JointPath(times, qs), last_recovery=reason, event=reason
+        )
 
     # -- push -----------------------------------------------------------------------------------
     def _tcp_height(self) -> float:
@@ -483,6 +498,7 @@ class CubeTaskSequencer(LeafSystem):
                     stage="recover",
                     path=self._line(q_cmd, back, t, 0.0),
                     last_recovery="cube_hidden",
+                    event="cube_hidden",
                 )
             cube = scene.X_WP.translation()
             goal = scene.X_WA.translation()
@@ -506,6 +522,7 @@ class CubeTaskSequencer(LeafSystem):
                     stage="recover",
                     path=self._line(q_cmd, back, t, 0.0),
                     last_recovery="cube_turned",
+                    event="cube_turned",
                 )
             # The next stroke: toward where the cube's centre reaches the goal.
             g = push_geometry(cube, goal, c.cube_half_size, self._tcp_height(), 0.0)
