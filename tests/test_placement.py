@@ -17,6 +17,7 @@ from relafford_drake.scenes.placement import (
     follow_fraction,
     grasp_path_O,
     place_for_reach,
+    placement_rank,
 )
 from relafford_drake.scenes.robots import home_positions, make_robot_plant, robot_spec
 from relafford_drake.scenes.scenario import Scenario
@@ -128,3 +129,10 @@ def test_a_joint_closed_mid_range_with_room_both_ways_opens_either_way(tmp_path)
     # Closed at a limit: one way only.
     obj = _door_with_limits(tmp_path, 0.0, 100.0)
     assert obj.q0 == pytest.approx(0.0) and not obj.joint.either_way and obj.joint.sign == 1.0
+
+
+def test_a_graspable_spot_outranks_an_ungraspable_one_in_full_view():
+    # Full view first among spots the arm can grasp; never an unreachable one over them.
+    assert placement_rank(0.2, hidden=True) > placement_rank(0.0, hidden=False)
+    assert placement_rank(0.5, hidden=False) > placement_rank(1.0, hidden=True)
+    assert placement_rank(1.0, hidden=False) > placement_rank(0.5, hidden=False)

@@ -195,6 +195,14 @@ def _rolled_path(X_WG_rolled: RigidTransform, path_W: list[RigidTransform]):
     return [X @ X_G0Gr for X in path_W[1:]]
 
 
+def placement_rank(follow: float, hidden: bool) -> tuple:
+    """How a checked candidate ranks (larger is better): one the arm can grasp at all first,
+    then one that shows the whole object (perception reads the hinge off the whole front: a
+    refrigerator whose top is cut off gets its hinge on the wrong side), then how much of the
+    motion the arm follows. A spot in full view the arm cannot even grasp is no use."""
+    return (follow > 0.0, not hidden, follow)
+
+
 def place_for_reach(
     obj: GeneratedObject, robot_spec, calibration=None
 ) -> tuple[GeneratedObject, Placement]:
@@ -244,8 +252,7 @@ def place_for_reach(
     for hidden, _, d, h, X_WO in candidates[:MAX_IK_CHECKS]:
         f = follow_fraction(robot, ee_frame, [X_WO @ X for X in path_O], q_home)
         checked += 1
-        # The whole object in view first, then how much of the motion the arm follows.
-        if best is None or (not hidden, f) > (not best[4], best[0] + 1e-9):
+        if best is None or placement_rank(f, hidden) > placement_rank(best[0] + 1e-9, best[4]):
             best = (f, d, h, X_WO, hidden)
         if f >= 1.0:
             break
