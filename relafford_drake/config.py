@@ -202,6 +202,12 @@ class CubeTaskConfig:
     cube_mass: float = 0.08
     # Friction of cubes and finger pads.
     mu: float = 1.0
+    # PickCube's goal marker (a sphere) and PushCube's goal disc radii (m): the scene draws
+    # them, and perception registers these known models (as a model-based pose estimator is
+    # given its object's mesh). ManiSkill3's disc is 0.1 m; its marker is hidden from the
+    # policy's camera, ours is seen.
+    goal_marker_radius: float = 0.012
+    goal_disc_radius: float = 0.1
     # Where the tasks' cubes are spawned around (m, world): the ±0.1 m square's centre.
     workspace_centre: list[float] = field(default_factory=lambda: [0.45, 0.0])
     # Perception of the cubes and the goal: its period (s) and the smallest masks it trusts.

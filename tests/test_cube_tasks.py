@@ -29,7 +29,6 @@ from relafford_drake.planning.cube_tasks import (
     topdown_grasps,
 )
 from relafford_drake.scenes.cubes import (
-    GOAL_RADIUS,
     MAX_GOAL_HEIGHT,
     PUSH_GOAL_AHEAD,
     SPAWN_HALF_WIDTH,
@@ -199,7 +198,7 @@ def test_tasks_are_sampled_as_maniskill_defines_them():
         push = sample_cube_task("push_cube", seed)
         px, py, pyaw = push.cubes["red_cube"]
         assert push.goal == pytest.approx((px + PUSH_GOAL_AHEAD, py, 0.0))
-        assert pyaw == 0.0 and push.goal_radius == GOAL_RADIUS
+        assert pyaw == 0.0 and push.goal_radius == 0.1
     assert sample_cube_task("stack_cube", 3) == sample_cube_task("stack_cube", 3)
     assert sample_cube_task("stack_cube", 3) != sample_cube_task("stack_cube", 4)
     with pytest.raises(ScenarioError, match="unknown task"):

@@ -38,13 +38,11 @@ from relafford_drake.scenes.sdf import Link, Shape, model_text
 TASKS = ("pick_cube", "stack_cube", "push_cube")
 
 # ManiSkill3's constants: spawn square half-width, PickCube's highest goal above the cube's
-# resting centre, PushCube's goal disc radius and its distance ahead of the cube.
+# resting centre, PushCube's goal's distance ahead of the cube (its radius, and the marker's,
+# are CubeTaskConfig's: perception registers them).
 SPAWN_HALF_WIDTH = 0.1
 MAX_GOAL_HEIGHT = 0.3
-GOAL_RADIUS = 0.1
 PUSH_GOAL_AHEAD = 0.2
-# PickCube's goal marker (a sphere) radius, for the camera (ManiSkill's is 0.025 and hidden).
-GOAL_MARKER_RADIUS = 0.012
 
 RED = (0.85, 0.12, 0.1, 1.0)
 GREEN = (0.1, 0.7, 0.2, 1.0)
@@ -64,7 +62,7 @@ class CubeTask:
     half_size: float
     cubes: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     goal: tuple[float, float, float] | None = None
-    goal_radius: float = GOAL_RADIUS
+    goal_radius: float = 0.1
 
     def X_WCube(self, name: str) -> RigidTransform:
         x, y, yaw = self.cubes[name]
@@ -102,7 +100,13 @@ def sample_cube_task(task: str, seed: int, config: CubeTaskConfig | None = None)
         yaws = rng.uniform(0.0, 2 * math.pi, 2)
         return CubeTask(task, h, {"red_cube": (x, y, yaws[0]), "green_cube": (gx, gy, yaws[1])})
     x, y = spot()
-    return CubeTask(task, h, {"red_cube": (x, y, 0.0)}, goal=(x + PUSH_GOAL_AHEAD, y, 0.0))
+    return CubeTask(
+        task,
+        h,
+        {"red_cube": (x, y, 0.0)},
+        goal=(x + PUSH_GOAL_AHEAD, y, 0.0),
+        goal_radius=config.goal_disc_radius,
+    )
 
 
 # Contact: hydroelastic, not point contact. Drake's point contact between two boxes reports
@@ -149,7 +153,7 @@ def _compliant_fingers(plant: MultibodyPlant, scene_graph, robot, mu: float) -> 
             scene_graph.AssignRole(plant.get_source_id(), gid, props, RoleAssign.kReplace)
 
 
-def _goal_sdf(task: CubeTask) -> str:
+def _goal_sdf(task: CubeTask, config: CubeTaskConfig) -> str:
     if task.task == "push_cube":
         # A thin disc on the table, red-and-white as ManiSkill3 draws it (one colour here).
         shapes = [
@@ -167,7 +171,7 @@ def _goal_sdf(task: CubeTask) -> str:
             Shape(
                 "marker",
                 "sphere",
-                (GOAL_MARKER_RADIUS,),
+                (config.goal_marker_radius,),
                 rgba=(0.15, 0.35, 0.95, 1.0),
                 collision=False,
             )
@@ -226,7 +230,7 @@ def make_cube_station(scenario, meshcat: Meshcat | None = None):
         plant.SetDefaultFloatingBaseBodyPose(body, task.X_WCube(name))
         bodies[name] = body
     if task.goal is not None:
-        (goal,) = parser.AddModelsFromString(_goal_sdf(task), "sdf")
+        (goal,) = parser.AddModelsFromString(_goal_sdf(task, config), "sdf")
         plant.WeldFrames(
             plant.world_frame(), plant.GetFrameByName("goal", goal), RigidTransform(task.goal)
         )

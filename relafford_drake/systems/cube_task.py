@@ -45,10 +45,6 @@ from relafford_drake.planning.cube_tasks import (
 from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
 
-# PickCube's goal marker and PushCube's goal disc radii (m): the known models the goal is
-# registered to, as a model-based pose estimator is given its object's mesh.
-GOAL_MARKER_RADIUS = 0.012
-GOAL_DISC_RADIUS = 0.1
 # The fingers' fully open command (m per finger).
 FINGERS_OPEN = 0.04
 # How long (s) a push waits to see the cube after a stroke before backing off to look.
@@ -147,10 +143,12 @@ class CubePerception(LeafSystem):
                     new["X_WA"] = estimate_cube(P, h, self._config.min_points).X_WC
                 elif kind == "disc":
                     new["X_WA"] = RigidTransform(
-                        estimate_disc(P, GOAL_DISC_RADIUS, self._config.min_points)
+                        estimate_disc(P, self._config.goal_disc_radius, self._config.min_points)
                     )
                 else:
-                    c = estimate_sphere(P, GOAL_MARKER_RADIUS, self._calibration.X_PC.translation())
+                    c = estimate_sphere(
+                        P, self._config.goal_marker_radius, self._calibration.X_PC.translation()
+                    )
                     new["X_WA"] = RigidTransform(c)
                 new["anchor_seen_at"] = t
             except PerceptionError:
