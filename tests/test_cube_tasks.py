@@ -320,3 +320,23 @@ def test_a_cube_knocked_before_the_grasp_is_grasped_where_it_now_is():
     # misses, or catches an edge and drops it).
     blind = run(1.0, attempts=1)
     assert not blind.success and blind.failure_reason in ("grasp_missed", "cube_dropped")
+
+
+def test_the_diagram_scripts_build_draw_and_simulate_a_short_horizon(tmp_path):
+    """diagrams/: the articulated and the rigid family's scripts build through the one
+    builder, write their Graphviz text and simulate (a 1 s horizon: they time out)."""
+    import runpy
+    import sys
+    from pathlib import Path
+
+    scripts = Path(__file__).resolve().parents[1] / "diagrams"
+    sys.path.insert(0, str(scripts))
+    try:
+        for name, extra in (("open_microwave", []), ("cube_tasks", ["--task", "push_cube"])):
+            main = runpy.run_path(str(scripts / f"{name}.py"))["main"]
+            dot = tmp_path / f"{name}.dot"
+            main([*extra, "--graphviz", str(dot), "--scenario_text", "{max_sim_time: 1.0}"])
+            text = dot.read_text()
+            assert "station" in text and "pipeline" in text
+    finally:
+        sys.path.remove(str(scripts))
