@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.math import SpatialVelocity
 
 from relafford_drake.errors import ScenarioError
 from relafford_drake.evaluation_cubes import (
@@ -222,6 +223,8 @@ def test_unknown_task_and_task_with_object_are_refused(capsys):
 
     with pytest.raises(ScenarioError, match="unknown task"):
         load_scenario("", task="juggle_cube")
+    with pytest.raises(ScenarioError, match="segmenter: label"):
+        load_scenario("stack_cube", scenario_text="{perception: {segmenter: geometric}}")
     assert main(["run", "--task", "stack_cube", "--object", "microwave"]) != 0
     assert "exclusive" in capsys.readouterr().err
 
@@ -265,13 +268,10 @@ def test_rendered_pick_and_push_episodes_succeed(task):
     assert result.success, result.failure_reason
 
 
-def test_a_cube_knocked_before_the_grasp_is_grasped_where_it_now_is():
-    """Closed loop: the cube is moved 5 cm while the arm reaches for it (a harness teleport,
-    which the pipeline does not know); the sequencer sees it in the camera, plans the grasp
-    again from the live pose and still lifts it to the goal. With re-planning disabled (a
-    re-reach threshold beyond any move, one grasp attempt) the same episode misses. (With
-    re-reaching off but three attempts, the miss itself is detected from the finger joints and
-    the cube is grasped again: the second loop.)"""
+def _run_with_harness(task, seed, phase, delay, shift, on_table=False, **config):
+    """One episode of ``task`` in which, ``delay`` s after the sequencer enters ``phase``,
+    the harness moves the red cube by ``shift`` (a teleport the pipeline does not know; with
+    ``on_table``, onto the table there, upright and turned)."""
     import dataclasses
 
     from pydrake.systems.analysis import Simulator
@@ -281,45 +281,73 @@ def test_a_cube_knocked_before_the_grasp_is_grasped_where_it_now_is():
     from relafford_drake.graph import Phase
     from relafford_drake.scenes.scenario import load_scenario
 
-    def run(replan_distance, attempts=3):
-        scenario = load_scenario("pick_cube", seed=5)
-        config = dataclasses.replace(
-            scenario.cube_task, replan_distance=replan_distance, max_grasp_attempts=attempts
-        )
-        scenario = dataclasses.replace(scenario, cube_task=config)
-        episode = make_episode_diagram(scenario)
-        simulator = Simulator(episode.diagram)
-        root = simulator.get_mutable_context()
-        simulator.Initialize()
-        t = 0.0
-        while episode.pipeline_output("status", root).phase != Phase.REACH:
-            t += 0.05
-            simulator.AdvanceTo(t)
-        t += 0.5
+    scenario = load_scenario(task, seed=seed)
+    scenario = dataclasses.replace(
+        scenario, cube_task=dataclasses.replace(scenario.cube_task, **config)
+    )
+    episode = make_episode_diagram(scenario)
+    simulator = Simulator(episode.diagram)
+    root = simulator.get_mutable_context()
+    simulator.Initialize()
+    t = 0.0
+    while episode.pipeline_output("status", root).phase != phase:
+        t += 0.05
         simulator.AdvanceTo(t)
-        station = episode.station
-        body = station.cubes.bodies["red_cube"]
-        plant_context = station.plant.GetMyMutableContextFromRoot(root)
-        X = station.plant.EvalBodyPoseInWorld(plant_context, body)
-        station.plant.SetFreeBodyPose(
-            plant_context, body, RigidTransform(X.rotation(), X.translation() + [0.0, 0.05, 0.0])
-        )
-        while t < scenario.max_sim_time:
-            t += 0.25
-            simulator.AdvanceTo(t)
-            if episode.pipeline_output("status", root).phase in (Phase.DONE, Phase.FAILED):
-                simulator.AdvanceTo(t + scenario.settle_time)
-                break
-        return measure_cube_task(episode, root, False, 0.0)
+    t += delay
+    simulator.AdvanceTo(t)
+    station = episode.station
+    body = station.cubes.bodies["red_cube"]
+    plant_context = station.plant.GetMyMutableContextFromRoot(root)
+    X = station.plant.EvalBodyPoseInWorld(plant_context, body)
+    p = X.translation() + np.asarray(shift)
+    if on_table:  # put down on the table, upright
+        p[2], X = H, RigidTransform(RollPitchYaw(0, 0, 0.3), p)
+    station.plant.SetFreeBodyPose(plant_context, body, RigidTransform(X.rotation(), p))
+    station.plant.SetFreeBodySpatialVelocity(plant_context, body, SpatialVelocity(np.zeros(6)))
+    while t < scenario.max_sim_time:
+        t += 0.25
+        simulator.AdvanceTo(t)
+        if episode.pipeline_output("status", root).phase in (Phase.DONE, Phase.FAILED):
+            simulator.AdvanceTo(t + scenario.settle_time)
+            break
+    return measure_cube_task(episode, root, False, 0.0)
 
-    result = run(0.01)
+
+def test_a_cube_knocked_before_the_grasp_is_grasped_where_it_now_is():
+    """Closed loop: the cube is moved 5 cm while the arm reaches for it; the sequencer sees
+    it in the camera, plans the grasp again from the live pose and still lifts it to the
+    goal. With re-planning disabled (a re-reach threshold beyond any move, one grasp
+    attempt) the same episode misses. (With re-reaching off but three attempts, the miss is
+    detected from the finger joints and the cube grasped again: the second loop.)"""
+    from relafford_drake.graph import Phase
+
+    result = _run_with_harness("pick_cube", 5, Phase.REACH, 0.5, [0.0, 0.05, 0.0])
     assert result.success, result.failure_reason
     assert any(p.get("event", "").startswith("cube_moved") for p in result.phases)
     assert result.replans >= 1
     # Open loop (no re-reach, one grasp): it closes the fingers where the cube was (it
     # misses, or catches an edge and drops it).
-    blind = run(1.0, attempts=1)
+    blind = _run_with_harness(
+        "pick_cube",
+        5,
+        Phase.REACH,
+        0.5,
+        [0.0, 0.05, 0.0],
+        replan_distance=1.0,
+        max_grasp_attempts=1,
+    )
     assert not blind.success and blind.failure_reason in ("grasp_missed", "cube_dropped")
+
+
+def test_a_cube_lost_from_the_fingers_is_perceived_and_grasped_again():
+    """The cube is taken out of the fingers while carried (put back on the table 8 cm
+    away): the finger joints close past its width, the sequencer names it ``cube_dropped``,
+    perceives the cube where it now lies and stacks it after all."""
+    from relafford_drake.graph import Phase
+
+    result = _run_with_harness("stack_cube", 6, Phase.EXECUTE, 0.6, [0.0, -0.08, 0.0], True)
+    assert any(p.get("event") == "cube_dropped" for p in result.phases), result.phases
+    assert result.success, result.failure_reason
 
 
 def test_the_diagram_scripts_build_draw_and_simulate_a_short_horizon(tmp_path):

@@ -366,6 +366,11 @@ def validate_scenario(s: Scenario) -> None:
             raise ScenarioError(f"unknown task {s.task!r}; use one of {', '.join(TASKS)}")
         if s.hardware:
             raise ScenarioError("the rigid tasks run in simulation only (hardware: false)")
+        if s.perception.segmenter != "label":
+            raise ScenarioError(
+                "the rigid tasks segment cubes and goals with perception.segmenter: label; the "
+                f"{s.perception.segmenter!r} segmenter names articulated parts only"
+            )
         c = s.cube_task
         finite(c.cube_half_size, "cube_task.cube_half_size", 0.0, strict=True)
         finite(c.cube_mass, "cube_task.cube_mass", 0.0, strict=True)
