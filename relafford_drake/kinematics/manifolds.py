@@ -63,10 +63,12 @@ def joint_coordinate(axis: ScrewAxis, X_AP0: RigidTransform, X_AP: RigidTransfor
     return rotation_about(R_rel, u)
 
 
-def min_jerk(s: float) -> float:
-    """The minimum-jerk time scaling 10s³ − 15s⁴ + 6s⁵ on s ∈ [0, 1] (clamped)."""
-    s = min(max(s, 0.0), 1.0)
-    return s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+def min_jerk(s):
+    """The minimum-jerk time scaling 10s³ − 15s⁴ + 6s⁵ on s ∈ [0, 1] (clamped); ``s`` a
+    number (a float back) or an array (elementwise)."""
+    s = np.clip(s, 0.0, 1.0)
+    out = s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def plan_duration(q_goal: float, max_rate: float, min_duration: float) -> float:

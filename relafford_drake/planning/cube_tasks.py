@@ -24,6 +24,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.trajectories import PiecewisePolynomial
 
 from relafford_drake.errors import UnreachablePoseError
+from relafford_drake.kinematics.manifolds import min_jerk, plan_duration
 from relafford_drake.planning.grasp_ik import solve_pose_ik
 
 # Half the closed fingers' extent along the hand's x axis (m): the pushing face is this far
@@ -155,12 +156,6 @@ def lateral_offset(cube_xy, X_WE: RigidTransform, direction) -> float:
     return float(abs(d[0] * r[1] - d[1] * r[0]))
 
 
-def min_jerk(s):
-    """The min-jerk time scaling 10s³ − 15s⁴ + 6s⁵ on [0, 1]."""
-    s = np.clip(s, 0.0, 1.0)
-    return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
-
-
 class JointPath:
     """Joint positions over time: ``value(t)`` (clamped to the path's ends)."""
 
@@ -188,8 +183,7 @@ class JointPath:
     def transit(q0, q1, t0: float, speed: float, min_time: float = 0.5, n: int = 25) -> JointPath:
         """Min-jerk from ``q0`` to ``q1`` starting at ``t0``, peak joint speed ≤ ``speed``."""
         q0, q1 = np.asarray(q0, float), np.asarray(q1, float)
-        # Min-jerk's peak speed is 1.875 × the mean.
-        T = max(min_time, 1.875 * float(np.max(np.abs(q1 - q0))) / speed)
+        T = plan_duration(float(np.max(np.abs(q1 - q0))), speed, min_time)
         s = np.linspace(0.0, 1.0, n)
         return JointPath(t0 + s * T, q0 + np.outer(min_jerk(s), q1 - q0))
 
@@ -213,7 +207,7 @@ class JointPath:
         length = float(np.linalg.norm(p1 - p0))
         angle = float(X0.rotation().inverse().multiply(X1.rotation()).ToAngleAxis().angle())
         n = max(2, int(math.ceil(max(length / step, angle / 0.1))) + 1)
-        T = max(min_time, 1.875 * length / speed, 1.875 * angle / 1.0)
+        T = max(plan_duration(length, speed, min_time), plan_duration(angle, 1.0, min_time))
         s = np.linspace(0.0, 1.0, n)
         a = min_jerk(s)
         R0 = X0.rotation().ToQuaternion()

@@ -26,6 +26,7 @@ from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 from relafford_drake.config import CubeTaskConfig
 from relafford_drake.errors import PerceptionError, UnreachablePoseError
 from relafford_drake.graph import JointType, Phase, SequencerStatus, Topology
+from relafford_drake.kinematics.manifolds import min_jerk
 from relafford_drake.perception.cubes import (
     estimate_cube,
     estimate_disc,
@@ -249,8 +250,6 @@ class CubeTaskSequencer(LeafSystem):
 
     def _fingers(self, q_arm, start: float, end: float, t) -> JointPath:
         s = np.linspace(0.0, 1.0, 10)
-        from relafford_drake.planning.cube_tasks import min_jerk
-
         qs = [self._with_fingers(q_arm, start + (end - start) * float(a)) for a in min_jerk(s)]
         return JointPath(t + s * self._config.finger_time, qs)
 
