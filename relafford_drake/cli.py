@@ -138,6 +138,13 @@ def _add_run_parser(sub) -> None:
         "--distractors", type=int, default=None, metavar="N", help="scatter N distractor objects"
     )
     p.add_argument(
+        "--occlusion",
+        type=float,
+        default=None,
+        metavar="F",
+        help="hide fraction F of the task part from the camera behind a panel (e.g. 0.3)",
+    )
+    p.add_argument(
         "--disturb",
         type=float,
         default=None,
@@ -220,6 +227,8 @@ def _variant_overrides(args) -> dict:
         out["perception"] = {"segmenter": args.segmenter}
     if getattr(args, "depth_noise", False):
         out["depth_noise"] = {"enabled": True}
+    if getattr(args, "occlusion", None) is not None:
+        out["occlusion"] = float(args.occlusion)
     return out
 
 

@@ -294,4 +294,10 @@ def measure(
         sim_time_s=round(root_context.get_time(), 3),
         wall_time_s=round(wall_time_s, 3),
         ground_truth=gt is not None,
+        occlusion=_occlusion(episode.station),
     )
+
+
+def _occlusion(station) -> float | None:
+    hidden = getattr(station, "occlusion", None)
+    return None if hidden is None else round(float(hidden), 3)

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from relafford_drake.evaluation import _occlusion
 from relafford_drake.graph import EpisodeResult, SequencerStatus
 
 PICK_GOAL_THRESHOLD = 0.025
@@ -171,4 +172,5 @@ def measure_cube_task(episode, root_context, timed_out: bool, wall_time_s: float
         object_displacement_m=None,
         sim_time_s=round(root_context.get_time(), 3),
         wall_time_s=round(wall_time_s, 3),
+        occlusion=_occlusion(episode.station),
     )

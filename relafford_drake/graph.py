@@ -292,6 +292,8 @@ class EpisodeResult:
     # measures (distance to goal, offsets, final_error_m; evaluation_cubes.py).
     task: str = ""
     task_metrics: dict | None = None
+    # The fraction of the task part an occluder hid in the first frame (None: no occluder).
+    occlusion: float | None = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready values; a rigid task's record has its own measures instead of

@@ -368,3 +368,22 @@ def test_the_diagram_scripts_build_draw_and_simulate_a_short_horizon(tmp_path):
             assert "station" in text and "pipeline" in text
     finally:
         sys.path.remove(str(scripts))
+
+
+@pytest.mark.parametrize("name", ["microwave", "stack_cube"])
+def test_an_occluder_hides_the_asked_share_of_the_task_part(name):
+    """scenes/occluder.py: a real (visual-only) panel between the camera and the task part
+    hides 30 % of the part's pixels in the first frame, and the clean scene has none."""
+    from relafford_drake.scenes.occluder import part_mask
+    from relafford_drake.scenes.scenario import load_scenario
+    from relafford_drake.scenes.station import make_station
+
+    clean = make_station(load_scenario(name, seed=4))
+    assert clean.occlusion is None
+    occluded = make_station(load_scenario(name, seed=4, scenario_text="{occlusion: 0.3}"))
+    assert occluded.occlusion == pytest.approx(0.3, abs=0.03)
+    labels = occluded.part_labels["red cube"] if name == "stack_cube" else occluded.grasp_labels
+    seen, _ = part_mask(occluded, "static_camera", labels)
+    whole, _ = part_mask(clean, "static_camera", labels)
+    assert seen.sum() == pytest.approx(0.7 * whole.sum(), rel=0.06)
+    assert not (seen & ~whole).any()  # the panel only hides; the scene is otherwise the same

@@ -67,6 +67,7 @@ PAPER_ABLATION = {
 PAPER_ROBUSTNESS = {
     "microwave": {"clean": 0.78, "distractors": 0.75, "occlusion": 0.72},
     "cabinet_drawer": {"clean": 0.82, "distractors": 0.79, "occlusion": 0.74},
+    "stack_cube": {"clean": 1.0, "distractors": 1.0, "occlusion": 0.85},
 }
 PAPER_LATENCY = {
     "init": "20.7 s",
@@ -86,9 +87,14 @@ ABLATION_VARIANTS = {
     "anchor_free": ("moved_base", {"tracker": {"track_anchor": False}}),
     "open_loop": ("moved_base", {"replanner": {"enabled": False}}),
 }
-ROBUSTNESS_OBJECTS = ("microwave", "cabinet_drawer")
-ROBUSTNESS_VARIANTS = {"clean": ("microwave", {}), "distractors": ("microwave", {"distractors": 3})}
-ROBUSTNESS_MISSING = {"occlusion": "a 30 % occluder in the scene is not built"}
+ROBUSTNESS_OBJECTS = ("microwave", "cabinet_drawer", "stack_cube")
+ROBUSTNESS_VARIANTS = {
+    "clean": ("microwave", {}),
+    "distractors": ("microwave", {"distractors": 3}),
+    # A real panel hides 30 % of the task part from the camera (scenes/occluder.py).
+    "occlusion": ("microwave", {"occlusion": 0.3}),
+}
+ROBUSTNESS_MISSING: dict[str, str] = {}
 DISTURBANCE_VARIANTS = {
     "replanning": ("moved_base", {}),
     "open_loop": ("moved_base", {"replanner": {"enabled": False}}),
@@ -117,7 +123,7 @@ class Trial:
         from relafford_drake.scenes.scenario import load_scenario
 
         if self.object in RIGID_TASKS:  # the task's own scenario and instruction
-            return load_scenario(self.scenario, None, self.overrides, seed=self.seed)
+            return load_scenario(self.object, None, self.overrides, seed=self.seed)
         return load_scenario(
             self.scenario,
             None,

@@ -30,6 +30,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from relafford_drake.config import CubeTaskConfig
 from relafford_drake.errors import ScenarioError
+from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.hardware import GravityCompensation
 from relafford_drake.scenes.robots import add_robot, home_positions, make_robot_plant, robot_spec
 from relafford_drake.scenes.sdf import Link, Shape, model_text
@@ -179,6 +180,22 @@ def _goal_sdf(task: CubeTask, config: CubeTaskConfig) -> str:
     return model_text("goal", [Link("goal", 0.01, (0.01, 0.01, 0.01), shapes=shapes)], [])
 
 
+@dataclass(frozen=True)
+class Workspace:
+    """The cubes' spawn square (with the fingers' margin) as the keep-out a distractor must
+    stay clear of (``scenes/distractors.py`` reads ``X_WO`` and ``footprint``; the area in
+    front of it, +x, holds PushCube's goal)."""
+
+    X_WO: RigidTransform
+    footprint: tuple[float, float]
+
+
+def workspace(config: CubeTaskConfig) -> Workspace:
+    side = 2.0 * (SPAWN_HALF_WIDTH + 3.0 * config.cube_half_size)
+    cx, cy = config.workspace_centre
+    return Workspace(RigidTransform([cx, cy, 0.0]), (side, side))
+
+
 @dataclass
 class CubeGroundTruth:
     """What the simulator knows about the cubes: for evaluation only, never the pipeline."""
@@ -198,7 +215,7 @@ class CubeGroundTruth:
         return V.rotational().copy(), V.translational().copy()
 
 
-def make_cube_station(scenario, meshcat: Meshcat | None = None):
+def make_cube_station(scenario, meshcat: Meshcat | None = None, occluder=None):
     """The simulated station for the rigid task ``scenario.task``: table, arm with its fingers,
     the task's cubes and goal marker, and the scenario's cameras. Exports the articulated
     station's ports but the suction ones (``robot.desired_state`` drives the fingers too)."""
@@ -206,6 +223,7 @@ def make_cube_station(scenario, meshcat: Meshcat | None = None):
         TABLE_CENTRE,
         Station,
         add_cameras,
+        add_occluder,
         table_sdf,
     )
 
@@ -237,6 +255,8 @@ def make_cube_station(scenario, meshcat: Meshcat | None = None):
         bodies_goal = plant.GetBodyByName("goal", goal)
     else:
         bodies_goal = None
+    add_occluder(plant, parser, occluder)
+    add_distractors(plant, parser, scenario.distractors, scenario.random_seed, workspace(config))
     plant.Finalize()
     plant.SetDefaultPositions(robot.instance, home_positions(spec))
 

@@ -209,6 +209,9 @@ class Scenario:
     robot: str = "panda"
     # Number of random boxes, cylinders and mugs scattered on the table around the object.
     distractors: int = 0
+    # Hide this fraction (0–0.9) of the task part from the perception camera behind a real,
+    # visual-only panel (scenes/occluder.py; the robustness suite's 30 %); 0: none.
+    occlusion: float = 0.0
     # Topology reasoner ("rules", "smollm", "openai"); empty picks the default.
     reasoner: str = ""
     # Build the station from LCM drivers (a real robot) instead of the simulated plant.
@@ -348,6 +351,9 @@ def validate_scenario(s: Scenario) -> None:
 
     if int(s.random_seed) != s.random_seed or not 0 <= s.random_seed < 2**32:
         raise ScenarioError(f"the seed must be an integer in [0, 2^32), got {s.random_seed!r}")
+    finite(s.occlusion, "occlusion", 0.0)
+    if s.occlusion > 0.9:
+        raise ScenarioError(f"occlusion is a fraction of the part (≤ 0.9), got {s.occlusion!r}")
     if s.distractors < 0:
         raise ScenarioError(f"the number of distractors must be ≥ 0, got {s.distractors}")
     if s.object_state not in ("closed", "open"):

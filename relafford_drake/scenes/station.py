@@ -129,6 +129,10 @@ class Station:
     suction: SuctionCup | None = None
     # The rigid tasks' cubes (scenes/cubes.py), for evaluation only; None otherwise.
     cubes: object | None = None
+    # Render labels of the link the task part is grasped by (scene set-up, evaluation), and
+    # the fraction of the task part an occluder hides in the first frame (None: no occluder).
+    grasp_labels: tuple[int, ...] = ()
+    occlusion: float | None = None
 
     # -- ground truth, for evaluation only ---------------------------------------------------
     @property
@@ -156,14 +160,56 @@ def make_station(
     if scenario.task:
         from relafford_drake.scenes.cubes import make_cube_station
 
-        return make_cube_station(scenario, meshcat)
-    return make_simulated_station(scenario, load_object(scenario), meshcat)
+        build = lambda occluder=None, meshcat=None: make_cube_station(  # noqa: E731
+            scenario, meshcat, occluder=occluder
+        )
+        part = lambda station: station.part_labels["red cube"]  # noqa: E731
+    else:
+        obj = load_object(scenario)
+        build = lambda occluder=None, meshcat=None: make_simulated_station(  # noqa: E731
+            scenario, obj, meshcat, occluder=occluder
+        )
+        part = lambda station: station.grasp_labels  # noqa: E731
+    if scenario.occlusion <= 0.0:
+        return build(meshcat=meshcat)
+    return _with_occluder(scenario, build, part, meshcat)
+
+
+def _with_occluder(scenario: Scenario, build, part, meshcat) -> Station:
+    """The station with a panel hiding ``scenario.occlusion`` of the task part from the
+    perception camera (scenes/occluder.py), placed from a probe render without it; the
+    fraction it actually hides in the first frame is recorded in ``Station.occlusion``."""
+    from relafford_drake.scenes.occluder import occluder_pose, part_mask
+
+    camera = scenario.perception.camera
+    probe = build()
+    mask, depth = part_mask(probe, camera, part(probe))
+    mount, target = scenario.cameras[camera], scenario.occlusion
+    asked = target
+    for attempt in range(2):  # placed once, then corrected by what the first one hid
+        occluder = occluder_pose(mask, depth, mount, min(0.95, asked))
+        station = build(occluder=occluder, meshcat=meshcat if attempt else None)
+        seen, _ = part_mask(station, camera, part(station))
+        hidden = 1.0 - float(seen.sum()) / max(1.0, float(mask.sum()))
+        if occluder is None or abs(hidden - target) <= OCCLUSION_TOLERANCE:
+            break
+        asked += target - hidden
+    if attempt == 0 and meshcat is not None:
+        station = build(occluder=occluder, meshcat=meshcat)
+    station.occlusion = hidden
+    return station
+
+
+# How close to the asked fraction the occluder's first placement must hide the part before
+# it is placed again (the panel's pixel edges and perspective make the first one approximate).
+OCCLUSION_TOLERANCE = 0.03
 
 
 def make_simulated_station(
-    scenario: Scenario, obj: GeneratedObject, meshcat: Meshcat | None = None
+    scenario: Scenario, obj: GeneratedObject, meshcat: Meshcat | None = None, occluder=None
 ) -> Station:
-    """Build the simulated station diagram for ``scenario`` with object ``obj``."""
+    """Build the simulated station diagram for ``scenario`` with object ``obj`` (and the
+    visual-only panel ``occluder``, scenes/occluder.py, when given)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     plant.set_name("plant")
@@ -188,6 +234,7 @@ def make_simulated_station(
     joint = plant.GetJointByName(obj.joint.name, obj_instance)
     joint.set_default_positions([obj.q0])
     add_distractors(plant, parser, scenario.distractors, scenario.random_seed, obj)
+    add_occluder(plant, parser, occluder)
 
     cup_body = plant.GetBodyByName("cup", robot.cup_instance)
     X_CupTip = robot.ee_frame(plant).GetFixedPoseInBodyFrame()
@@ -266,7 +313,18 @@ def make_simulated_station(
         scene_graph=scene_graph,
         robot=robot,
         suction=suction,
+        grasp_labels=(int(part_body.index()),),
     )
+
+
+def add_occluder(plant: MultibodyPlant, parser: Parser, occluder) -> None:
+    """Weld the occluder panel (scenes/occluder.py) into the world, if there is one."""
+    if occluder is None:
+        return
+    from relafford_drake.scenes.occluder import occluder_sdf
+
+    (instance,) = parser.AddModelsFromString(occluder_sdf(occluder), "sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("occluder", instance), occluder.X_WB)
 
 
 def add_cameras(
