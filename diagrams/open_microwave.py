@@ -31,8 +31,8 @@ def write_graphviz(diagram, path: str, max_depth: int = 2) -> None:
     )
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def main(argv=None, scenario_name: str = "microwave", description: str | None = None):
+    p = argparse.ArgumentParser(description=description or __doc__.split("\n")[0])
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scenario_text", default="{}")
     p.add_argument("--meshcat", action="store_true")
@@ -40,7 +40,7 @@ def main(argv=None):
     p.add_argument("--graphviz", default=None, help="write the episode diagram (.dot/.svg/.png)")
     p.add_argument("--no-simulate", action="store_true", help="build (and draw) only")
     args = p.parse_args(argv)
-    scenario = load_scenario("microwave", scenario_text=args.scenario_text, seed=args.seed)
+    scenario = load_scenario(scenario_name, scenario_text=args.scenario_text, seed=args.seed)
     meshcat = None
     if args.meshcat or args.record:
         from pydrake.geometry import Meshcat, MeshcatParams

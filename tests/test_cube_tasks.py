@@ -360,12 +360,17 @@ def test_the_diagram_scripts_build_draw_and_simulate_a_short_horizon(tmp_path):
     scripts = Path(__file__).resolve().parents[1] / "diagrams"
     sys.path.insert(0, str(scripts))
     try:
-        for name, extra in (("open_microwave", []), ("cube_tasks", ["--task", "push_cube"])):
+        for name, extra in (
+            ("open_microwave", []),
+            ("disturbed_microwave", []),
+            ("cube_tasks", ["--task", "push_cube"]),
+        ):
             main = runpy.run_path(str(scripts / f"{name}.py"))["main"]
             dot = tmp_path / f"{name}.dot"
             main([*extra, "--graphviz", str(dot), "--scenario_text", "{max_sim_time: 1.0}"])
             text = dot.read_text()
             assert "station" in text and "pipeline" in text
+            assert ("pusher" in text) == (name == "disturbed_microwave")
     finally:
         sys.path.remove(str(scripts))
 
