@@ -227,6 +227,7 @@ def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, top
             scenario.cube_task,
             topology,
             latency,
+            num_arm_joints=len(spec.arm_joints),
         ),
     )
     desired = builder.AddNamedSystem(

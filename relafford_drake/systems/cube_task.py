@@ -201,8 +201,12 @@ class CubeTaskSequencer(LeafSystem):
         topology: Topology,
         latency: LatencyLog | None = None,
         perceive_timeout: float = 3.0,
+        num_arm_joints: int = 7,
     ):
+        """``robot`` is the controller's own model of the arm and its fingers (positions: the
+        ``num_arm_joints`` arm joints, then the finger joints)."""
         super().__init__()
+        self._n_arm = num_arm_joints
         self._robot = robot
         self._frame = ee_frame
         self._context = robot.CreateDefaultContext()
@@ -240,8 +244,12 @@ class CubeTaskSequencer(LeafSystem):
 
     def _with_fingers(self, q, opening: float) -> np.ndarray:
         q = np.array(q, float)
-        q[7:] = opening
+        q[self._n_arm :] = opening
         return q
+
+    def _opening(self, q) -> float:
+        """The commanded opening of one finger in ``q``."""
+        return float(q[self._n_arm])
 
     def _line(self, q0, X1: RigidTransform, t, fingers: float) -> JointPath:
         c = self._config
@@ -254,7 +262,8 @@ class CubeTaskSequencer(LeafSystem):
         return JointPath(t + s * self._config.finger_time, qs)
 
     def _gap(self, q) -> float:
-        return float(q[7] + q[8])
+        """The measured gap between the fingers (the sum of their joints)."""
+        return float(np.sum(q[self._n_arm :]))
 
     # -- the state machine --------------------------------------------------------------------
     def _update(self, context, state) -> None:
@@ -347,20 +356,26 @@ class CubeTaskSequencer(LeafSystem):
             X = self._X_WE(q_cmd)
             up = RigidTransform(X.rotation(), X.translation() + [0, 0, c.lift_height])
             return self._to(
-                m, t, Phase.EXECUTE, stage="lift", path=self._line(q_cmd, up, t, q_cmd[7])
+                m,
+                t,
+                Phase.EXECUTE,
+                stage="lift",
+                path=self._line(q_cmd, up, t, self._opening(q_cmd)),
             )
         if phase == Phase.EXECUTE and m.stage == "lift":
             return self._to(
                 m,
                 t,
                 stage="carry",
-                path=self._line(q_cmd, self._carry_target(q_cmd, scene), t, q_cmd[7]),
+                path=self._line(q_cmd, self._carry_target(q_cmd, scene), t, self._opening(q_cmd)),
             )
         if phase == Phase.EXECUTE and m.stage == "carry":
             if anchor_kind(self._topology) == "cube":
                 X = self._X_WE(q_cmd)
                 down = RigidTransform(X.rotation(), self._place_point(scene))
-                return self._to(m, t, stage="lower", path=self._line(q_cmd, down, t, q_cmd[7]))
+                return self._to(
+                    m, t, stage="lower", path=self._line(q_cmd, down, t, self._opening(q_cmd))
+                )
             return self._to(m, t, stage="hold", path=JointPath.hold(q_cmd, t))
         if phase == Phase.EXECUTE and m.stage == "hold":
             if t - m.t_stage >= 0.3:
@@ -372,7 +387,7 @@ class CubeTaskSequencer(LeafSystem):
                 t,
                 Phase.RELEASE,
                 stage="open",
-                path=self._fingers(q_cmd, q_cmd[7], FINGERS_OPEN, t),
+                path=self._fingers(q_cmd, self._opening(q_cmd), FINGERS_OPEN, t),
             )
         if phase == Phase.RELEASE and m.stage == "open":
             X = self._X_WE(q_cmd)
@@ -393,10 +408,14 @@ class CubeTaskSequencer(LeafSystem):
             grasps,
             q_cmd,
             c.pregrasp_height,
-            weights=[1, 1, 1, 1, 1, 1, 2, 0, 0],
+            # The wrist's roll counts double (a cube's 4 grasps differ mostly in it); the
+            # fingers not at all.
+            weights=np.r_[np.ones(self._n_arm - 1), 2.0, np.zeros(self._n - self._n_arm)],
         )[0]
         q_pre = self._with_fingers(best.q_pre, FINGERS_OPEN)
-        path = JointPath.transit(self._with_fingers(q_cmd, q_cmd[7]), q_pre, t, c.transit_speed)
+        path = JointPath.transit(
+            self._with_fingers(q_cmd, self._opening(q_cmd)), q_pre, t, c.transit_speed
+        )
         return self._to(
             m,
             t,
