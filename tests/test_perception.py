@@ -265,3 +265,42 @@ def test_a_prompted_mask_network_plugs_in_behind_the_segmenter_interface():
     assert not seg.mask("door handle", rgb, None, prompts=prompts).any()
     assert len(calls) == 1  # one network call per frame and prompt set
     assert not seg.mask("wheel", rgb, None).any()
+
+
+def test_a_lid_raised_at_its_back_is_grasped_by_its_free_edge():
+    """A lid whose outermost slab (seen from above) lies by its hinge: the surface-centre grasp
+    is there, a few centimetres from the hinge; a grasp a fifth in from the free edge comes
+    first instead (relational.lever_first over parts.free_edge_grasp)."""
+    from pydrake.math import RigidTransform
+
+    from relafford_drake.graph import OrientedBox, PartObservation
+    from relafford_drake.perception.parts import grasp_alternatives, grasp_pose
+    from relafford_drake.perception.relational import lever_first
+
+    # A 30 cm lid from x = 0.70 (free edge) to 1.00 (hinge, along y), rising 3 cm to its back.
+    xs, ys = np.meshgrid(np.linspace(0.70, 1.00, 61), np.linspace(-0.15, 0.15, 31))
+    zs = 0.50 + 0.1 * (xs - 0.70)
+    pts = np.column_stack([xs.ravel(), ys.ravel(), zs.ravel()])
+    lid = PartObservation(
+        "lid",
+        RigidTransform(),
+        OrientedBox(RigidTransform(), np.ones(3)),
+        pts,
+        long_axis_W=np.array([0.0, 1.0, 0.0]),
+    )
+    hinge = (np.array([1.0, 0.0, 0.53]), np.array([0.0, 1.0, 0.0]))
+    X_WG = grasp_pose(lid, np.array([0.0, 0.0, 1.0]))
+    assert X_WG.translation()[0] > 0.95  # the top slab: by the hinge
+    X, alts = lever_first(X_WG, grasp_alternatives(lid, X_WG, hinge), hinge)
+    assert X.translation()[0] == pytest.approx(0.70 + 0.2 * 0.3 * 0.97, abs=0.015)
+    assert np.allclose(X.rotation().matrix(), X_WG.rotation().matrix())
+    assert any(np.allclose(A.translation(), X_WG.translation()) for A in alts)  # kept, last
+    # A flat door keeps its centre grasp (its lever is half the door's width).
+    flat = PartObservation(
+        "door",
+        RigidTransform(),
+        lid.box,
+        np.column_stack([xs.ravel(), ys.ravel(), 0 * xs.ravel() + 0.5]),
+    )
+    X_flat = grasp_pose(flat, np.array([0.0, 0.0, 1.0]))
+    assert lever_first(X_flat, grasp_alternatives(flat, X_flat, hinge), hinge)[0] is X_flat

@@ -179,6 +179,35 @@ def grasp_pose(primary: PartObservation, approach_W: np.ndarray) -> RigidTransfo
     return RigidTransform(RotationMatrix(np.column_stack([x, y, z])), c)
 
 
+def free_edge_grasp(
+    pts: np.ndarray, X_WG: RigidTransform, a: np.ndarray, u_axis: np.ndarray
+) -> RigidTransform | None:
+    """A grasp a fifth of the way in from the part's free edge (its points furthest from the
+    hinge line through ``a`` along ``u_axis``), on the part's local outermost surface along
+    the approach of ``X_WG`` and in line with ``X_WG`` along the hinge; None when too few
+    points lie there. Unlike the face's own candidates it is not confined to the face's
+    outermost slab, which on a lid raised at its back lies by the hinge."""
+    n = -X_WG.rotation().matrix()[:, 2]
+    r = pts - a
+    along = r @ u_axis
+    radial = r - along[:, None] * u_axis
+    levers = np.linalg.norm(radial, axis=1)
+    c_along = (X_WG.translation() - a) @ u_axis
+    line = np.abs(along - c_along) <= 0.03  # in line with the centre grasp along the hinge
+    if line.sum() < 10:
+        return None
+    lo, hi = np.percentile(levers[line], 5.0), np.percentile(levers[line], 97.0)
+    target = hi - 0.2 * (hi - lo)
+    near = pts[line & (np.abs(levers - target) <= 0.015)]
+    if len(near) < 5:
+        return None
+    h = near @ n
+    front = np.percentile(h, 95.0)
+    local = near[h >= front - 0.004]
+    p = local.mean(axis=0)
+    return RigidTransform(X_WG.rotation(), p + (front - p @ n) * n)
+
+
 def grasp_alternatives(
     primary: PartObservation,
     X_WG: RigidTransform,
@@ -214,7 +243,7 @@ def grasp_alternatives(
             p = local.mean(axis=0)
             p = p + (front - p @ n) * n
             out.append(RigidTransform(X_WG.rotation(), p))
-    if hinge_W is not None and out:
+    if hinge_W is not None:
         a, u_axis = np.asarray(hinge_W[0], float), np.asarray(hinge_W[1], float)
         u_axis = u_axis / np.linalg.norm(u_axis)
 
@@ -222,6 +251,14 @@ def grasp_alternatives(
             r = X.translation() - a
             return float(np.linalg.norm(r - (r @ u_axis) * u_axis))
 
+        free = free_edge_grasp(pts, X_WG, a, u_axis)
+        # Where the face's own candidates reach the free edge already (a flat door), it
+        # adds nothing.
+        if free is not None and all(
+            np.linalg.norm(free.translation() - X.translation()) > 0.02 for X in out
+        ):
+            out.append(free)
+    if hinge_W is not None and out:
         out.sort(key=lever, reverse=True)
         if len(out) > 2:
             out = out[:-1]

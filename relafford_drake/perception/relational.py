@@ -192,6 +192,9 @@ def build_relational_graph(
     hinge_W = None
     if axis.joint == JointType.REVOLUTE:
         hinge_W = (anchor.X_WB @ np.asarray(axis.p_A), anchor.X_WB.rotation() @ axis.u_A)
+    alternatives = grasp_alternatives(primary, X_WG, hinge_W)
+    if hinge_W is not None and alternatives:
+        X_WG, alternatives = lever_first(X_WG, alternatives, hinge_W)
     return RelationalGraph(
         topology=topology,
         primary=primary,
@@ -199,5 +202,30 @@ def build_relational_graph(
         axis=axis,
         X_WG=X_WG,
         time=time,
-        grasp_alternatives=grasp_alternatives(primary, X_WG, hinge_W),
+        grasp_alternatives=alternatives,
     )
+
+
+# The surface-centre grasp gives way to the best-levered alternative when its own lever arm
+# about the hinge is under this fraction of that one's.
+MIN_LEVER_FRACTION = 0.5
+
+
+def lever_first(X_WG, alternatives, hinge_W) -> tuple:
+    """``(X_WG, alternatives)``, or the alternative furthest from the hinge first when the
+    surface-centre grasp ``X_WG`` is much nearer the hinge than it: a lid whose highest slab
+    lies by its hinge (its back raised) put the grasp beside the hinge, where the arc is a
+    few centimetres and the hand turns over the hinge instead of lifting the lid. A handle
+    (the alternatives lie along it) or a door panel (its centre is half the width out) keeps
+    its centre grasp. ``alternatives`` are ordered by lever already (``grasp_alternatives``)."""
+    a, u = np.asarray(hinge_W[0], float), np.asarray(hinge_W[1], float)
+    u = u / np.linalg.norm(u)
+
+    def lever(X):
+        r = X.translation() - a
+        return float(np.linalg.norm(r - (r @ u) * u))
+
+    best = alternatives[0]
+    if lever(X_WG) >= MIN_LEVER_FRACTION * lever(best):
+        return X_WG, alternatives
+    return best, (*alternatives[1:], X_WG)
