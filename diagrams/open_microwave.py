@@ -13,6 +13,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+from relafford_drake.cli import format_result
 from relafford_drake.episode import make_episode_diagram, simulate
 from relafford_drake.scenes.scenario import load_scenario
 
@@ -31,8 +32,17 @@ def write_graphviz(diagram, path: str, max_depth: int = 2) -> None:
     )
 
 
-def main(argv=None, scenario_name: str = "microwave", description: str | None = None):
+def main(
+    argv=None,
+    scenario_name: str = "microwave",
+    description: str | None = None,
+    tasks: tuple[str, ...] = (),
+):
+    """Parse ``argv``, build the episode of ``scenario_name`` (or, with ``tasks``, of the
+    ``--task`` chosen among them), draw it when asked and simulate it."""
     p = argparse.ArgumentParser(description=description or __doc__.split("\n")[0])
+    if tasks:
+        p.add_argument("--task", default=scenario_name, choices=list(tasks))
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scenario_text", default="{}")
     p.add_argument("--meshcat", action="store_true")
@@ -40,7 +50,8 @@ def main(argv=None, scenario_name: str = "microwave", description: str | None = 
     p.add_argument("--graphviz", default=None, help="write the episode diagram (.dot/.svg/.png)")
     p.add_argument("--no-simulate", action="store_true", help="build (and draw) only")
     args = p.parse_args(argv)
-    scenario = load_scenario(scenario_name, scenario_text=args.scenario_text, seed=args.seed)
+    name = args.task if tasks else scenario_name
+    scenario = load_scenario(name, scenario_text=args.scenario_text, seed=args.seed)
     meshcat = None
     if args.meshcat or args.record:
         from pydrake.geometry import Meshcat, MeshcatParams
@@ -53,11 +64,8 @@ def main(argv=None, scenario_name: str = "microwave", description: str | None = 
     if args.no_simulate:
         return None
     result = simulate(episode, record=args.record)
-    verdict = "SUCCESS" if result.success else f"FAILED ({result.failure_reason})"
-    print(
-        f"joint moved {result.joint_delta:+.3f} (target {result.q_target:+.3f}); "
-        f"{result.sim_time_s:.1f} s simulated: {verdict}"
-    )
+    # The outcome line `relafford run` prints (the joint's, or a rigid task's measures).
+    print(format_result(result)[-1])
     return result
 
 

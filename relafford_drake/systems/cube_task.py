@@ -21,7 +21,6 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import LeafSystem
-from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 
 from relafford_drake.config import CubeTaskConfig
 from relafford_drake.errors import PerceptionError, UnreachablePoseError
@@ -45,6 +44,7 @@ from relafford_drake.planning.cube_tasks import (
 )
 from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
+from relafford_drake.systems.perception_system import declare_image_inputs
 
 # The fingers' fully open command (m per finger).
 FINGERS_OPEN = 0.04
@@ -103,15 +103,7 @@ class CubePerception(LeafSystem):
         self._config = config
         self._topology = topology
         self._latency = latency or LatencyLog()
-        self._color = self.DeclareAbstractInputPort(
-            "color_image", AbstractValue.Make(ImageRgba8U())
-        )
-        self._depth = self.DeclareAbstractInputPort(
-            "depth_image_32f", AbstractValue.Make(ImageDepth32F())
-        )
-        self._label = self.DeclareAbstractInputPort(
-            "label_image", AbstractValue.Make(ImageLabel16I())
-        )
+        self._color, self._depth, self._label = declare_image_inputs(self)
         self._state = self.DeclareAbstractState(AbstractValue.Make(CubeScene()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.perception_period, 0.0, self._update)
         self.DeclareStateOutputPort("cube_scene", self._state)
@@ -491,6 +483,21 @@ class CubeTaskSequencer(LeafSystem):
             X_WP_planned=scene.X_WP,
         )
 
+    def _back_off(self, m, t, q_cmd, reason: str) -> CubeMemory:
+        """Back 3 cm away from the pushed cube and 8 cm up, then perceive it and approach it
+        again from where it is (``reason`` is logged)."""
+        X = self._X_WE(q_cmd)
+        d = np.asarray(m.push_direction)
+        back = RigidTransform(X.rotation(), X.translation() + np.r_[-0.03 * d, 0.08])
+        return self._to(
+            m,
+            t,
+            stage="recover",
+            path=self._line(q_cmd, back, t, 0.0),
+            last_recovery=reason,
+            event=reason,
+        )
+
     def _step_push(self, m, t, q, q_cmd, scene) -> CubeMemory:
         c = self._config
         phase = m.status.phase
@@ -505,17 +512,7 @@ class CubeTaskSequencer(LeafSystem):
                 if t - m.t_stage < LOOK_TIMEOUT:
                     return m
                 # Not seen since the stroke (hidden by the hand): back off and look again.
-                X = self._X_WE(q_cmd)
-                d = np.asarray(m.push_direction)
-                back = RigidTransform(X.rotation(), X.translation() + np.r_[-0.03 * d, 0.08])
-                return self._to(
-                    m,
-                    t,
-                    stage="recover",
-                    path=self._line(q_cmd, back, t, 0.0),
-                    last_recovery="cube_hidden",
-                    event="cube_hidden",
-                )
+                return self._back_off(m, t, q_cmd, "cube_hidden")
             cube = scene.X_WP.translation()
             goal = scene.X_WA.translation()
             remaining = float(np.linalg.norm((goal - cube)[:2]))
@@ -531,15 +528,7 @@ class CubeTaskSequencer(LeafSystem):
                     m, t, Phase.FAILED, failure="timeout: the push did not reach the goal"
                 )
             if lateral_offset(cube, X, d) > c.push_lateral_tolerance:
-                back = RigidTransform(X.rotation(), X.translation() + np.r_[-0.03 * d, 0.08])
-                return self._to(
-                    m,
-                    t,
-                    stage="recover",
-                    path=self._line(q_cmd, back, t, 0.0),
-                    last_recovery="cube_turned",
-                    event="cube_turned",
-                )
+                return self._back_off(m, t, q_cmd, "cube_turned")
             # The next stroke: toward where the cube's centre reaches the goal.
             g = push_geometry(cube, goal, c.cube_half_size, self._tcp_height(), 0.0)
             along = float(np.dot(g.X_WE_end.translation()[:2] - X.translation()[:2], d))

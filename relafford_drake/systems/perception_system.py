@@ -47,15 +47,7 @@ class PerceptionSystem(LeafSystem):
         self._segmenter = segmenter
         self._max_attempts = config.max_attempts
         self._latency = latency or LatencyLog()
-        self._color = self.DeclareAbstractInputPort(
-            "color_image", AbstractValue.Make(ImageRgba8U())
-        )
-        self._depth = self.DeclareAbstractInputPort(
-            "depth_image_32f", AbstractValue.Make(ImageDepth32F())
-        )
-        self._label = self.DeclareAbstractInputPort(
-            "label_image", AbstractValue.Make(ImageLabel16I())
-        )
+        self._color, self._depth, self._label = declare_image_inputs(self)
         self._topology = self.DeclareAbstractInputPort(
             "topology", AbstractValue.Make(_placeholder_topology())
         )
@@ -87,6 +79,16 @@ class PerceptionSystem(LeafSystem):
                 failure = f"perception_failed: {e}" if attempts >= self._max_attempts else None
                 new = PerceptionState(failure=failure, attempts=attempts)
         state.get_mutable_abstract_state(self._state).set_value(new)
+
+
+def declare_image_inputs(system: LeafSystem) -> tuple:
+    """Declare a camera's ``color_image``, ``depth_image_32f`` and ``label_image`` input
+    ports on ``system`` (named as Drake's RgbdSensor outputs); returns the three ports."""
+    return (
+        system.DeclareAbstractInputPort("color_image", AbstractValue.Make(ImageRgba8U())),
+        system.DeclareAbstractInputPort("depth_image_32f", AbstractValue.Make(ImageDepth32F())),
+        system.DeclareAbstractInputPort("label_image", AbstractValue.Make(ImageLabel16I())),
+    )
 
 
 def _placeholder_topology() -> Topology:
