@@ -121,7 +121,7 @@ def _add_run_parser(sub) -> None:
     p.add_argument(
         "--task",
         default=None,
-        choices=["pick_cube", "stack_cube", "push_cube"],
+        choices=["pick_cube", "stack_cube", "push_cube"],  # knowledge.rigid_tasks.RIGID_TASKS
         help="a rigid task instead of an articulated object (not with --object)",
     )
     p.add_argument(
@@ -362,14 +362,30 @@ def _cmd_topology(args) -> int:
 
 
 def _cmd_objects(args) -> int:
+    from relafford_drake.knowledge.rigid_tasks import RIGID_RELATIONS
     from relafford_drake.scenes.objects import describe_categories
 
     rows = describe_categories()
+    tasks = [
+        {
+            "task": r.task,
+            "instruction": r.instruction,
+            "primary": r.primary,
+            "anchor": r.anchor,
+            "joint": r.joint.value,
+        }
+        for r in RIGID_RELATIONS
+    ]
     if args.json:
-        print(json.dumps(rows))
+        print(json.dumps(rows if not args.tasks else tasks))
     else:
         for row in rows:
             print(f"{row['category']:<18} {row['primary']} -> {row['anchor']} ({row['joint']})")
+        print("rigid tasks (relafford run --task NAME):")
+        for t in tasks:
+            print(
+                f"  {t['task']:<16} {t['primary']} -> {t['anchor']} ({t['joint']}): {t['instruction']!r}"
+            )
     return 0
 
 
@@ -395,8 +411,9 @@ def build_parser() -> ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--reasoner", default=None)
 
-    p = sub.add_parser("objects", help="list the object categories")
+    p = sub.add_parser("objects", help="list the object categories and the rigid tasks")
     p.add_argument("--json", action="store_true")
+    p.add_argument("--tasks", action="store_true", help="with --json: the rigid tasks instead")
 
     from relafford_drake.bench.suite import add_parser as add_bench_parser
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from relafford_drake.errors import RelaffordError
+from relafford_drake.knowledge.rigid_tasks import RIGID_TASKS
 
 SUITES = ("articulated", "rigid", "ablation", "robustness", "disturbance", "oracle", "latency")
 # Suites whose capability the project does not have yet: what each would need.
@@ -56,7 +57,6 @@ PAPER_RIGID = {
     "RDT": {"pick_cube": 0.772, "stack_cube": 0.74, "push_cube": 1.0},
     "Diffusion Policy": {"pick_cube": 0.40, "stack_cube": 0.80, "push_cube": 0.88},
 }
-RIGID_TASKS = ("pick_cube", "stack_cube", "push_cube")
 PAPER_ABLATION = {
     "full": 0.744,
     "no_knowledge": 0.65,

@@ -30,13 +30,15 @@ from pydrake.systems.framework import DiagramBuilder
 
 from relafford_drake.config import CubeTaskConfig
 from relafford_drake.errors import ScenarioError
+from relafford_drake.knowledge.rigid_tasks import RIGID_TASKS
 from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.hardware import GravityCompensation
 from relafford_drake.scenes.robots import add_robot, home_positions, make_robot_plant, robot_spec
 from relafford_drake.scenes.sdf import Link, Shape, model_text
 
-# The rigid tasks, by the name ``Scenario.task`` and ``relafford run --task`` use.
-TASKS = ("pick_cube", "stack_cube", "push_cube")
+# The rigid tasks, by the name ``Scenario.task`` and ``relafford run --task`` use (the
+# knowledge base's object-level relations name them).
+TASKS = RIGID_TASKS
 
 # ManiSkill3's constants: spawn square half-width, PickCube's highest goal above the cube's
 # resting centre, PushCube's goal's distance ahead of the cube (its radius, and the marker's,
