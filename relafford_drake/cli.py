@@ -383,9 +383,8 @@ def _cmd_objects(args) -> int:
             print(f"{row['category']:<18} {row['primary']} -> {row['anchor']} ({row['joint']})")
         print("rigid tasks (relafford run --task NAME):")
         for t in tasks:
-            print(
-                f"  {t['task']:<16} {t['primary']} -> {t['anchor']} ({t['joint']}): {t['instruction']!r}"
-            )
+            edge = f"{t['primary']} -> {t['anchor']} ({t['joint']})"
+            print(f"  {t['task']:<16} {edge}: {t['instruction']!r}")
     return 0
 
 
