@@ -576,7 +576,11 @@ def summary_markdown(summary: dict) -> str:
             for name, why in t.get("not_available", {}).items():
                 lines.append(f"| {name} | – | not available: {why} | | |")
             if suite == "robustness":
-                lines += ["", f"The paper: {t['paper']}."]
+                paper = "; ".join(
+                    f"{o} " + " / ".join(f"{k} {_pct(v)}" for k, v in cells.items())
+                    for o, cells in t["paper"].items()
+                )
+                lines += ["", f"The paper: {paper}."]
             lines.append("")
         if suite == "rigid":
             methods = list(t["paper"])
