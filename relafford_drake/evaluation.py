@@ -96,22 +96,7 @@ class ReachContacts:
         if not self._ok or phase != Phase.REACH or t < self._next:
             return
         self._next = t + self._period
-        plant = self._station.plant
-        context = plant.GetMyContextFromRoot(root_context)
-        results = plant.get_contact_results_output_port().Eval(context)
-        inspector = self._station.scene_graph.model_inspector()
-        pairs = []
-        for k in range(results.num_hydroelastic_contacts()):
-            surface = results.hydroelastic_contact_info(k).contact_surface()
-            pairs.append(
-                tuple(
-                    plant.GetBodyFromFrameId(inspector.GetFrameId(g))
-                    for g in (surface.id_M(), surface.id_N())
-                )
-            )
-        for k in range(results.num_point_pair_contacts()):
-            info = results.point_pair_contact_info(k)
-            pairs.append((plant.get_body(info.bodyA_index()), plant.get_body(info.bodyB_index())))
+        pairs = contact_body_pairs(self._station, root_context)
         kinds = [{self._classify(a), self._classify(b)} for a, b in pairs]
         touched_object = {"robot", "object"} in kinds
         touched_table = {"robot", "other"} in kinds
@@ -123,6 +108,27 @@ class ReachContacts:
         if i in self._robot:
             return "robot"
         return "object" if i in self._object else "other"
+
+
+def contact_body_pairs(station, root_context) -> list[tuple]:
+    """The pairs of bodies in contact now (hydroelastic and point contacts), from the
+    simulated plant's contact results (evaluation only)."""
+    plant = station.plant
+    results = plant.get_contact_results_output_port().Eval(plant.GetMyContextFromRoot(root_context))
+    inspector = station.scene_graph.model_inspector()
+    pairs = []
+    for k in range(results.num_hydroelastic_contacts()):
+        surface = results.hydroelastic_contact_info(k).contact_surface()
+        pairs.append(
+            tuple(
+                plant.GetBodyFromFrameId(inspector.GetFrameId(g))
+                for g in (surface.id_M(), surface.id_N())
+            )
+        )
+    for k in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(k)
+        pairs.append((plant.get_body(info.bodyA_index()), plant.get_body(info.bodyB_index())))
+    return pairs
 
 
 def capture_initial_truth(station, root_context) -> InitialTruth | None:
@@ -294,10 +300,12 @@ def measure(
         sim_time_s=round(root_context.get_time(), 3),
         wall_time_s=round(wall_time_s, 3),
         ground_truth=gt is not None,
-        occlusion=_occlusion(episode.station),
+        occlusion=occlusion_hidden(episode.station),
     )
 
 
-def _occlusion(station) -> float | None:
+def occlusion_hidden(station) -> float | None:
+    """The share of the task part the station's occluder hid in the first frame, rounded
+    (None without an occluder)."""
     hidden = getattr(station, "occlusion", None)
     return None if hidden is None else round(float(hidden), 3)

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from relafford_drake.evaluation import _occlusion
+from relafford_drake.evaluation import contact_body_pairs, occlusion_hidden
 from relafford_drake.graph import EpisodeResult, SequencerStatus
 
 PICK_GOAL_THRESHOLD = 0.025
@@ -72,26 +72,14 @@ def push_cube_success(cube, goal, goal_radius: float = 0.1) -> tuple[bool, dict]
 def fingers_touch(station, root_context, body) -> bool:
     """Whether a finger link of the robot touches ``body`` (the contact results)."""
     plant = station.plant
-    context = plant.GetMyContextFromRoot(root_context)
-    results = plant.get_contact_results_output_port().Eval(context)
     fingers = {
         int(plant.GetBodyByName(name, station.robot.instance).index())
         for name in ("panda_leftfinger", "panda_rightfinger")
         if plant.HasBodyNamed(name, station.robot.instance)
     }
     target = int(body.index())
-    for k in range(results.num_point_pair_contacts()):
-        info = results.point_pair_contact_info(k)
-        pair = {int(info.bodyA_index()), int(info.bodyB_index())}
-        if target in pair and pair & fingers:
-            return True
-    inspector = station.scene_graph.model_inspector()
-    for k in range(results.num_hydroelastic_contacts()):
-        surface = results.hydroelastic_contact_info(k).contact_surface()
-        pair = {
-            int(plant.GetBodyFromFrameId(inspector.GetFrameId(g)).index())
-            for g in (surface.id_M(), surface.id_N())
-        }
+    for a, b in contact_body_pairs(station, root_context):
+        pair = {int(a.index()), int(b.index())}
         if target in pair and pair & fingers:
             return True
     return False
@@ -172,5 +160,5 @@ def measure_cube_task(episode, root_context, timed_out: bool, wall_time_s: float
         object_displacement_m=None,
         sim_time_s=round(root_context.get_time(), 3),
         wall_time_s=round(wall_time_s, 3),
-        occlusion=_occlusion(episode.station),
+        occlusion=occlusion_hidden(episode.station),
     )

@@ -164,12 +164,7 @@ def grasp_pose(primary: PartObservation, approach_W: np.ndarray) -> RigidTransfo
     """
     n = np.asarray(approach_W, float)
     n /= np.linalg.norm(n)
-    pts = primary.points_W
-    height = pts @ n
-    front = np.percentile(height, 95.0)
-    face = pts[height >= front - 0.004]
-    c = face.mean(axis=0)
-    c = c + (front - c @ n) * n
+    c = outer_surface_point(primary.points_W, n)
     z = -n
     x = primary.long_axis_W - (primary.long_axis_W @ z) * z
     if np.linalg.norm(x) < 1e-6:
@@ -179,20 +174,39 @@ def grasp_pose(primary: PartObservation, approach_W: np.ndarray) -> RigidTransfo
     return RigidTransform(RotationMatrix(np.column_stack([x, y, z])), c)
 
 
+def outer_surface_point(points: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """The centre of ``points``' outermost surface along the unit normal ``n``: the mean of
+    those within 4 mm of their 95th-percentile height, moved onto that height."""
+    h = points @ n
+    front = np.percentile(h, 95.0)
+    p = points[h >= front - 0.004].mean(axis=0)
+    return p + (front - p @ n) * n
+
+
+def lever_arm(p: np.ndarray, hinge_W: tuple[np.ndarray, np.ndarray]) -> np.ndarray | float:
+    """The distance of a point (3,) or of points (N, 3) from the hinge line ``hinge_W``
+    (a point on it and its direction, in W)."""
+    a = np.asarray(hinge_W[0], float)
+    u = np.asarray(hinge_W[1], float) / np.linalg.norm(hinge_W[1])
+    r = np.asarray(p, float) - a
+    radial = r - np.multiply.outer(r @ u, u)
+    levers = np.linalg.norm(radial, axis=-1)
+    return float(levers) if levers.ndim == 0 else levers
+
+
 def free_edge_grasp(
-    pts: np.ndarray, X_WG: RigidTransform, a: np.ndarray, u_axis: np.ndarray
+    pts: np.ndarray, X_WG: RigidTransform, hinge_W: tuple[np.ndarray, np.ndarray]
 ) -> RigidTransform | None:
     """A grasp a fifth of the way in from the part's free edge (its points furthest from the
-    hinge line through ``a`` along ``u_axis``), on the part's local outermost surface along
+    hinge line ``hinge_W``), on the part's local outermost surface along
     the approach of ``X_WG`` and in line with ``X_WG`` along the hinge; None when too few
     points lie there. Unlike the face's own candidates it is not confined to the face's
     outermost slab, which on a lid raised at its back lies by the hinge."""
     n = -X_WG.rotation().matrix()[:, 2]
-    r = pts - a
-    along = r @ u_axis
-    radial = r - along[:, None] * u_axis
-    levers = np.linalg.norm(radial, axis=1)
-    c_along = (X_WG.translation() - a) @ u_axis
+    a = np.asarray(hinge_W[0], float)
+    u_axis = np.asarray(hinge_W[1], float) / np.linalg.norm(hinge_W[1])
+    levers = lever_arm(pts, hinge_W)
+    along, c_along = (pts - a) @ u_axis, (X_WG.translation() - a) @ u_axis
     line = np.abs(along - c_along) <= 0.03  # in line with the centre grasp along the hinge
     if line.sum() < 10:
         return None
@@ -201,11 +215,7 @@ def free_edge_grasp(
     near = pts[line & (np.abs(levers - target) <= 0.015)]
     if len(near) < 5:
         return None
-    h = near @ n
-    front = np.percentile(h, 95.0)
-    local = near[h >= front - 0.004]
-    p = local.mean(axis=0)
-    return RigidTransform(X_WG.rotation(), p + (front - p @ n) * n)
+    return RigidTransform(X_WG.rotation(), outer_surface_point(near, n))
 
 
 def grasp_alternatives(
@@ -237,21 +247,9 @@ def grasp_alternatives(
             near = near[np.linalg.norm(near - c - ((near - c) @ d)[:, None] * d, axis=1) <= 0.03]
             if len(near) < 5:
                 continue
-            h = near @ n
-            front = np.percentile(h, 95.0)
-            local = near[h >= front - 0.004]
-            p = local.mean(axis=0)
-            p = p + (front - p @ n) * n
-            out.append(RigidTransform(X_WG.rotation(), p))
+            out.append(RigidTransform(X_WG.rotation(), outer_surface_point(near, n)))
     if hinge_W is not None:
-        a, u_axis = np.asarray(hinge_W[0], float), np.asarray(hinge_W[1], float)
-        u_axis = u_axis / np.linalg.norm(u_axis)
-
-        def lever(X):
-            r = X.translation() - a
-            return float(np.linalg.norm(r - (r @ u_axis) * u_axis))
-
-        free = free_edge_grasp(pts, X_WG, a, u_axis)
+        free = free_edge_grasp(pts, X_WG, hinge_W)
         # Where the face's own candidates reach the free edge already (a flat door), it
         # adds nothing.
         if free is not None and all(
@@ -259,7 +257,7 @@ def grasp_alternatives(
         ):
             out.append(free)
     if hinge_W is not None and out:
-        out.sort(key=lever, reverse=True)
+        out.sort(key=lambda X: lever_arm(X.translation(), hinge_W), reverse=True)
         if len(out) > 2:
             out = out[:-1]
     return tuple(out)

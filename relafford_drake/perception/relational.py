@@ -29,6 +29,7 @@ from relafford_drake.kinematics.manifolds import stay_open_target
 from relafford_drake.perception.parts import (
     grasp_alternatives,
     grasp_pose,
+    lever_arm,
     observe_anchor,
     observe_part,
 )
@@ -218,14 +219,8 @@ def lever_first(X_WG, alternatives, hinge_W) -> tuple:
     few centimetres and the hand turns over the hinge instead of lifting the lid. A handle
     (the alternatives lie along it) or a door panel (its centre is half the width out) keeps
     its centre grasp. ``alternatives`` are ordered by lever already (``grasp_alternatives``)."""
-    a, u = np.asarray(hinge_W[0], float), np.asarray(hinge_W[1], float)
-    u = u / np.linalg.norm(u)
-
-    def lever(X):
-        r = X.translation() - a
-        return float(np.linalg.norm(r - (r @ u) * u))
-
     best = alternatives[0]
-    if lever(X_WG) >= MIN_LEVER_FRACTION * lever(best):
+    lever = lever_arm(X_WG.translation(), hinge_W)
+    if lever >= MIN_LEVER_FRACTION * lever_arm(best.translation(), hinge_W):
         return X_WG, alternatives
     return best, (*alternatives[1:], X_WG)

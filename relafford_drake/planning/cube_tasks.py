@@ -37,7 +37,8 @@ POSITION_TOLERANCE = 0.0005
 ANGLE_TOLERANCE = 0.01
 
 
-def _ik(robot, ee_frame, X, q_seed, what, limit_margin=0.2):
+def solve_cube_ik(robot, ee_frame, X, q_seed, what: str = "pose", limit_margin: float = 0.2):
+    """IK at the rigid tasks' tolerances (UnreachablePoseError naming ``what``)."""
     return solve_pose_ik(
         robot,
         ee_frame,
@@ -88,11 +89,6 @@ class ReachableGrasp:
     q_grasp: np.ndarray
 
 
-def solve_cube_ik(robot, ee_frame, X, q_seed, what: str = "pose"):
-    """IK at the rigid tasks' tolerances (UnreachablePoseError naming ``what``)."""
-    return _ik(robot, ee_frame, X, q_seed, what)
-
-
 def rank_by_reach(
     robot, ee_frame, grasps, q_now: np.ndarray, pregrasp_height: float, weights=None
 ) -> list[ReachableGrasp]:
@@ -104,8 +100,8 @@ def rank_by_reach(
     for i, X in enumerate(grasps):
         X_pre = RigidTransform(X.rotation(), X.translation() + [0.0, 0.0, pregrasp_height])
         try:
-            q_pre = _ik(robot, ee_frame, X_pre, q_now, "pre-grasp")
-            q_grasp = _ik(robot, ee_frame, X, q_pre, "grasp")
+            q_pre = solve_cube_ik(robot, ee_frame, X_pre, q_now, "pre-grasp")
+            q_grasp = solve_cube_ik(robot, ee_frame, X, q_pre, "grasp")
         except UnreachablePoseError:
             continue
         cost = float(np.sum(w * np.abs(q_pre - q_now)))
@@ -218,6 +214,6 @@ class JointPath:
                 RotationMatrix(R0.slerp(float(ai), R1)) if angle > 1e-6 else X0.rotation(),
                 p0 + ai * (p1 - p0),
             )
-            q = _ik(robot, ee_frame, X, q, "straight move", limit_margin=0.05)
+            q = solve_cube_ik(robot, ee_frame, X, q, "straight move", limit_margin=0.05)
             qs.append(q)
         return JointPath(t0 + s * T, qs)

@@ -165,8 +165,6 @@ class CubeMemory:
     rereaches: int = 0
     strokes: int = 0
     push_direction: tuple[float, float] | None = None
-    # The reason of the last recovery ("grasp_missed", "cube_dropped", ...), kept for the log.
-    last_recovery: str | None = None
 
 
 class CubeTaskSequencer(LeafSystem):
@@ -448,9 +446,7 @@ class CubeTaskSequencer(LeafSystem):
         path = self._line(opened, up, t + c.finger_time, FINGERS_OPEN)
         times = np.concatenate([[t], path.times])
         qs = np.vstack([q_cmd, path.qs])
-        return self._to(
-            m, t, stage="recover", path=JointPath(times, qs), last_recovery=reason, event=reason
-        )
+        return self._to(m, t, stage="recover", path=JointPath(times, qs), event=reason)
 
     # -- push -----------------------------------------------------------------------------------
     def _tcp_height(self) -> float:
@@ -494,7 +490,6 @@ class CubeTaskSequencer(LeafSystem):
             t,
             stage="recover",
             path=self._line(q_cmd, back, t, 0.0),
-            last_recovery=reason,
             event=reason,
         )
 
