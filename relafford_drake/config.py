@@ -139,6 +139,20 @@ class DifferentialIKConfig:
 
 
 @dataclass
+class ComplianceConfig:
+    """Joint-space admittance while the part is held (``systems/compliance.py``): the arm
+    yields to a part that is pushed or pulled instead of tearing the seal."""
+
+    # Off is a stiff arm throughout (the joint PD alone).
+    enabled: bool = True
+    # Fraction of the hand's measured joint deflection the command gives way to: the
+    # position stiffness while held is (1 - ratio) of the PD's.
+    ratio: float = 0.75
+    # Time constant (s) of the give (a first-order lag at the control period).
+    time_constant: float = 0.03
+
+
+@dataclass
 class ReachPlannerConfig:
     """The collision-free transit to the pre-grasp (``planning/collision_free.py``): OMPL's
     RRT-Connect in joint space, each state and edge checked by Drake's

@@ -23,6 +23,7 @@ from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscrete
 from relafford_drake.graph import Topology
 from relafford_drake.knowledge.grounding import ground_topology
 from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
+from relafford_drake.systems.compliance import JointCompliance
 from relafford_drake.systems.differential_ik import (
     GuidedDifferentialIK,
     make_differential_ik_parameters,
@@ -133,6 +134,9 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     assert switch.GetInputPort("joint_trajectory").get_index() == JOINT_TRAJECTORY
     assert switch.GetInputPort("differential_ik").get_index() == DIFFERENTIAL_IK
     desired = add("desired_state", StateInterpolatorWithDiscreteDerivative(n, dt, True))
+    compliance = add(
+        "compliance", JointCompliance(n, len(spec.arm_joints), dt, scenario.compliance)
+    )
 
     connect = builder.Connect
     # Station outputs the pipeline reads, fanned out to their consumers.
@@ -142,8 +146,13 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
             replanner.GetInputPort("robot_state"),
             sequencer.GetInputPort("robot_state"),
             diff_ik.GetInputPort("robot_state"),
+            compliance.GetInputPort("robot_state"),
         ],
-        "suction.vacuum": [tracker.GetInputPort("vacuum"), sequencer.GetInputPort("vacuum")],
+        "suction.vacuum": [
+            tracker.GetInputPort("vacuum"),
+            sequencer.GetInputPort("vacuum"),
+            compliance.GetInputPort("vacuum"),
+        ],
         f"{camera}.color_image": [perception.GetInputPort("color_image")],
         f"{camera}.depth_image_32f": [
             perception.GetInputPort("depth_image_32f"),
@@ -180,8 +189,11 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     connect(diff_ik.GetOutputPort("joint_positions"), switch.GetInputPort("differential_ik"))
     connect(sequencer.GetOutputPort("control_mode"), switch.get_port_selector_input_port())
     connect(switch.get_output_port(), desired.get_input_port())
+    # While the part is held, the command yields to the hand's deflection (systems/compliance.py).
+    connect(desired.get_output_port(), compliance.GetInputPort("desired_state"))
+    connect(sequencer.GetOutputPort("status"), compliance.GetInputPort("sequencer_status"))
 
-    builder.ExportOutput(desired.get_output_port(), "robot.desired_state")
+    builder.ExportOutput(compliance.GetOutputPort("desired_state"), "robot.desired_state")
     builder.ExportOutput(sequencer.GetOutputPort("suction_command"), "suction.command")
     for name, (system, port) in MONITOR_PORTS.items():
         builder.ExportOutput(builder.GetSubsystemByName(system).GetOutputPort(port), name)

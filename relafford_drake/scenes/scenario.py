@@ -21,6 +21,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from relafford_drake.config import (
     SEGMENTERS,
+    ComplianceConfig,
     CubeTaskConfig,
     DifferentialIKConfig,
     PerceptionConfig,
@@ -240,6 +241,7 @@ class Scenario:
     replanner: ReplannerConfig = field(default_factory=ReplannerConfig)
     trajectory: TrajectoryConfig = field(default_factory=TrajectoryConfig)
     differential_ik: DifferentialIKConfig = field(default_factory=DifferentialIKConfig)
+    compliance: ComplianceConfig = field(default_factory=ComplianceConfig)
     sequencer: SequencerConfig = field(default_factory=SequencerConfig)
     suction: SuctionConfig = field(default_factory=SuctionConfig)
     # Give up (``timeout``) when the simulated time exceeds this (s).
@@ -390,6 +392,13 @@ def validate_scenario(s: Scenario) -> None:
     finite(s.settle_time, "settle_time", 0.0)
     finite(s.tracker.period, "tracker.period", 0.0, strict=True)
     finite(s.perception.period, "perception.period", 0.0, strict=True)
+    finite(s.compliance.time_constant, "compliance.time_constant", 0.0)
+    finite(s.compliance.ratio, "compliance.ratio", 0.0)
+    if s.compliance.ratio >= 1.0:
+        raise ScenarioError(
+            f"compliance.ratio must be below 1 (1 leaves the arm no stiffness), "
+            f"got {s.compliance.ratio!r}"
+        )
     if s.perception.segmenter not in SEGMENTERS:
         raise ScenarioError(
             f"unknown perception.segmenter {s.perception.segmenter!r}; use "
