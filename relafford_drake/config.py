@@ -147,9 +147,9 @@ class ComplianceConfig:
     enabled: bool = True
     # Fraction of the hand's measured joint deflection the command gives way to: the
     # position stiffness while held is (1 - ratio) of the PD's.
-    ratio: float = 0.75
+    ratio: float = 0.9
     # Time constant (s) of the give (a first-order lag at the control period).
-    time_constant: float = 0.03
+    time_constant: float = 0.01
 
 
 @dataclass

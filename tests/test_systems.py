@@ -670,3 +670,53 @@ def test_sequencer_releases_and_reaches_again_on_a_regrasp_request(robot):
     after = system._step(inputs(4.1, 1.1, False, planner), released)
     assert after.status.phase != Phase.DONE
     assert [p["phase"] for p in after.status.log][-2:] == ["release", after.status.phase.value]
+
+
+def test_admittance_step_gives_way_by_the_ratio_and_decays_back():
+    from relafford_drake.systems.compliance import admittance_step
+
+    offset = np.zeros(2)
+    deflection = np.array([0.1, -0.2])
+    for _ in range(200):
+        offset = admittance_step(offset, deflection, np.zeros(2), 0.75, 0.3)
+    np.testing.assert_allclose(offset, 0.75 * deflection, atol=1e-9)
+    # One step moves alpha of the way; a zero ratio (not held) lets it decay back.
+    once = admittance_step(offset, deflection, np.zeros(2), 0.0, 0.3)
+    np.testing.assert_allclose(once, 0.7 * offset)
+    for _ in range(200):
+        offset = admittance_step(offset, deflection, np.zeros(2), 0.0, 0.3)
+    np.testing.assert_allclose(offset, 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "phase,vacuum,enabled,yields",
+    [
+        (Phase.EXECUTE, 1.0, True, True),
+        (Phase.EXECUTE, 0.0, True, False),  # no seal: stiff
+        (Phase.REACH, 1.0, True, False),  # reaching: stiff
+        (Phase.EXECUTE, 1.0, False, False),  # switched off
+    ],
+)
+def test_joint_compliance_yields_only_while_held_in_execute(phase, vacuum, enabled, yields):
+    from relafford_drake.config import ComplianceConfig
+    from relafford_drake.systems.compliance import JointCompliance
+
+    n, arm = 9, 7
+    system = JointCompliance(n, arm, 0.01, ComplianceConfig(enabled=enabled, ratio=0.5))
+    context = system.CreateDefaultContext()
+    q_d, v_d = np.zeros(n), np.full(n, 0.1)
+    q, v = np.full(n, 0.2), np.full(n, 0.5)  # the hand pushed off its command
+    system.GetInputPort("desired_state").FixValue(context, np.r_[q_d, v_d])
+    system.GetInputPort("robot_state").FixValue(context, np.r_[q, v])
+    system.GetInputPort("sequencer_status").FixValue(context, SequencerStatus(phase=phase))
+    system.GetInputPort("vacuum").FixValue(context, [vacuum])
+    from pydrake.systems.analysis import Simulator
+
+    Simulator(system, context).AdvanceTo(1.0)  # 100 control steps, 33 time constants
+    out = system.GetOutputPort("desired_state").Eval(context)
+    expected_q, expected_v = q_d.copy(), v_d.copy()
+    if yields:  # half the stiffness, the damping by sqrt(1/2); the fingers stay stiff
+        expected_q[:arm] = 0.5 * 0.2
+        expected_v[:arm] = 0.1 + (1 - np.sqrt(0.5)) * (0.5 - 0.1)
+    np.testing.assert_allclose(out[:n], expected_q, atol=1e-6)
+    np.testing.assert_allclose(out[n:], expected_v, atol=1e-6)
