@@ -162,6 +162,12 @@ def _add_run_parser(sub) -> None:
         help="ablation: track the primary alone; the anchor stays where it was first seen",
     )
     p.add_argument(
+        "--stiff",
+        action="store_true",
+        help="no compliance while the part is held: the arm's joint PD alone (tears the seal "
+        "when the object is pushed)",
+    )
+    p.add_argument(
         "--no-reach-planner",
         action="store_true",
         help="reach in a straight joint-space move, without RRT-Connect's collision checking",
@@ -221,6 +227,8 @@ def _variant_overrides(args) -> dict:
         out["replanner"] = {"enabled": False}
     if getattr(args, "anchor_free", False):
         out["tracker"] = {"track_anchor": False}
+    if getattr(args, "stiff", False):
+        out["compliance"] = {"enabled": False}
     if getattr(args, "no_reach_planner", False):
         out["sequencer"] = {"planner": {"enabled": False}}
     if getattr(args, "segmenter", None):

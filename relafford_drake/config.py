@@ -150,6 +150,10 @@ class ComplianceConfig:
     ratio: float = 0.9
     # Time constant (s) of the give (a first-order lag at the control period).
     time_constant: float = 0.01
+    # Within a deadband the command stays stiff, so the arm still pushes a door against its
+    # friction or a lid against its weight: up to this fraction of each joint's effort limit
+    # (the deadband is fraction · effort / kp).
+    stiff_torque_fraction: float = 0.1
 
 
 @dataclass

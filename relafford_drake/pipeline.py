@@ -23,7 +23,7 @@ from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscrete
 from relafford_drake.graph import Topology
 from relafford_drake.knowledge.grounding import ground_topology
 from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
-from relafford_drake.systems.compliance import JointCompliance
+from relafford_drake.systems.compliance import JointCompliance, stiff_deadband
 from relafford_drake.systems.differential_ik import (
     GuidedDifferentialIK,
     make_differential_ik_parameters,
@@ -135,7 +135,14 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     assert switch.GetInputPort("differential_ik").get_index() == DIFFERENTIAL_IK
     desired = add("desired_state", StateInterpolatorWithDiscreteDerivative(n, dt, True))
     compliance = add(
-        "compliance", JointCompliance(n, len(spec.arm_joints), dt, scenario.compliance)
+        "compliance",
+        JointCompliance(
+            n,
+            len(spec.arm_joints),
+            dt,
+            scenario.compliance,
+            stiff_deadband(spec.efforts, spec.kp, scenario.compliance.stiff_torque_fraction),
+        ),
     )
 
     connect = builder.Connect

@@ -2,7 +2,10 @@
 movable-base disturbance (``moved_base``: 5–15 cm and 10–25° about the vertical, seeded).
 
 usage: python -m relafford_drake.bench.ablation [--objects microwave,cabinet,cabinet_drawer]
-           [--seeds 30-49] [--variants full,open_loop,anchor_free] [--jobs 2] [--out F]
+           [--seeds 30-49] [--variants full,open_loop,anchor_free[,stiff]] [--jobs 2] [--out F]
+
+``stiff`` (not one of the paper's rows, not run unless named) is the full system with the
+held-part compliance off (``compliance: {enabled: false}``): the arm's joint PD alone.
 
 One ``run_episode`` per (variant, object, seed), each row appended to ``--out`` (JSON lines,
 fsynced) as it finishes, so a killed run resumes where it stopped. The table gives per
@@ -25,7 +28,9 @@ VARIANTS = {
     "full": {},
     "open_loop": {"replanner": {"enabled": False}},
     "anchor_free": {"tracker": {"track_anchor": False}},
+    "stiff": {"compliance": {"enabled": False}},
 }
+DEFAULT_VARIANTS = ("full", "open_loop", "anchor_free")
 # The paper's ablation (success, its suite).
 PAPER = {"full": 0.744, "open_loop": 0.35, "anchor_free": 0.485}
 
@@ -106,7 +111,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--objects", default="microwave,cabinet,cabinet_drawer")
     ap.add_argument("--seeds", default="30-49")
-    ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--variants", default=",".join(DEFAULT_VARIANTS))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default="results/ablation.jsonl")
     args = ap.parse_args(argv)
