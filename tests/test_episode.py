@@ -49,17 +49,36 @@ def test_knocked_microwave_reaches_its_target_only_with_the_anchor_tracked(track
 @pytest.mark.parametrize("open_loop", [False, True], ids=["closed_loop", "open_loop"])
 def test_a_moved_base_defeats_the_open_loop_plan(open_loop):
     """The paper's no-replanning ablation: 0.3 s into the door motion the base under the
-    microwave moves it 12.5 cm sideways and turns it 20° (``moved_base``, seed 30). The full
-    system replans from the live anchor and reaches 60°; executing the first plan open loop
-    pulls the door along the old arc and tears the cup off the handle."""
-    text = "{placement: generated, replanner: {enabled: %s}}" % ("false" if open_loop else "true")
+    microwave moves it 11 cm sideways and turns it in 1 s (``moved_base``, seed 30). The full
+    system replans from the live anchor and reaches 60°; executing the first plan open loop,
+    the compliant hand is dragged along with the door but the plan's arc is the old one, and
+    the door ends far short of its target."""
+    text = "{replanner: {enabled: %s}}" % ("false" if open_loop else "true")
     r = run_episode(load_scenario("moved_base", scenario_text=text, seed=30))
     assert r.object_displacement_m > 0.05  # the base moved it
     if open_loop:
-        assert not r.success and r.failure_reason.startswith("grasp_lost"), r.failure_reason
+        assert r.replans == 0 and not r.reached_target, r.joint_delta
+        assert abs(r.joint_delta - r.q_target) > 0.5, r.joint_delta  # over 28° short
     else:
         assert r.success and r.reached_target, (r.failure_reason, r.joint_delta)
         assert r.replans >= 1
+
+
+@pytest.mark.parametrize("compliant", [True, False], ids=["compliant", "stiff"])
+def test_a_fast_moved_base_tears_the_seal_off_a_stiff_arm(compliant):
+    """The compliance while held (systems/compliance.py): the base moves the microwave 9 cm
+    in 0.5 s (seed 32). The compliant arm is dragged along, the seal holds and the door
+    reaches 60°; the joint PD alone holds the hand back, the cup's pull passes 150 N and the
+    seal tears."""
+    text = "{disturbance: {duration: 0.5}, compliance: {enabled: %s}}" % (
+        "true" if compliant else "false"
+    )
+    r = run_episode(load_scenario("moved_base", scenario_text=text, seed=32))
+    assert r.object_displacement_m > 0.05
+    if compliant:
+        assert r.success and r.reached_target, (r.failure_reason, r.joint_delta)
+    else:
+        assert not r.success and r.failure_reason.startswith("grasp_lost"), r.failure_reason
 
 
 def _cli(*args):

@@ -686,6 +686,11 @@ def test_admittance_step_gives_way_by_the_ratio_and_decays_back():
     for _ in range(200):
         offset = admittance_step(offset, deflection, np.zeros(2), 0.0, 0.3)
     np.testing.assert_allclose(offset, 0.0, atol=1e-9)
+    # Within the deadband the command stays stiff; beyond it only the excess gives.
+    inside = admittance_step(np.zeros(2), deflection, np.zeros(2), 0.75, 1.0, deadband=0.3)
+    np.testing.assert_allclose(inside, 0.0)
+    beyond = admittance_step(np.zeros(2), deflection, np.zeros(2), 0.75, 1.0, deadband=0.05)
+    np.testing.assert_allclose(beyond, 0.75 * np.array([0.05, -0.15]))
 
 
 @pytest.mark.parametrize(
@@ -720,3 +725,36 @@ def test_joint_compliance_yields_only_while_held_in_execute(phase, vacuum, enabl
         expected_v[:arm] = 0.1 + (1 - np.sqrt(0.5)) * (0.5 - 0.1)
     np.testing.assert_allclose(out[:n], expected_q, atol=1e-6)
     np.testing.assert_allclose(out[n:], expected_v, atol=1e-6)
+
+
+def test_joint_compliance_hands_over_without_a_velocity_kick():
+    """When the part is let go, the next phase starts from the measured joints: the desired
+    state's finite difference would jump, so for the hand-over steps the velocity command is
+    the measured velocity."""
+    from pydrake.systems.analysis import Simulator
+
+    from relafford_drake.config import ComplianceConfig
+    from relafford_drake.systems.compliance import HANDOVER_STEPS, JointCompliance
+
+    n = 7
+    system = JointCompliance(n, n, 0.01, ComplianceConfig(ratio=0.5))
+    context = system.CreateDefaultContext()
+    v = np.full(n, 0.05)
+    system.GetInputPort("robot_state").FixValue(context, np.r_[np.full(n, 0.2), v])
+    system.GetInputPort("vacuum").FixValue(context, [1.0])
+    desired = system.GetInputPort("desired_state")
+    status = system.GetInputPort("sequencer_status")
+    desired.FixValue(context, np.zeros(2 * n))
+    status.FixValue(context, SequencerStatus(phase=Phase.EXECUTE))
+    simulator = Simulator(system, context)
+    simulator.AdvanceTo(0.1)
+    # Released: the release path starts at the measured joints, its finite difference a spike.
+    status.FixValue(context, SequencerStatus(phase=Phase.RELEASE))
+    desired.FixValue(context, np.r_[np.full(n, 0.2), np.full(n, 20.0)])
+    simulator.AdvanceTo(0.1 + 0.01 * (HANDOVER_STEPS - 0.5))
+    out = system.GetOutputPort("desired_state").Eval(context)
+    np.testing.assert_allclose(out[n:], v)  # the measured velocity, not the spike
+    np.testing.assert_allclose(out[:n], 0.2, atol=1e-9)  # the position offset is gone
+    simulator.AdvanceTo(0.1 + 0.01 * (HANDOVER_STEPS + 1.5))
+    out = system.GetOutputPort("desired_state").Eval(context)
+    np.testing.assert_allclose(out[n:], 20.0)  # afterwards the desired state passes through

@@ -1,16 +1,24 @@
-"""Joint-space admittance while the part is held: the commanded joints give way to the hand's
+"""Joint-space admittance while the part is held: the commanded joints give way to the arm's
 measured deflection, so that the arm yields to a part that is pushed or pulled instead of
 tearing the suction seal.
 
 Why: the arm's joint PD is stiff (a Panda hand resists about 3 kN/m) and the cup is a 15 kN/m
 spring that tears at 150 N, so a hand that lags its part by 5 cm tears the seal. A real Franka
 offers Cartesian impedance for this; any position-controlled arm can be made compliant the same
-way from its own joint feedback: the command is moved towards the measured joints by a fraction
-``ratio`` of the deflection (low-passed), which scales the position stiffness by
-``1 - ratio``, and the velocity command towards the measured velocity so that the damping
-scales by ``sqrt(1 - ratio)`` (the damping ratio stays the PD's: a stiff damper alone resists a
-part dragged at 0.5 m/s with over 100 N). It uses only the arm's joint states and its own
-command, as a real controller does.
+way from its own joint feedback:
+
+- within a deadband (where the PD's torque stays under a fraction of the joint's effort
+  limit) the command is stiff, so the arm still pushes a door against its friction and a lid
+  against its weight;
+- beyond it, the command moves towards the measured joints by ``ratio`` of the excess, which
+  scales the position stiffness there by ``1 - ratio``;
+- the velocity command moves towards the measured velocity so that the damping scales by
+  ``sqrt(1 - ratio)`` and the damping ratio stays the PD's (a stiff damper alone resists a
+  part dragged at 0.5 m/s with over 100 N);
+- when the part is let go, the hand-over to the next phase is bumpless (``HANDOVER_STEPS``).
+
+It uses only the arm's joint states, its own command and its own gains, as a real controller
+does.
 """
 
 from __future__ import annotations
