@@ -758,3 +758,19 @@ def test_joint_compliance_hands_over_without_a_velocity_kick():
     simulator.AdvanceTo(0.1 + 0.01 * (HANDOVER_STEPS + 1.5))
     out = system.GetOutputPort("desired_state").Eval(context)
     np.testing.assert_allclose(out[n:], 20.0)  # afterwards the desired state passes through
+
+
+@pytest.mark.parametrize(
+    "text,match",
+    [
+        ("{compliance: {ratio: 1.0}}", "below 1"),
+        ("{compliance: {ratio: -0.1}}", "compliance.ratio"),
+        ("{compliance: {stiff_torque_fraction: .nan}}", "finite"),
+    ],
+)
+def test_a_bad_compliance_setting_is_a_scenario_error(text, match):
+    from relafford_drake.errors import ScenarioError
+    from relafford_drake.scenes.scenario import load_scenario
+
+    with pytest.raises(ScenarioError, match=match):
+        load_scenario("microwave", scenario_text=text)

@@ -394,6 +394,7 @@ def validate_scenario(s: Scenario) -> None:
     finite(s.perception.period, "perception.period", 0.0, strict=True)
     finite(s.compliance.time_constant, "compliance.time_constant", 0.0)
     finite(s.compliance.ratio, "compliance.ratio", 0.0)
+    finite(s.compliance.stiff_torque_fraction, "compliance.stiff_torque_fraction", 0.0)
     if s.compliance.ratio >= 1.0:
         raise ScenarioError(
             f"compliance.ratio must be below 1 (1 leaves the arm no stiffness), "
