@@ -59,8 +59,9 @@ HANDOVER_STEPS = 2.0
 
 
 class JointCompliance(LeafSystem):
-    """Offsets the desired joint state towards the measured one while the sequencer executes
-    with the seal made; passes it through otherwise.
+    """Offsets the desired joint state towards the measured one beyond the deadband while the
+    sequencer executes with the seal made (``admittance_step``), and hands over without a
+    velocity kick when the part is let go; passes the desired state through otherwise.
 
     .. pydrake_system::
 
@@ -120,9 +121,9 @@ class JointCompliance(LeafSystem):
         # a one-step velocity spike that kicks the part. For the next steps the velocity
         # command is the measured velocity instead.
         left = HANDOVER_STEPS if (was and not compliant) else max(0.0, left - 1.0)
-        discrete_state.set_value(int(self._handover), [float(compliant), left])
-        discrete_state.set_value(int(self._v_measured), self._robot_state.Eval(context)[n:])
         measured, desired = self._robot_state.Eval(context), self._desired.Eval(context)
+        discrete_state.set_value(int(self._handover), [float(compliant), left])
+        discrete_state.set_value(int(self._v_measured), measured[n:])
         if compliant:
             ratio[: self._arm] = self._config.ratio  # the fingers (if any) stay stiff
             ratio[n : n + self._arm] = damping_ratio(self._config.ratio)
