@@ -110,6 +110,15 @@ class ReplannerConfig:
     # Hand poses are recorded for the fit only while the tracked anchor is within this (m) of
     # where the plan has it; a knock restarts the record (it would fit the knock, not the joint).
     refine_anchor_quiet: float = 0.01
+    # Axis hypotheses (beyond the paper): where perception could not decide the joint among a
+    # few axes (a lid with no hinge cue: which top edge carries it), the replanner watches the
+    # held part turn; once the hand has turned at least ``hypothesis_min_rotation_deg`` since
+    # the grasp about another hypothesis (within ``hypothesis_max_angle_deg`` of it), in
+    # ``refine_confirmations`` consecutive updates, it plans the rest on that one, at most
+    # ``max_axis_switches`` times (none when ``enabled`` is false).
+    hypothesis_min_rotation_deg: float = 3.0
+    hypothesis_max_angle_deg: float = 30.0
+    max_axis_switches: int = 2
 
 
 @dataclass

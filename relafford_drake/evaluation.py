@@ -294,6 +294,7 @@ def measure(
         reach_contact_table_s=None if contacts is None else round(contacts.table_s, 3),
         stall_replans=int(planner.stall_replans),
         refinements=int(planner.refinements),
+        axis_switches=int(planner.axis_switches),
         axis_error_refined_deg=None if angle_refined is None else round(angle_refined, 3),
         axis_distance_refined_cm=None if dist_refined is None else round(dist_refined, 3),
         object_displacement_m=None if displacement is None else round(displacement, 4),

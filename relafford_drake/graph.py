@@ -174,6 +174,10 @@ class RelationalGraph:
     # Other grasp targets on the primary's face, tried when X_WG cannot be followed along the
     # manifold or does not seal (in W, best first).
     grasp_alternatives: tuple[RigidTransform, ...] = ()
+    # Other joint axes (in A, oriented to open) that perception could not rule out, e.g. the
+    # other top edges of a lid that shows no hinge cue; the Replanner tells them apart by the
+    # held part's own motion (``planning.replanning.turning_axis``).
+    axis_hypotheses: tuple[ScrewAxis, ...] = ()
 
     @property
     def grasps(self) -> tuple[RigidTransform, ...]:
@@ -282,6 +286,9 @@ class EpisodeResult:
     refinements: int = 0
     axis_error_refined_deg: float | None = None
     axis_distance_refined_cm: float | None = None
+    # Switches of the plan to another of perception's axis hypotheses, by the held part's
+    # turn (the axis switched to is then the "refined" one above).
+    axis_switches: int = 0
     # Where scene set-up placed a loaded object and why (scenes/placement.py), else None.
     placement: dict | None = None
     # How long (s) an arm link touched the object, and the table or anything else (a
@@ -322,6 +329,7 @@ JOINT_FIELDS = (
     "completion_replans",
     "stall_replans",
     "refinements",
+    "axis_switches",
     "placement",
     "reach_contact_object_s",
     "reach_contact_table_s",
@@ -405,6 +413,12 @@ class ReplannerState:
     regrasps: int = 0
     t_execute: float | None = None
     q_at_grasp: float = 0.0
+    # Axis hypotheses (``RelationalGraph.axis_hypotheses``): which one the plan is on (0 the
+    # perceived axis, i the i-th hypothesis), how many times the held part's turn switched
+    # the plan to another, and how many consecutive updates the latest turn voted for one.
+    hypothesis: int = 0
+    axis_switches: int = 0
+    hypothesis_votes: int = 0
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from relafford_drake.graph import AxisRule, JointType
-from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
+from relafford_drake.kinematics.axis_rules import estimate_axes, estimate_axis, nearest_face
 from relafford_drake.kinematics.manifolds import joint_motion_A
 from relafford_drake.perception.parts import observe_anchor, observe_part
 
@@ -321,3 +321,19 @@ def test_a_closed_lid_with_no_hinge_cue_keeps_the_prior_of_the_far_edge():
     axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
     u_W, p_W = in_world(anchor, axis)
     assert abs(abs(u_W[1]) - 1.0) < 1e-6 and p_W[0] == pytest.approx(0.75, abs=0.01)
+
+
+def test_a_closed_lid_with_no_hinge_cue_leaves_its_other_top_edges_as_hypotheses():
+    primary, anchor, _ = closed_box_with_lid("+y", knuckles=False)
+    axis, others = estimate_axes(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    assert len(others) == 3
+    lines = [in_world(anchor, a) for a in (axis, *others)]
+    # The four top edges of the 30 x 40 cm body, each once, each lifting the lid's centre.
+    edges = {(round(abs(u[0])), round(p[0], 2), round(p[1], 2)) for u, p in lines}
+    assert edges == {(0, 0.45, 0.0), (0, 0.75, 0.0), (1, 0.6, 0.2), (1, 0.6, -0.2)}
+    for u, p in lines:
+        assert p[2] == pytest.approx(0.2, abs=0.015)
+        assert np.cross(u, primary.X_WB.translation() - p)[2] > 0
+    # A cue decides: no hypotheses left.
+    primary, anchor, _ = closed_box_with_lid("+y")
+    assert estimate_axes(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)[1] == ()

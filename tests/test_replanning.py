@@ -1,6 +1,7 @@
 """Replanning keeps the manifold attached to the anchor and measures progress from the grasp."""
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 from relafford_drake.graph import JointType, ScrewAxis
@@ -60,3 +61,27 @@ def test_a_resumed_plan_after_a_regrasp_keeps_counting_the_total_coordinate():
     # Moving the new grasp on by 0.35 counts 0.75 in all.
     X_later = manifold_pose(new.X_WA, new.axis, new.X_WE0, 0.35)
     assert abs(achieved_coordinate(new, X_WA0, X_later) - 0.75) < 1e-9
+
+
+def test_turning_axis_names_the_hypothesis_the_hand_turns_about():
+    from relafford_drake.planning.replanning import turning_axis
+
+    along_x = ScrewAxis(JointType.REVOLUTE, np.array([1.0, 0, 0]), np.zeros(3))
+    along_y = ScrewAxis(JointType.REVOLUTE, np.array([0, -1.0, 0]), np.array([0, 0.1, 0]))
+    axes = (along_x, along_y)
+    X_AE0 = RigidTransform(RotationMatrix.MakeZRotation(0.4), [0.3, 0.2, 0.1])
+
+    def turned(u, deg):
+        u = np.asarray(u, float) / np.linalg.norm(u)
+        R = RotationMatrix(AngleAxis(np.radians(deg), u))
+        return RigidTransform(R @ X_AE0.rotation(), X_AE0.translation() + [0, 0, 0.02])
+
+    args = (np.radians(3.0), np.radians(30.0))
+    assert turning_axis(X_AE0, turned([0, -1, 0], 5.0), axes, *args) == 1
+    assert turning_axis(X_AE0, turned([1, 0, 0], 5.0), axes, *args) == 0
+    # Within 30 degrees of it, not beyond; a turn too small, or against the opening sense.
+    assert turning_axis(X_AE0, turned([0.4, -1, 0], 5.0), axes, *args) == 1
+    assert turning_axis(X_AE0, turned([1, -1, 0], 5.0), axes, *args) is None
+    assert turning_axis(X_AE0, turned([0, -1, 0], 2.0), axes, *args) is None
+    assert turning_axis(X_AE0, turned([0, 1, 0], 5.0), axes, *args) is None
+    assert turning_axis(X_AE0, turned([0, 0, 1], 20.0), axes, *args) is None

@@ -1,5 +1,7 @@
 """Each LeafSystem alone: create it, fix its inputs, evaluate its outputs."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
@@ -188,13 +190,20 @@ def test_manifold_trajectory_source_follows_min_jerk():
     assert np.hypot(X_end.translation()[0] - 1.0, X_end.translation()[1] - 0.3) == pytest.approx(r0)
 
 
-def _graph_state():
+def _graph_state(hypotheses=()):
     from relafford_drake.graph import OrientedBox, PartObservation, RelationalGraph
 
     box = OrientedBox(RigidTransform([1, 0, 0]), np.array([0.4, 0.5, 0.3]))
     part = PartObservation("p", RigidTransform([0.7, 0, 0.2]), box, np.zeros((0, 3)))
     anchor = PartObservation("a", RigidTransform([1, 0, 0]), box, np.zeros((0, 3)))
-    graph = RelationalGraph(TOPOLOGY, part, anchor, _plan().axis, RigidTransform([0.7, 0, 0.2]))
+    graph = RelationalGraph(
+        TOPOLOGY,
+        part,
+        anchor,
+        _plan().axis,
+        RigidTransform([0.7, 0, 0.2]),
+        axis_hypotheses=tuple(hypotheses),
+    )
     return PerceptionState(graph=graph)
 
 
@@ -325,14 +334,14 @@ def test_joint_path_follows_the_manifold(robot):
     assert path_posture(plan, 0.5) is None
 
 
-def _executing_replanner(robot, config):
-    """A Replanner in execution, the anchor at X_WA and the hand grasped at X_WE0 (tracked);
-    returns (system, context, X_WA, X_WE0)."""
+def _executing_replanner(robot, config, hypotheses=()):
+    """A Replanner in execution, the anchor at X_WA and the hand grasped at X_WE0 (tracked),
+    perception's axis hypotheses ``hypotheses``; returns (system, context, X_WA, X_WE0)."""
     plant, handles = robot
     system = Replanner(0.1, plant, handles.ee_frame(plant), config)
     context = system.CreateDefaultContext()
     system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
-    system.GetInputPort("perception").FixValue(context, _graph_state())
+    system.GetInputPort("perception").FixValue(context, _graph_state(hypotheses))
     X_WA, X_WE0 = RigidTransform([1, 0, 0]), RigidTransform([0.7, 0, 0.2])
     poses = TrackedPoses(0.0, X_WE0, X_WA, True, True)
     system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
@@ -340,12 +349,12 @@ def _executing_replanner(robot, config):
     return system, context, X_WA, X_WE0
 
 
-def _replanner_on_arc(robot, config, true_axis, q_steps):
+def _replanner_on_arc(robot, config, true_axis, q_steps, hypotheses=()):
     """A Replanner in execution whose hand turns about ``true_axis`` (in A) by each q of
     ``q_steps``, one update each; returns the status after every update."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
-    system, context, X_WA, X_WE0 = _executing_replanner(robot, config)
+    system, context, X_WA, X_WE0 = _executing_replanner(robot, config, hypotheses)
     statuses = []
     for k, q in enumerate(q_steps):
         context.SetTime(0.1 * k)
@@ -405,6 +414,47 @@ def test_replanner_keeps_a_right_axis_and_refines_nothing_when_disabled(robot):
     for config in (ReplannerConfig(enabled=False), ReplannerConfig(max_refinements=0)):
         last = _replanner_on_arc(robot, config, off, steps)[-1]
         assert last.refinements == 0 and last.refined_axis is None and last.plan.version == 0
+
+
+# A lid's other hinge hypotheses (in A): an edge along y, 25 cm below the hand's grasp, and
+# the one opposite the plan's (vertical, through (0, -0.3)), each oriented to open.
+LID_EDGE = ScrewAxis(JointType.REVOLUTE, np.array([0, -1.0, 0]), np.array([0.1, 0, 0.2]))
+OPPOSITE = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, -1.0]), np.array([0, -0.3, 0]))
+
+
+def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
+    q_steps = np.radians(np.arange(0.0, 16.0, 1.0))  # 1 degree per update
+    statuses = _replanner_on_arc(
+        robot, ReplannerConfig(), LID_EDGE, q_steps, hypotheses=(OPPOSITE, LID_EDGE)
+    )
+    switched_at = next(k for k, s in enumerate(statuses) if s.axis_switches)
+    # Past 3 degrees, the third consecutive update that sees the turn about it (3, 4, 5).
+    assert np.degrees(q_steps[switched_at]) == pytest.approx(5.0)
+    assert [s.hypothesis_votes for s in statuses[2:6]] == [0, 1, 2, 0]
+    last = statuses[-1]
+    assert last.axis_switches == 1 and last.hypothesis == 2 and last.replans == 0
+    for axis in (last.plan.axis, last.refined_axis):
+        assert np.allclose(axis.u_A, LID_EDGE.u_A) and np.allclose(axis.p_A, LID_EDGE.p_A)
+    # From where the hand was, the coordinate measured on the new axis; no refinement after.
+    assert last.plan.q_offset == pytest.approx(np.radians(5.0), abs=1e-6)
+    assert last.q_achieved == pytest.approx(q_steps[-1], abs=1e-4)
+    assert last.refinements == 0
+
+
+def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(robot):
+    steps = np.radians(np.arange(0.0, 16.0, 1.0))
+    hyps = (OPPOSITE, LID_EDGE)
+    kept = _replanner_on_arc(robot, ReplannerConfig(), _plan().axis, steps, hypotheses=hyps)
+    assert kept[-1].axis_switches == 0 and kept[-1].plan.version == 0
+    # A turn against every hypothesis's opening sense, or with switching off: no switch.
+    backwards = replace(LID_EDGE, u_A=-LID_EDGE.u_A)
+    for config, arc in (
+        (ReplannerConfig(), backwards),
+        (ReplannerConfig(max_axis_switches=0), LID_EDGE),
+        (ReplannerConfig(enabled=False), LID_EDGE),
+    ):
+        last = _replanner_on_arc(robot, config, arc, steps, hypotheses=hyps)[-1]
+        assert last.axis_switches == 0 and last.hypothesis == 0
 
 
 def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):

@@ -118,7 +118,7 @@ def table(rows: list[dict]) -> str:
         before = _axis_cell(rs, refined=False)
         # After refinement: the refined axis where a refinement replanned, else the perceived.
         after = _axis_cell(rs, refined=True)
-        refined = sum(bool(r.get("refinements")) for r in rs)
+        refined = sum(bool(r.get("refinements") or r.get("axis_switches")) for r in rs)
         wall = _fmt(_median(r.get("wall_time_s") for r in rs), " s", 0)
         lines.append(
             f"| {category} | {ok}/{n} | {reached}/{n} | {before} | {after} | {refined}/{n} "

@@ -256,10 +256,24 @@ def shared_edge(
     (:func:`lid_hinge_edge`: knuckles, or the deck it is mounted on), the line then at the
     lid's own edge there; with no cue, the prior that objects face the robot and lids hinge at
     the back: the top edge farthest from the robot (``robot_W``, the world origin by default:
-    the robot's base).
+    the robot's base). :func:`shared_edge_hypotheses` also gives the edges that prior could
+    not rule out.
     """
+    return shared_edge_hypotheses(primary, anchor, joint, robot_W)[0]
+
+
+def shared_edge_hypotheses(
+    primary: PartObservation,
+    anchor: PartObservation,
+    joint: JointType,
+    robot_W: np.ndarray | None = None,
+) -> tuple[ScrewAxis, tuple[ScrewAxis, ...]]:
+    """:func:`shared_edge`'s axis and the other hinges it could not rule out: for a lid lying
+    on top with no hinge cue, the other three top edges (each oriented to open, lifting the
+    lid off its body), which the part's own motion, once held, tells apart
+    (``planning.replanning.turning_axis``); none otherwise."""
     if joint == JointType.PRISMATIC:
-        return slide_across(primary, anchor, joint)
+        return slide_across(primary, anchor, joint), ()
     half = 0.5 * np.asarray(anchor.box.extents, float)
     if len(primary.points_W):
         pts_A = transform_points(anchor.X_WB.inverse(), primary.points_W)
@@ -271,6 +285,7 @@ def shared_edge(
     lying_flat = ext[2] < 0.3 * max(ext[0], ext[1])
     on_top = n[2] > 0.5 and lying_flat and joint != JointType.PRISMATIC
     cue = lid_hinge_edge(pts_A, half) if on_top and len(primary.points_W) else None
+    others: tuple[ScrewAxis, ...] = ()
     if cue is not None:
         k_across, edge = cue
         k = 1 - k_across
@@ -279,10 +294,31 @@ def shared_edge(
     else:
         robot = np.zeros(3) if robot_W is None else np.asarray(robot_W, float)
         k, p = _shared_edge_prior(pts_A, half, on_top, anchor.X_WB.inverse() @ robot)
+        if on_top:
+            others = tuple(
+                _edge_axis(joint, k_other, p_other, c)
+                for k_other, p_other in _top_edges(half)
+                if not (k_other == k and np.allclose(p_other, p))
+            )
+    return _edge_axis(joint, k, p, c), others
+
+
+def _edge_axis(joint: JointType, k: int, p: np.ndarray, c: np.ndarray) -> ScrewAxis:
+    """The hinge along A's axis ``k`` through ``p``, oriented so that opening moves the
+    primary's centre ``c`` away from the anchor's centre (the origin of A): up, for a lid."""
     u = np.zeros(3)
     u[k] = 1.0
-    # Opening moves the primary away from the anchor's centre (the origin of A): up, for a lid.
-    return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=p)
+    return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, c), p_A=np.asarray(p, float))
+
+
+def _top_edges(half: np.ndarray):
+    """The anchor box's four top edges: (A's axis along the edge, its midpoint)."""
+    for k in (0, 1):
+        a = 1 - k
+        for side in (-1.0, 1.0):
+            p = np.zeros(3)
+            p[a], p[2] = side * half[a], half[2]
+            yield k, p
 
 
 def _shared_edge_prior(pts_A, half, on_top: bool, robot_A) -> tuple[int, np.ndarray]:
@@ -354,7 +390,22 @@ def estimate_axis(
     """Apply ``rule`` to the two observed parts; the result is in the anchor frame A.
     ``panel``: the panel the primary (a handle) is on, where seen; only ``far_edge_of_front``
     reads it (the hinge is an edge of the door's own leaf)."""
+    return estimate_axes(rule, primary, anchor, joint, panel)[0]
+
+
+def estimate_axes(
+    rule: AxisRule,
+    primary: PartObservation,
+    anchor: PartObservation,
+    joint: JointType,
+    panel: PartObservation | None = None,
+) -> tuple[ScrewAxis, tuple[ScrewAxis, ...]]:
+    """:func:`estimate_axis`'s axis, and the other axes the observation could not rule out
+    (the hypotheses a held part's motion decides between; today a cue-less lid's other top
+    edges, :func:`shared_edge_hypotheses`), each in A and oriented to open."""
     rule = AxisRule(rule)
+    if rule == AxisRule.SHARED_EDGE:
+        return shared_edge_hypotheses(primary, anchor, joint)
     if rule == AxisRule.FAR_EDGE_OF_FRONT:
-        return far_edge_of_front(primary, anchor, joint, panel=panel)
-    return _RULES[rule](primary, anchor, joint)
+        return far_edge_of_front(primary, anchor, joint, panel=panel), ()
+    return _RULES[rule](primary, anchor, joint), ()

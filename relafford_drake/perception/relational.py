@@ -24,7 +24,7 @@ from relafford_drake.graph import (
     RelationalGraph,
     Topology,
 )
-from relafford_drake.kinematics.axis_rules import estimate_axis, nearest_face
+from relafford_drake.kinematics.axis_rules import estimate_axes, nearest_face
 from relafford_drake.kinematics.manifolds import stay_open_target
 from relafford_drake.perception.parts import (
     grasp_alternatives,
@@ -175,7 +175,9 @@ def build_relational_graph(
         panel = observe_panel(
             topology, segmenter, color, depth, label, K, X_WC, primary_mask, up_W=up_W
         )
-    axis = estimate_axis(topology.axis_rule, primary, anchor, topology.joint, panel=panel)
+    axis, hypotheses = estimate_axes(
+        topology.axis_rule, primary, anchor, topology.joint, panel=panel
+    )
     if topology.action == Action.LIFT:
         # A lifted part is let go where it stays open, past its hinge's vertical (the task's
         # target is what the evaluation judges, at least; this is how far the hand takes it).
@@ -191,7 +193,9 @@ def build_relational_graph(
     approach_W = anchor.X_WB.rotation() @ n_A
     X_WG = grasp_pose(primary, approach_W)
     hinge_W = None
-    if axis.joint == JointType.REVOLUTE:
+    # With the hinge undecided among hypotheses, the surface centre (a lever about every
+    # edge) stays first: a grasp levered about the guessed edge may sit by the true hinge.
+    if axis.joint == JointType.REVOLUTE and not hypotheses:
         hinge_W = (anchor.X_WB @ np.asarray(axis.p_A), anchor.X_WB.rotation() @ axis.u_A)
     alternatives = grasp_alternatives(primary, X_WG, hinge_W)
     if hinge_W is not None and alternatives:
@@ -204,6 +208,7 @@ def build_relational_graph(
         X_WG=X_WG,
         time=time,
         grasp_alternatives=alternatives,
+        axis_hypotheses=hypotheses,
     )
 
 

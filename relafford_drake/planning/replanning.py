@@ -53,6 +53,36 @@ def anchor_moved(
     return bool(dp > max_translation or abs(dR) > max_rotation)
 
 
+def turning_axis(
+    X_AE_grasp: RigidTransform,
+    X_AE: RigidTransform,
+    axes: Sequence[ScrewAxis],
+    min_rotation: float,
+    max_angle: float,
+) -> int | None:
+    """Which of the revolute hypotheses ``axes`` (in A, each oriented to open) the held
+    part turns about: the index of the one the hand's rotation in A since the grasp
+    (``X_AE_grasp`` → ``X_AE``) lies within ``max_angle`` (rad) of, in its opening sense;
+    None while the hand has turned less than ``min_rotation`` (rad), or about none of them.
+
+    The hand's turn is the part's (the cup holds it) whatever the commanded arc: pulled up on
+    a guessed edge, a lid rises about its real hinge and the drag moves the body instead,
+    while the hand's rotation, unlike its position, does not depend on where the hinge line
+    lies. Only the directions are compared; what matters is which edge, not where on it."""
+    dR = X_AE.rotation() @ X_AE_grasp.rotation().inverse()
+    angle_axis = dR.ToAngleAxis()
+    if abs(angle_axis.angle()) < min_rotation:
+        return None
+    w = angle_axis.axis() * np.sign(angle_axis.angle())
+    best, best_cos = None, np.cos(max_angle)
+    for i, axis in enumerate(axes):
+        u = np.asarray(axis.u_A, float)
+        cos = float(w @ u) / np.linalg.norm(u)
+        if cos >= best_cos:
+            best, best_cos = i, cos
+    return best
+
+
 def achieved_coordinate(
     plan: ManifoldPlan, X_WA_live: RigidTransform, X_WE_live: RigidTransform
 ) -> float:

@@ -37,6 +37,7 @@ from relafford_drake.planning.replanning import (
     refine_screw,
     replan,
     resumed_plan,
+    turning_axis,
 )
 from relafford_drake.systems.latency import LatencyLog
 
@@ -125,6 +126,11 @@ class Replanner(LeafSystem):
         self._max_anchor_replans = config.max_anchor_replans
         self._refine_twist = np.radians(config.refine_twist_deg)
         self._refine_confirmations = max(1, config.refine_confirmations)
+        self._max_axis_switches = config.max_axis_switches if on else 0
+        self._hypothesis_turn = (
+            np.radians(config.hypothesis_min_rotation_deg),
+            np.radians(config.hypothesis_max_angle_deg),
+        )
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
             "perception", AbstractValue.Make(PerceptionState())
@@ -212,8 +218,13 @@ class Replanner(LeafSystem):
         state.get_mutable_abstract_state(self._state).set_value(new)
 
     def _next(self, context, current, tracked, X_WA, X_WE, q_target, t) -> ReplannerState:
-        """The replan triggers in order: the anchor moved, the fitted screw departs from the
-        plan's, the hand stalls, the traversal ended short."""
+        """The replan triggers in order: the held part turns about another axis hypothesis,
+        the anchor moved, the fitted screw departs from the plan's, the hand stalls, the
+        traversal ended short."""
+        switched = self._test_hypotheses(context, current, X_WA, X_WE, q_target, t)
+        if switched.plan is not current.plan:
+            return switched
+        current = switched
         if (
             tracked.poses
             and tracked.poses.anchor_visible
@@ -247,6 +258,42 @@ class Replanner(LeafSystem):
         if new.plan is current.plan and new.failure is None and progress.done:
             new = self._complete(new, X_WA, X_WE, q_target, t)
         return new
+
+    def _test_hypotheses(self, context, current: ReplannerState, X_WA, X_WE, q_target, t):
+        """Axis hypotheses (beyond the paper): perception left the joint undecided among a few
+        axes (``RelationalGraph.axis_hypotheses``: a lid that shows no hinge cue, on the edge
+        a prior guessed); once the hand has turned about another of them since the grasp, in
+        ``refine_confirmations`` consecutive updates, plan the rest on that one (from the hand,
+        the achieved coordinate measured on it). Before the screw refinement, which then fits
+        the line on it. Returns ``current`` itself when nothing changes."""
+        plan = current.plan
+        graph = self._perception.Eval(context).graph
+        if (
+            graph is None
+            or not graph.axis_hypotheses
+            or plan.axis.joint != JointType.REVOLUTE
+            or current.axis_switches >= self._max_axis_switches
+            or current.refinements > 0
+        ):
+            return current
+        axes = (graph.axis, *graph.axis_hypotheses)
+        i = turning_axis(plan.X_AE_grasp, X_WA.inverse() @ X_WE, axes, *self._hypothesis_turn)
+        if i is None or i == current.hypothesis:
+            return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
+        votes = current.hypothesis_votes + 1
+        if votes < self._refine_confirmations:
+            return replace(current, hypothesis_votes=votes)
+        return replace(
+            current,
+            plan=replan(plan, X_WA, X_WE, q_target, t, axis=axes[i]),
+            hypothesis=i,
+            axis_switches=current.axis_switches + 1,
+            hypothesis_votes=0,
+            refined_axis=axes[i],
+            X_WA_refined=X_WA,
+            stalled_since=None,
+            refine_votes=0,
+        )
 
     def _refine(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
         """Online screw refinement (beyond the paper): once the hand has moved far enough
