@@ -18,7 +18,13 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 
-from relafford_drake.evaluation import HeldMotion, ReachContacts, capture_initial_truth, measure
+from relafford_drake.evaluation import (
+    HeldMotion,
+    ReachContacts,
+    RefinedTruth,
+    capture_initial_truth,
+    measure,
+)
 from relafford_drake.graph import EpisodeResult, Phase, SequencerStatus, Topology
 from relafford_drake.pipeline import Pipeline, make_pipeline
 from relafford_drake.scenes.scenario import Scenario
@@ -181,12 +187,18 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
     ended = {"at": None, "timed_out": False}
     held = HeldMotion(episode.station)
     contacts = ReachContacts(episode.station)
+    refined = RefinedTruth(episode.station)
+    planner_port = pipeline.GetOutputPort("replanner_status")
 
     def monitor(root_context):
         status: SequencerStatus = status_port.Eval(pipeline.GetMyContextFromRoot(root_context))
         t = root_context.get_time()
         held.observe(status.phase, root_context)
         contacts.observe(status.phase, root_context)
+        if status.phase == Phase.EXECUTE:
+            refined.observe(
+                planner_port.Eval(pipeline.GetMyContextFromRoot(root_context)), root_context
+            )
         if status.phase in (Phase.DONE, Phase.FAILED):
             ended["at"] = t if ended["at"] is None else ended["at"]
             if t >= ended["at"] + scenario.settle_time:
@@ -223,6 +235,7 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
         time.perf_counter() - episode.started,
         held,
         contacts,
+        refined,
     )
 
 

@@ -67,6 +67,26 @@ class HeldMotion:
         return end - self.q_start
 
 
+class RefinedTruth:
+    """The object's true root pose when the replanner last refined (or switched) its axis,
+    observed by the simulator's monitor: the refined axis is in the anchor frame tracked
+    then, so it is judged against the joint where the object was then (a lid pulled on a
+    wrong hinge drags and turns its box before the switch)."""
+
+    def __init__(self, station):
+        self._gt = station.ground_truth
+        self._count = 0
+        self.X_WO: RigidTransform | None = None
+
+    def observe(self, planner, root_context) -> None:
+        if self._gt is None or planner is None:
+            return
+        count = int(planner.refinements) + int(planner.axis_switches)
+        if count != self._count:
+            self._count = count
+            self.X_WO = self._gt.root_pose(root_context)
+
+
 class ReachContacts:
     """Contacts of the arm with the object and with the table during the reach (evaluation
     only: the simulator's contact results), sampled every ``period`` s by the monitor.
@@ -197,6 +217,7 @@ def measure(
     wall_time_s: float,
     held: HeldMotion | None = None,
     contacts: ReachContacts | None = None,
+    refined: RefinedTruth | None = None,
 ) -> EpisodeResult:
     """The EpisodeResult of ``episode`` (an EpisodeDiagram) at the end of its simulation."""
     scenario = episode.scenario
@@ -215,13 +236,14 @@ def measure(
             held_delta = None if held_delta is None else abs(held_delta)
             angle = None if angle is None else min(angle, 180.0 - angle)
         # The refined axis is in the anchor frame tracked when it was fitted; the truth is
-        # the joint at the episode's start (the object itself moves little: displacement).
+        # the joint where the object was then (RefinedTruth), else at the episode's start.
+        X_WO_refined = refined.X_WO if refined is not None and refined.X_WO else initial.X_WO
         angle_refined, dist_refined = screw_axis_errors(
             planner.refined_axis,
             planner.X_WA_refined,
             graph.X_WP.translation() if graph is not None else np.zeros(3),
             gt.object.joint,
-            initial.X_WO,
+            X_WO_refined,
         )
         displacement = float(
             np.linalg.norm(gt.root_pose(root_context).translation() - initial.X_WO.translation())

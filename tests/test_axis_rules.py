@@ -261,10 +261,18 @@ def test_a_centred_round_door_without_a_handle_hinges_on_a_vertical_edge():
     door = (X_WO.rotation().matrix() @ disc_O.T).T + X_WO.translation()
     primary = observe_part("door handle", door)
     anchor = observe_anchor("washing machine body", body, primary)
-    u_W, _ = in_world(
-        anchor, estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
-    )
+    axis, others = estimate_axes(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
     assert abs(u_W[2]) > 1.0 - 1e-6
+    # Nor which side: the other vertical edge of the front stays a hypothesis, opening too.
+    assert len(others) == 1
+    v_W, q_W = in_world(anchor, others[0])
+    front_W = X_WO.rotation().matrix()[:, 0]
+    c = primary.X_WB.translation()
+    side_W = X_WO.rotation().matrix()[:, 1]
+    assert abs(v_W[2]) > 1.0 - 1e-6 and ((p_W - c) @ side_W) * ((q_W - c) @ side_W) < -0.01
+    for u, p in ((u_W, p_W), (v_W, q_W)):
+        assert np.cross(u, c - p) @ front_W > 0
 
 
 def closed_box_with_lid(hinge_side: str, knuckles: bool = True, deck: float = 0.0, seed: int = 0):

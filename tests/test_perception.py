@@ -6,7 +6,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from relafford_drake.errors import PerceptionError
 from relafford_drake.graph import AxisRule, JointType
-from relafford_drake.kinematics.axis_rules import estimate_axis
+from relafford_drake.kinematics.axis_rules import estimate_axes, estimate_axis
 from relafford_drake.perception.parts import (
     grasp_pose,
     min_area_rectangle,
@@ -87,7 +87,8 @@ def test_far_edge_rule_finds_the_hinge(side):
     X_WO, body, handle, hinge_point = microwave_like(side)
     primary = observe_part("door handle", handle)
     anchor = observe_anchor("microwave body", body, primary)
-    axis = estimate_axis(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    axis, others = estimate_axes(AxisRule.FAR_EDGE_OF_FRONT, primary, anchor, JointType.REVOLUTE)
+    assert others == ()  # the handle's place decided the side
     u_W = anchor.X_WB.rotation() @ axis.u_A
     p_W = anchor.X_WB @ axis.p_A
     # The hinge line is vertical, on the far edge of the front face, signed so +q opens.

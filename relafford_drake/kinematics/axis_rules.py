@@ -113,6 +113,16 @@ def far_edge_of_front(
     joint: JointType,
     panel: PartObservation | None = None,
 ) -> ScrewAxis:
+    """Hinged door: :func:`far_edge_of_front_hypotheses`' axis."""
+    return far_edge_of_front_hypotheses(primary, anchor, joint, panel)[0]
+
+
+def far_edge_of_front_hypotheses(
+    primary: PartObservation,
+    anchor: PartObservation,
+    joint: JointType,
+    panel: PartObservation | None = None,
+) -> tuple[ScrewAxis, tuple[ScrewAxis, ...]]:
     """Hinged door: u ∥ a front-face edge; p on the hinge side.
 
     The edges are those of the door's own panel where it is seen (``panel``: the leaf the
@@ -130,7 +140,9 @@ def far_edge_of_front(
       microwave's control panel, or the other leaf of a double door).
     A shape or position that says nothing (a centred panel, a centred knob) falls back to the
     edge parallel to the primary's long axis, or, for a primary with none (round, square), to
-    the vertical edge.
+    the vertical edge. Where the position did not decide the side (not off-centre enough
+    across the chosen edge), the opposite edge is returned as a hypothesis too, for the held
+    door's own turn to decide.
     """
     half = 0.5 * np.asarray(anchor.box.extents, float)
     n, offset = nearest_face(anchor, primary.X_WB.translation())
@@ -174,7 +186,16 @@ def far_edge_of_front(
         p[k_across] = hi[k_across] if side > 0 else lo[k_across]
     else:
         p[k_across] = ref_c[k_across] - side * ref_half[k_across]
-    return ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p)
+    axis = ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p)
+    if decisive and k_across == k_off:
+        return axis, ()
+    # Where the primary sits said nothing of the side: the opposite edge stays a hypothesis.
+    q = p.copy()
+    if is_panel:
+        q[k_across] = lo[k_across] if side > 0 else hi[k_across]
+    else:
+        q[k_across] = ref_c[k_across] + side * ref_half[k_across]
+    return axis, (ScrewAxis(joint=joint, u_A=_opening_sign(u, q, c, n), p_A=q),)
 
 
 # Hinge cues of a closed lid (see :func:`lid_hinge_edge`): hinge hardware (knuckles, barrels)
@@ -401,11 +422,12 @@ def estimate_axes(
     panel: PartObservation | None = None,
 ) -> tuple[ScrewAxis, tuple[ScrewAxis, ...]]:
     """:func:`estimate_axis`'s axis, and the other axes the observation could not rule out
-    (the hypotheses a held part's motion decides between; today a cue-less lid's other top
-    edges, :func:`shared_edge_hypotheses`), each in A and oriented to open."""
+    (the hypotheses a held part's motion decides between: a cue-less lid's other top edges,
+    :func:`shared_edge_hypotheses`; a door's other side where its handle sits centred,
+    :func:`far_edge_of_front_hypotheses`), each in A and oriented to open."""
     rule = AxisRule(rule)
     if rule == AxisRule.SHARED_EDGE:
         return shared_edge_hypotheses(primary, anchor, joint)
     if rule == AxisRule.FAR_EDGE_OF_FRONT:
-        return far_edge_of_front(primary, anchor, joint, panel=panel), ()
+        return far_edge_of_front_hypotheses(primary, anchor, joint, panel=panel)
     return _RULES[rule](primary, anchor, joint), ()
