@@ -419,6 +419,11 @@ class ReplannerState:
     hypothesis: int = 0
     axis_switches: int = 0
     hypothesis_votes: int = 0
+    # The anchor (as tracked) and the hand in W when this grasp's execution began: the hand's
+    # turn measured in that fixed frame checks the one in the live tracked frame (a jump of
+    # the anchor's track turns the tracked frame, not the hand).
+    X_WA_grasp: RigidTransform | None = None
+    X_WE_grasp: RigidTransform | None = None
 
 
 @dataclass(frozen=True)

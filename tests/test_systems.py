@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
 from relafford_drake.config import ReplannerConfig, TrajectoryConfig
@@ -455,6 +456,26 @@ def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(
     ):
         last = _replanner_on_arc(robot, config, arc, steps, hypotheses=hyps)[-1]
         assert last.axis_switches == 0 and last.hypothesis == 0
+
+
+def test_a_jump_of_the_anchors_track_is_no_turn_of_the_part(robot):
+    # The hand holds still while the anchor's track turns 1 degree per update, so that in the
+    # tracked frame the hand seems to turn about the lid edge, opening it.
+    system, context, X_WA, X_WE0 = _executing_replanner(
+        robot, ReplannerConfig(max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
+    )
+    system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.5))
+    seen = []
+    for k in range(12):
+        R = RotationMatrix(AngleAxis(np.radians(k), -LID_EDGE.u_A))
+        X_WA_k = RigidTransform(R, X_WA.translation())
+        poses = TrackedPoses(0.1 * k, X_WE0, X_WA_k, True, True)
+        system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+        context.SetTime(0.1 * k)
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        seen.append(system.GetOutputPort("replanner_status").Eval(context))
+    assert all(s.axis_switches == 0 and s.hypothesis_votes == 0 for s in seen)
 
 
 def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):

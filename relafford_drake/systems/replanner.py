@@ -181,7 +181,13 @@ class Replanner(LeafSystem):
             return  # the sequencer has not let go yet
         if current.plan is None:
             plan = initial_plan(X_WA, graph.axis, X_WE, q_target, t)
-            new = ReplannerState(plan=plan, hand_samples=(X_AE,), t_execute=status.t_phase)
+            new = ReplannerState(
+                plan=plan,
+                hand_samples=(X_AE,),
+                t_execute=status.t_phase,
+                X_WA_grasp=X_WA,
+                X_WE_grasp=X_WE,
+            )
         elif current.regrasp:
             # A new grasp after a regrasp: go on from the coordinate achieved before it.
             q_done = current.q_achieved or 0.0
@@ -194,6 +200,9 @@ class Replanner(LeafSystem):
                 hand_samples=(X_AE,),
                 stalled_since=None,
                 refine_votes=0,
+                hypothesis_votes=0,
+                X_WA_grasp=X_WA,
+                X_WE_grasp=X_WE,
             )
         else:
             # Record the hand's pose in the anchor frame, for the screw refinement; only while
@@ -264,8 +273,11 @@ class Replanner(LeafSystem):
         axes (``RelationalGraph.axis_hypotheses``: a lid that shows no hinge cue, on the edge
         a prior guessed); once the hand has turned about another of them since the grasp, in
         ``refine_confirmations`` consecutive updates, plan the rest on that one (from the hand,
-        the achieved coordinate measured on it). Before the screw refinement, which then fits
-        the line on it. Returns ``current`` itself when nothing changes."""
+        the achieved coordinate measured on it). The turn must show both in the live tracked
+        anchor frame and in the anchor frame as it was at the grasp: a laptop's base whose
+        track jumped 15 degrees as its screen rose looked like a turn about another edge.
+        Before the screw refinement, which then fits the line on it. Returns ``current``
+        itself when nothing changes."""
         plan = current.plan
         graph = self._perception.Eval(context).graph
         if (
@@ -278,6 +290,14 @@ class Replanner(LeafSystem):
             return current
         axes = (graph.axis, *graph.axis_hypotheses)
         i = turning_axis(plan.X_AE_grasp, X_WA.inverse() @ X_WE, axes, *self._hypothesis_turn)
+        if i is not None and current.X_WA_grasp is not None:
+            # The same turn in the anchor frame as it was at the grasp: a jump of the anchor's
+            # track turns the live frame, not the hand.
+            X_AW = current.X_WA_grasp.inverse()
+            fixed = turning_axis(
+                X_AW @ current.X_WE_grasp, X_AW @ X_WE, axes, *self._hypothesis_turn
+            )
+            i = i if fixed == i else None
         if i is None or i == current.hypothesis:
             return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
         votes = current.hypothesis_votes + 1
