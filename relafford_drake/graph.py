@@ -424,6 +424,9 @@ class ReplannerState:
     # the anchor's track turns the tracked frame, not the hand).
     X_WA_grasp: RigidTransform | None = None
     X_WE_grasp: RigidTransform | None = None
+    # The achieved coordinate when the latest completion replan was made (None before one,
+    # and after a regrasp): a completion that gains nothing asks for a regrasp.
+    q_at_completion: float | None = None
 
 
 @dataclass(frozen=True)

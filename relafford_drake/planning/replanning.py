@@ -53,6 +53,13 @@ def anchor_moved(
     return bool(dp > max_translation or abs(dR) > max_rotation)
 
 
+def hand_turn(X_AE_grasp: RigidTransform, X_AE: RigidTransform) -> np.ndarray:
+    """The hand's rotation since the grasp as a rotation vector (rad) in A's axes, from its
+    poses ``X_AE_grasp`` and ``X_AE`` in A."""
+    angle_axis = (X_AE.rotation() @ X_AE_grasp.rotation().inverse()).ToAngleAxis()
+    return angle_axis.axis() * angle_axis.angle()
+
+
 def turning_axis(
     X_AE_grasp: RigidTransform,
     X_AE: RigidTransform,
@@ -69,11 +76,10 @@ def turning_axis(
     a guessed edge, a lid rises about its real hinge and the drag moves the body instead,
     while the hand's rotation, unlike its position, does not depend on where the hinge line
     lies. Only the directions are compared; what matters is which edge, not where on it."""
-    dR = X_AE.rotation() @ X_AE_grasp.rotation().inverse()
-    angle_axis = dR.ToAngleAxis()
-    if abs(angle_axis.angle()) < min_rotation:
+    w = hand_turn(X_AE_grasp, X_AE)
+    if np.linalg.norm(w) < min_rotation:
         return None
-    w = angle_axis.axis() * np.sign(angle_axis.angle())
+    w = w / np.linalg.norm(w)
     best, best_cos = None, np.cos(max_angle)
     for i, axis in enumerate(axes):
         u = np.asarray(axis.u_A, float)

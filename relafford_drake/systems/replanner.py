@@ -32,6 +32,7 @@ from relafford_drake.planning.replanning import (
     achieved_coordinate,
     anchor_moved,
     hand_lag,
+    hand_turn,
     initial_plan,
     joint_path,
     refine_screw,
@@ -273,9 +274,9 @@ class Replanner(LeafSystem):
         axes (``RelationalGraph.axis_hypotheses``: a lid that shows no hinge cue, on the edge
         a prior guessed); once the hand has turned about another of them since the grasp, in
         ``refine_confirmations`` consecutive updates, plan the rest on that one (from the hand,
-        the achieved coordinate measured on it). The turn must show both in the live tracked
-        anchor frame and in the anchor frame as it was at the grasp: a laptop's base whose
-        track jumped 15 degrees as its screen rose looked like a turn about another edge.
+        the achieved coordinate measured on it). The hand must also have turned in the anchor
+        frame as it was at the grasp, and not about the plan's axis there: a laptop's base
+        whose track jumped 15 degrees as its screen rose looked like a turn about another edge.
         Before the screw refinement, which then fits the line on it. Returns ``current``
         itself when nothing changes."""
         plan = current.plan
@@ -290,14 +291,17 @@ class Replanner(LeafSystem):
             return current
         axes = (graph.axis, *graph.axis_hypotheses)
         i = turning_axis(plan.X_AE_grasp, X_WA.inverse() @ X_WE, axes, *self._hypothesis_turn)
-        if i is not None and current.X_WA_grasp is not None:
-            # The same turn in the anchor frame as it was at the grasp: a jump of the anchor's
-            # track turns the live frame, not the hand.
+        if i is not None and i != current.hypothesis and current.X_WA_grasp is not None:
+            # The hand must have turned in the anchor frame as it was at the grasp too, and
+            # not about the plan's own axis there: a jump of the anchor's track turns the live
+            # frame, not the hand. (Not the same axis: a box dragged by a lid pulled on a
+            # guessed edge turns and tilts with it.)
             X_AW = current.X_WA_grasp.inverse()
-            fixed = turning_axis(
-                X_AW @ current.X_WE_grasp, X_AW @ X_WE, axes, *self._hypothesis_turn
-            )
-            i = i if fixed == i else None
+            X_AE0, X_AE_now = X_AW @ current.X_WE_grasp, X_AW @ X_WE
+            turned = np.linalg.norm(hand_turn(X_AE0, X_AE_now)) >= self._hypothesis_turn[0]
+            fixed = turning_axis(X_AE0, X_AE_now, axes, *self._hypothesis_turn)
+            if not turned or fixed == current.hypothesis:
+                i = None
         if i is None or i == current.hypothesis:
             return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
         votes = current.hypothesis_votes + 1
@@ -434,12 +438,40 @@ class Replanner(LeafSystem):
 
     def _complete(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The traversal is over; if the joint lags the target (measured from the hand's
-        motion relative to the anchor), plan the remainder from where it is."""
-        if current.completions >= self._max_completions:
-            return current
-        q_done = achieved_coordinate(current.plan, X_WA, X_WE)
-        tol = self._tolerance[current.plan.axis.joint == JointType.PRISMATIC]
+        motion relative to the anchor), plan the remainder from where it is, at most
+        ``max_completions`` times. Beyond the paper: when the last such replan gained nothing
+        (less than ``reverse_below``) although the part has moved since the grasp, the arm
+        cannot follow from this grasp (a laptop screen's edge leaving the arm's reach, the
+        elbow straight short of its limit, with a lag too small to count as a stall): ask for
+        a regrasp instead, as a stall at a joint limit does."""
+        plan = current.plan
+        q_done = achieved_coordinate(plan, X_WA, X_WE)
+        prismatic = plan.axis.joint == JointType.PRISMATIC
+        tol = self._tolerance[prismatic]
         if abs(q_target - q_done) <= tol:
             return current
-        plan = replan(current.plan, X_WA, X_WE, q_target, t)
-        return replace(current, plan=plan, completions=current.completions + 1, stalled_since=None)
+        gained = None if current.q_at_completion is None else q_done - current.q_at_completion
+        if (
+            gained is not None
+            and abs(gained) < self._reverse_below[prismatic]
+            and current.regrasps < self._max_regrasps
+            and abs(q_done - current.q_at_grasp) >= self._regrasp_motion[prismatic]
+        ):
+            return replace(
+                current,
+                regrasp=True,
+                regrasps=current.regrasps + 1,
+                stalled_since=None,
+                q_at_completion=None,
+                q_achieved=round(float(q_done), 4),
+            )
+        if current.completions >= self._max_completions:
+            return current
+        plan = replan(plan, X_WA, X_WE, q_target, t)
+        return replace(
+            current,
+            plan=plan,
+            completions=current.completions + 1,
+            stalled_since=None,
+            q_at_completion=float(q_done),
+        )
