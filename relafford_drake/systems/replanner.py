@@ -20,6 +20,7 @@ from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.config import ReplannerConfig
 from relafford_drake.graph import (
+    Action,
     JointType,
     ManifoldProgress,
     PerceptionState,
@@ -266,7 +267,10 @@ class Replanner(LeafSystem):
         q = self._robot_state.Eval(context)[: self._n]
         new = self._check_stall(current, progress.q_commanded, X_WA, X_WE, t, q)
         if new.plan is current.plan and new.failure is None and progress.done:
-            new = self._complete(new, X_WA, X_WE, q_target, t)
+            # A lifted part let go falls back: no regrasp for it (see _complete).
+            graph = self._perception.Eval(context).graph
+            lifted = graph is not None and graph.topology.action == Action.LIFT
+            new = self._complete(new, X_WA, X_WE, q_target, t, may_regrasp=not lifted)
         return new
 
     def _test_hypotheses(self, context, current: ReplannerState, X_WA, X_WE, q_target, t):
@@ -436,14 +440,17 @@ class Replanner(LeafSystem):
             ),
         )
 
-    def _complete(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
+    def _complete(
+        self, current: ReplannerState, X_WA, X_WE, q_target, t, may_regrasp: bool = True
+    ) -> ReplannerState:
         """The traversal is over; if the joint lags the target (measured from the hand's
         motion relative to the anchor), plan the remainder from where it is, at most
         ``max_completions`` times. Beyond the paper: when the last such replan gained nothing
         (less than ``reverse_below``) although the part has moved since the grasp, the arm
         cannot follow from this grasp (a laptop screen's edge leaving the arm's reach, the
         elbow straight short of its limit, with a lag too small to count as a stall): ask for
-        a regrasp instead, as a stall at a joint limit does."""
+        a regrasp instead, as a stall at a joint limit does (``may_regrasp``: not for a lifted
+        part, which would fall back when let go)."""
         plan = current.plan
         q_done = achieved_coordinate(plan, X_WA, X_WE)
         prismatic = plan.axis.joint == JointType.PRISMATIC
@@ -452,7 +459,8 @@ class Replanner(LeafSystem):
             return current
         gained = None if current.q_at_completion is None else q_done - current.q_at_completion
         if (
-            gained is not None
+            may_regrasp
+            and gained is not None
             and abs(gained) < self._reverse_below[prismatic]
             and current.regrasps < self._max_regrasps
             and abs(q_done - current.q_at_grasp) >= self._regrasp_motion[prismatic]
