@@ -119,6 +119,10 @@ class ReplannerConfig:
     hypothesis_min_rotation_deg: float = 3.0
     hypothesis_max_angle_deg: float = 30.0
     max_axis_switches: int = 2
+    # The hand's turn is summed over updates; one in which the anchor's track turned more
+    # than this (deg) is left out (a jump of the track, not a turn of the part: a laptop
+    # base's registration jumped 15 degrees in one update as its screen rose).
+    hypothesis_track_jump_deg: float = 3.0
 
 
 @dataclass

@@ -419,11 +419,12 @@ class ReplannerState:
     hypothesis: int = 0
     axis_switches: int = 0
     hypothesis_votes: int = 0
-    # The anchor (as tracked) and the hand in W when this grasp's execution began: the hand's
-    # turn measured in that fixed frame checks the one in the live tracked frame (a jump of
-    # the anchor's track turns the tracked frame, not the hand).
-    X_WA_grasp: RigidTransform | None = None
-    X_WE_grasp: RigidTransform | None = None
+    # The hand's turn in the tracked anchor frame since this grasp (a rotation vector, rad),
+    # summed over the updates in which the anchor's track did not jump (a jump turns the
+    # tracked frame, not the hand), and the last update's tracked anchor and hand poses (W).
+    hand_turn_A: np.ndarray | None = None
+    X_WA_last: RigidTransform | None = None
+    X_WE_last: RigidTransform | None = None
     # The achieved coordinate when the latest completion replan was made (None before one,
     # and after a regrasp): a completion that gains nothing asks for a regrasp.
     q_at_completion: float | None = None

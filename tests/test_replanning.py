@@ -64,7 +64,7 @@ def test_a_resumed_plan_after_a_regrasp_keeps_counting_the_total_coordinate():
 
 
 def test_turning_axis_names_the_hypothesis_the_hand_turns_about():
-    from relafford_drake.planning.replanning import turning_axis
+    from relafford_drake.planning.replanning import hand_turn, turning_axis
 
     along_x = ScrewAxis(JointType.REVOLUTE, np.array([1.0, 0, 0]), np.zeros(3))
     along_y = ScrewAxis(JointType.REVOLUTE, np.array([0, -1.0, 0]), np.array([0, 0.1, 0]))
@@ -77,11 +77,11 @@ def test_turning_axis_names_the_hypothesis_the_hand_turns_about():
         return RigidTransform(R @ X_AE0.rotation(), X_AE0.translation() + [0, 0, 0.02])
 
     args = (np.radians(3.0), np.radians(30.0))
-    assert turning_axis(X_AE0, turned([0, -1, 0], 5.0), axes, *args) == 1
-    assert turning_axis(X_AE0, turned([1, 0, 0], 5.0), axes, *args) == 0
+    assert turning_axis(hand_turn(X_AE0, turned([0, -1, 0], 5.0)), axes, *args) == 1
+    assert turning_axis(hand_turn(X_AE0, turned([1, 0, 0], 5.0)), axes, *args) == 0
     # Within 30 degrees of it, not beyond; a turn too small, or against the opening sense.
-    assert turning_axis(X_AE0, turned([0.4, -1, 0], 5.0), axes, *args) == 1
-    assert turning_axis(X_AE0, turned([1, -1, 0], 5.0), axes, *args) is None
-    assert turning_axis(X_AE0, turned([0, -1, 0], 2.0), axes, *args) is None
-    assert turning_axis(X_AE0, turned([0, 1, 0], 5.0), axes, *args) is None
-    assert turning_axis(X_AE0, turned([0, 0, 1], 20.0), axes, *args) is None
+    assert turning_axis(hand_turn(X_AE0, turned([0.4, -1, 0], 5.0)), axes, *args) == 1
+    assert turning_axis(hand_turn(X_AE0, turned([1, -1, 0], 5.0)), axes, *args) is None
+    assert turning_axis(hand_turn(X_AE0, turned([0, -1, 0], 2.0)), axes, *args) is None
+    assert turning_axis(hand_turn(X_AE0, turned([0, 1, 0], 5.0)), axes, *args) is None
+    assert turning_axis(hand_turn(X_AE0, turned([0, 0, 1], 20.0)), axes, *args) is None

@@ -459,23 +459,31 @@ def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(
 
 
 def test_a_jump_of_the_anchors_track_is_no_turn_of_the_part(robot):
-    # The hand holds still while the anchor's track turns 1 degree per update, so that in the
-    # tracked frame the hand seems to turn about the lid edge, opening it.
-    system, context, X_WA, X_WE0 = _executing_replanner(
-        robot, ReplannerConfig(max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
-    )
-    system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
-    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.5))
-    seen = []
-    for k in range(12):
-        R = RotationMatrix(AngleAxis(np.radians(k), -LID_EDGE.u_A))
-        X_WA_k = RigidTransform(R, X_WA.translation())
-        poses = TrackedPoses(0.1 * k, X_WE0, X_WA_k, True, True)
-        system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
-        context.SetTime(0.1 * k)
-        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
-        seen.append(system.GetOutputPort("replanner_status").Eval(context))
-    assert all(s.axis_switches == 0 and s.hypothesis_votes == 0 for s in seen)
+    # The hand holds still while the anchor's track turns 15 degrees and stays there: in the
+    # tracked frame the hand seems to have turned about the lid edge.
+    def run(steps):
+        system, context, X_WA, X_WE0 = _executing_replanner(
+            robot, ReplannerConfig(max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
+        )
+        system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
+        system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.5))
+        seen = []
+        for k in range(16):
+            deg = 15.0 * min(max(k - 2, 0), steps) / steps  # over ``steps`` updates
+            R = RotationMatrix(AngleAxis(np.radians(deg), -LID_EDGE.u_A))
+            X_WA_k = RigidTransform(R, X_WA.translation())
+            poses = TrackedPoses(0.1 * k, X_WE0, X_WA_k, True, True)
+            system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+            context.SetTime(0.1 * k)
+            system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+            seen.append(system.GetOutputPort("replanner_status").Eval(context))
+        return seen
+
+    # In one update: a jump of the track, left out.
+    assert all(s.axis_switches == 0 and s.hypothesis_votes == 0 for s in run(1))
+    # The same turn over ten updates (the body turning under a hand that holds its lid
+    # still) is the part's turn relative to its body: it switches.
+    assert run(10)[-1].axis_switches == 1
 
 
 def test_a_completion_that_gains_nothing_asks_for_a_regrasp(robot):

@@ -61,22 +61,21 @@ def hand_turn(X_AE_grasp: RigidTransform, X_AE: RigidTransform) -> np.ndarray:
 
 
 def turning_axis(
-    X_AE_grasp: RigidTransform,
-    X_AE: RigidTransform,
+    w_A: np.ndarray,
     axes: Sequence[ScrewAxis],
     min_rotation: float,
     max_angle: float,
 ) -> int | None:
-    """Which of the revolute hypotheses ``axes`` (in A, each oriented to open) the held
-    part turns about: the index of the one the hand's rotation in A since the grasp
-    (``X_AE_grasp`` → ``X_AE``) lies within ``max_angle`` (rad) of, in its opening sense;
-    None while the hand has turned less than ``min_rotation`` (rad), or about none of them.
+    """Which of the revolute hypotheses ``axes`` (in A, each oriented to open) the held part
+    turns about: the index of the one the hand's turn ``w_A`` (a rotation vector in A, rad:
+    :func:`hand_turn`) lies within ``max_angle`` (rad) of, in its opening sense; None while
+    the hand has turned less than ``min_rotation`` (rad), or about none of them.
 
     The hand's turn is the part's (the cup holds it) whatever the commanded arc: pulled up on
     a guessed edge, a lid rises about its real hinge and the drag moves the body instead,
     while the hand's rotation, unlike its position, does not depend on where the hinge line
     lies. Only the directions are compared; what matters is which edge, not where on it."""
-    w = hand_turn(X_AE_grasp, X_AE)
+    w = np.asarray(w_A, float)
     if np.linalg.norm(w) < min_rotation:
         return None
     w = w / np.linalg.norm(w)

@@ -133,6 +133,7 @@ class Replanner(LeafSystem):
             np.radians(config.hypothesis_min_rotation_deg),
             np.radians(config.hypothesis_max_angle_deg),
         )
+        self._track_jump = np.radians(config.hypothesis_track_jump_deg)
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
             "perception", AbstractValue.Make(PerceptionState())
@@ -187,8 +188,8 @@ class Replanner(LeafSystem):
                 plan=plan,
                 hand_samples=(X_AE,),
                 t_execute=status.t_phase,
-                X_WA_grasp=X_WA,
-                X_WE_grasp=X_WE,
+                X_WA_last=X_WA,
+                X_WE_last=X_WE,
             )
         elif current.regrasp:
             # A new grasp after a regrasp: go on from the coordinate achieved before it.
@@ -203,8 +204,9 @@ class Replanner(LeafSystem):
                 stalled_since=None,
                 refine_votes=0,
                 hypothesis_votes=0,
-                X_WA_grasp=X_WA,
-                X_WE_grasp=X_WE,
+                hand_turn_A=None,
+                X_WA_last=X_WA,
+                X_WE_last=X_WE,
             )
         else:
             # Record the hand's pose in the anchor frame, for the screw refinement; only while
@@ -278,9 +280,10 @@ class Replanner(LeafSystem):
         axes (``RelationalGraph.axis_hypotheses``: a lid that shows no hinge cue, on the edge
         a prior guessed); once the hand has turned about another of them since the grasp, in
         ``refine_confirmations`` consecutive updates, plan the rest on that one (from the hand,
-        the achieved coordinate measured on it). The hand must also have turned in the anchor
-        frame as it was at the grasp, and not about the plan's axis there: a laptop's base
-        whose track jumped 15 degrees as its screen rose looked like a turn about another edge.
+        the achieved coordinate measured on it). The turn is summed update by update, leaving
+        out those in which the anchor's track jumped (``hypothesis_track_jump_deg``): a
+        laptop's base whose track jumped 15 degrees as its screen rose looked like a turn
+        about another edge.
         Before the screw refinement, which then fits the line on it. Returns ``current``
         itself when nothing changes."""
         plan = current.plan
@@ -294,18 +297,14 @@ class Replanner(LeafSystem):
         ):
             return current
         axes = (graph.axis, *graph.axis_hypotheses)
-        i = turning_axis(plan.X_AE_grasp, X_WA.inverse() @ X_WE, axes, *self._hypothesis_turn)
-        if i is not None and i != current.hypothesis and current.X_WA_grasp is not None:
-            # The hand must have turned in the anchor frame as it was at the grasp too, and
-            # not about the plan's own axis there: a jump of the anchor's track turns the live
-            # frame, not the hand. (Not the same axis: a box dragged by a lid pulled on a
-            # guessed edge turns and tilts with it.)
-            X_AW = current.X_WA_grasp.inverse()
-            X_AE0, X_AE_now = X_AW @ current.X_WE_grasp, X_AW @ X_WE
-            turned = np.linalg.norm(hand_turn(X_AE0, X_AE_now)) >= self._hypothesis_turn[0]
-            fixed = turning_axis(X_AE0, X_AE_now, axes, *self._hypothesis_turn)
-            if not turned or fixed == current.hypothesis:
-                i = None
+        turn = np.zeros(3) if current.hand_turn_A is None else current.hand_turn_A
+        if current.X_WA_last is not None:
+            jump = (current.X_WA_last.rotation().inverse() @ X_WA.rotation()).ToAngleAxis()
+            if abs(jump.angle()) <= self._track_jump:
+                X_AE_last = current.X_WA_last.inverse() @ current.X_WE_last
+                turn = turn + hand_turn(X_AE_last, X_WA.inverse() @ X_WE)
+        current = replace(current, hand_turn_A=turn, X_WA_last=X_WA, X_WE_last=X_WE)
+        i = turning_axis(turn, axes, *self._hypothesis_turn)
         if i is None or i == current.hypothesis:
             return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
         votes = current.hypothesis_votes + 1
