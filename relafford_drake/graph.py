@@ -425,9 +425,6 @@ class ReplannerState:
     hand_turn_A: np.ndarray | None = None
     X_WA_last: RigidTransform | None = None
     X_WE_last: RigidTransform | None = None
-    # The achieved coordinate when the latest completion replan was made (None before one,
-    # and after a regrasp): a completion that gains nothing asks for a regrasp.
-    q_at_completion: float | None = None
 
 
 @dataclass(frozen=True)

@@ -486,41 +486,6 @@ def test_a_jump_of_the_anchors_track_is_no_turn_of_the_part(robot):
     assert run(10)[-1].axis_switches == 1
 
 
-def test_a_completion_that_gains_nothing_asks_for_a_regrasp(robot):
-    from relafford_drake.kinematics.manifolds import manifold_pose
-
-    # The hand turns the part 0.5 rad of the 1.0 asked, then stays there (out of reach).
-    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig())
-    axis = _plan().axis
-    seen = []
-    for k, (q, done) in enumerate([(0.1 * k, False) for k in range(6)] + [(0.5, True)] * 3):
-        context.SetTime(0.1 * k)
-        system.GetInputPort("X_WE_measured").FixValue(context, manifold_pose(X_WA, axis, X_WE0, q))
-        system.GetInputPort("manifold_progress").FixValue(
-            context, ManifoldProgress(q, 1.0 if done else 0.5)
-        )
-        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
-        seen.append(system.GetOutputPort("replanner_status").Eval(context))
-    # The first short end is planned again; the second, no nearer, is a regrasp.
-    first = seen[6]
-    assert first.completions == 1 and not first.regrasp
-    assert first.q_at_completion == pytest.approx(0.5, abs=1e-6)
-    last = seen[7]
-    assert last.regrasp and last.regrasps == 1 and last.completions == 1
-    assert last.q_achieved == pytest.approx(0.5, abs=1e-4)
-    # With regrasping off, completions go on to their limit instead.
-    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig(max_regrasps=0))
-    for k, (q, done) in enumerate([(0.1 * k, False) for k in range(6)] + [(0.5, True)] * 4):
-        context.SetTime(0.1 * k)
-        system.GetInputPort("X_WE_measured").FixValue(context, manifold_pose(X_WA, axis, X_WE0, q))
-        system.GetInputPort("manifold_progress").FixValue(
-            context, ManifoldProgress(q, 1.0 if done else 0.5)
-        )
-        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
-    last = system.GetOutputPort("replanner_status").Eval(context)
-    assert not last.regrasp and last.completions == 2
-
-
 def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):
     plant, handles = robot
     config = ReplannerConfig(max_translation=0.05, max_anchor_replans=2)

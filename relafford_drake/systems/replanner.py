@@ -20,7 +20,6 @@ from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.config import ReplannerConfig
 from relafford_drake.graph import (
-    Action,
     JointType,
     ManifoldProgress,
     PerceptionState,
@@ -269,10 +268,7 @@ class Replanner(LeafSystem):
         q = self._robot_state.Eval(context)[: self._n]
         new = self._check_stall(current, progress.q_commanded, X_WA, X_WE, t, q)
         if new.plan is current.plan and new.failure is None and progress.done:
-            # A lifted part let go falls back: no regrasp for it (see _complete).
-            graph = self._perception.Eval(context).graph
-            lifted = graph is not None and graph.topology.action == Action.LIFT
-            new = self._complete(new, X_WA, X_WE, q_target, t, may_regrasp=not lifted)
+            new = self._complete(new, X_WA, X_WE, q_target, t)
         return new
 
     def _test_hypotheses(self, context, current: ReplannerState, X_WA, X_WE, q_target, t):
@@ -439,46 +435,14 @@ class Replanner(LeafSystem):
             ),
         )
 
-    def _complete(
-        self, current: ReplannerState, X_WA, X_WE, q_target, t, may_regrasp: bool = True
-    ) -> ReplannerState:
+    def _complete(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The traversal is over; if the joint lags the target (measured from the hand's
-        motion relative to the anchor), plan the remainder from where it is, at most
-        ``max_completions`` times. Beyond the paper: when the last such replan gained nothing
-        (less than ``reverse_below``) although the part has moved since the grasp, the arm
-        cannot follow from this grasp (a laptop screen's edge leaving the arm's reach, the
-        elbow straight short of its limit, with a lag too small to count as a stall): ask for
-        a regrasp instead, as a stall at a joint limit does (``may_regrasp``: not for a lifted
-        part, which would fall back when let go)."""
-        plan = current.plan
-        q_done = achieved_coordinate(plan, X_WA, X_WE)
-        prismatic = plan.axis.joint == JointType.PRISMATIC
-        tol = self._tolerance[prismatic]
-        if abs(q_target - q_done) <= tol:
-            return current
-        gained = None if current.q_at_completion is None else q_done - current.q_at_completion
-        if (
-            may_regrasp
-            and gained is not None
-            and abs(gained) < self._reverse_below[prismatic]
-            and current.regrasps < self._max_regrasps
-            and abs(q_done - current.q_at_grasp) >= self._regrasp_motion[prismatic]
-        ):
-            return replace(
-                current,
-                regrasp=True,
-                regrasps=current.regrasps + 1,
-                stalled_since=None,
-                q_at_completion=None,
-                q_achieved=round(float(q_done), 4),
-            )
+        motion relative to the anchor), plan the remainder from where it is."""
         if current.completions >= self._max_completions:
             return current
-        plan = replan(plan, X_WA, X_WE, q_target, t)
-        return replace(
-            current,
-            plan=plan,
-            completions=current.completions + 1,
-            stalled_since=None,
-            q_at_completion=float(q_done),
-        )
+        q_done = achieved_coordinate(current.plan, X_WA, X_WE)
+        tol = self._tolerance[current.plan.axis.joint == JointType.PRISMATIC]
+        if abs(q_target - q_done) <= tol:
+            return current
+        plan = replan(current.plan, X_WA, X_WE, q_target, t)
+        return replace(current, plan=plan, completions=current.completions + 1, stalled_since=None)
