@@ -123,6 +123,11 @@ class ReplannerConfig:
     # than this (deg) is left out (a jump of the track, not a turn of the part: a laptop
     # base's registration jumped 15 degrees in one update as its screen rose).
     hypothesis_track_jump_deg: float = 3.0
+    # ... and only once the tracked anchor has moved this far (m) since the grasp: pulled on
+    # a wrong hinge, the part drags its body along (a box slid 2-4 cm); on the right one the
+    # body stays, and a turn about another axis is the track drifting (a laptop base's track
+    # turned with its rising screen).
+    hypothesis_anchor_moved: float = 0.015
 
 
 @dataclass

@@ -425,8 +425,13 @@ OPPOSITE = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, -1.0]), np.array([0, -0
 
 def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
     q_steps = np.radians(np.arange(0.0, 16.0, 1.0))  # 1 degree per update
+    # (Here the anchor is not dragged; the switch waits for a drag by default, below.)
     statuses = _replanner_on_arc(
-        robot, ReplannerConfig(), LID_EDGE, q_steps, hypotheses=(OPPOSITE, LID_EDGE)
+        robot,
+        ReplannerConfig(hypothesis_anchor_moved=0.0),
+        LID_EDGE,
+        q_steps,
+        hypotheses=(OPPOSITE, LID_EDGE),
     )
     switched_at = next(k for k, s in enumerate(statuses) if s.axis_switches)
     # Past 3 degrees, the third consecutive update that sees the turn about it (3, 4, 5).
@@ -440,6 +445,11 @@ def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
     assert last.plan.q_offset == pytest.approx(np.radians(5.0), abs=1e-6)
     assert last.q_achieved == pytest.approx(q_steps[-1], abs=1e-4)
     assert last.refinements == 0
+    # With the body where it was at the grasp, a turn about another axis is not trusted.
+    kept = _replanner_on_arc(
+        robot, ReplannerConfig(), LID_EDGE, q_steps, hypotheses=(OPPOSITE, LID_EDGE)
+    )
+    assert kept[-1].axis_switches == 0
 
 
 def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(robot):
@@ -462,9 +472,8 @@ def test_a_jump_of_the_anchors_track_is_no_turn_of_the_part(robot):
     # The hand holds still while the anchor's track turns 15 degrees and stays there: in the
     # tracked frame the hand seems to have turned about the lid edge.
     def run(steps):
-        system, context, X_WA, X_WE0 = _executing_replanner(
-            robot, ReplannerConfig(max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
-        )
+        config = ReplannerConfig(max_rotation_deg=90.0, hypothesis_anchor_moved=0.0)
+        system, context, X_WA, X_WE0 = _executing_replanner(robot, config, (OPPOSITE, LID_EDGE))
         system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
         system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.5))
         seen = []

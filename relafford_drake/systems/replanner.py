@@ -133,6 +133,7 @@ class Replanner(LeafSystem):
             np.radians(config.hypothesis_max_angle_deg),
         )
         self._track_jump = np.radians(config.hypothesis_track_jump_deg)
+        self._hypothesis_drag = config.hypothesis_anchor_moved
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
             "perception", AbstractValue.Make(PerceptionState())
@@ -189,6 +190,7 @@ class Replanner(LeafSystem):
                 t_execute=status.t_phase,
                 X_WA_last=X_WA,
                 X_WE_last=X_WE,
+                X_WA_grasp=X_WA,
             )
         elif current.regrasp:
             # A new grasp after a regrasp: go on from the coordinate achieved before it.
@@ -206,6 +208,7 @@ class Replanner(LeafSystem):
                 hand_turn_A=None,
                 X_WA_last=X_WA,
                 X_WE_last=X_WE,
+                X_WA_grasp=X_WA,
             )
         else:
             # Record the hand's pose in the anchor frame, for the screw refinement; only while
@@ -279,7 +282,8 @@ class Replanner(LeafSystem):
         the achieved coordinate measured on it). The turn is summed update by update, leaving
         out those in which the anchor's track jumped (``hypothesis_track_jump_deg``): a
         laptop's base whose track jumped 15 degrees as its screen rose looked like a turn
-        about another edge.
+        about another edge. And only once the pull has dragged the body
+        (``hypothesis_anchor_moved``): a wrong hinge moves the body, the right one the part.
         Before the screw refinement, which then fits the line on it. Returns ``current``
         itself when nothing changes."""
         plan = current.plan
@@ -301,6 +305,12 @@ class Replanner(LeafSystem):
                 turn = turn + hand_turn(X_AE_last, X_WA.inverse() @ X_WE)
         current = replace(current, hand_turn_A=turn, X_WA_last=X_WA, X_WE_last=X_WE)
         i = turning_axis(turn, axes, *self._hypothesis_turn)
+        dragged = current.X_WA_grasp is not None and (
+            np.linalg.norm(X_WA.translation() - current.X_WA_grasp.translation())
+            >= self._hypothesis_drag
+        )
+        if not dragged:
+            i = None
         if i is None or i == current.hypothesis:
             return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
         votes = current.hypothesis_votes + 1
