@@ -120,13 +120,14 @@ class ReplannerConfig:
     hypothesis_max_angle_deg: float = 30.0
     max_axis_switches: int = 2
     # The hand's turn is summed over updates; one in which the anchor's track turned more
-    # than this (deg) is left out (a jump of the track, not a turn of the part: a laptop
-    # base's registration jumped 15 degrees in one update as its screen rose).
+    # than this (deg) or moved more than ``hypothesis_track_jump`` (m) is left out (a jump of
+    # the track, not a motion of the part: a laptop base's registration jumped 15 degrees and
+    # 2-3 cm in one update as its screen rose).
     hypothesis_track_jump_deg: float = 3.0
-    # ... and only once the tracked anchor has moved this far (m) since the grasp: pulled on
-    # a wrong hinge, the part drags its body along (a box slid 2-4 cm); on the right one the
-    # body stays, and a turn about another axis is the track drifting (a laptop base's track
-    # turned with its rising screen).
+    hypothesis_track_jump: float = 0.01
+    # ... and the switch waits until the tracked anchor has moved this far (m) since the
+    # grasp, summed over the same updates: pulled on a wrong hinge, the part drags its body
+    # along (a box slid 2-4 cm); on the right one the body stays.
     hypothesis_anchor_moved: float = 0.015
 
 

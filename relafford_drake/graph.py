@@ -425,9 +425,9 @@ class ReplannerState:
     hand_turn_A: np.ndarray | None = None
     X_WA_last: RigidTransform | None = None
     X_WE_last: RigidTransform | None = None
-    # The tracked anchor pose when this grasp's execution began (a wrong hypothesis drags the
-    # body along).
-    X_WA_grasp: RigidTransform | None = None
+    # The tracked anchor's displacement since this grasp (m, in W), summed over the same
+    # updates (a wrong hypothesis drags the body along; a jump of the track is no drag).
+    anchor_drag_W: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

@@ -445,11 +445,30 @@ def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
     assert last.plan.q_offset == pytest.approx(np.radians(5.0), abs=1e-6)
     assert last.q_achieved == pytest.approx(q_steps[-1], abs=1e-4)
     assert last.refinements == 0
-    # With the body where it was at the grasp, a turn about another axis is not trusted.
+    # With the body where it was at the grasp, a turn about another axis is not trusted...
     kept = _replanner_on_arc(
         robot, ReplannerConfig(), LID_EDGE, q_steps, hypotheses=(OPPOSITE, LID_EDGE)
     )
     assert kept[-1].axis_switches == 0
+    # ... until the pull has dragged it 1.5 cm (2 mm per update here: the eighth update).
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    system, context, X_WA, X_WE0 = _executing_replanner(
+        robot, ReplannerConfig(), (OPPOSITE, LID_EDGE)
+    )
+    seen = []
+    for k, q in enumerate(q_steps):
+        X_WA_k = RigidTransform([1.0, 0.002 * k, 0.0])
+        X_WE_k = manifold_pose(X_WA_k, LID_EDGE, X_WA_k @ X_WA.inverse() @ X_WE0, q)
+        poses = TrackedPoses(0.1 * k, X_WE_k, X_WA_k, True, True)
+        system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+        system.GetInputPort("X_WE_measured").FixValue(context, X_WE_k)
+        system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(q, 0.5))
+        context.SetTime(0.1 * k)
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        seen.append(system.GetOutputPort("replanner_status").Eval(context))
+    switched_at = next(k for k, s in enumerate(seen) if s.axis_switches)
+    assert switched_at == 10  # dragged 1.6 cm at update 8, then three votes (8, 9, 10)
 
 
 def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(robot):

@@ -132,7 +132,10 @@ class Replanner(LeafSystem):
             np.radians(config.hypothesis_min_rotation_deg),
             np.radians(config.hypothesis_max_angle_deg),
         )
-        self._track_jump = np.radians(config.hypothesis_track_jump_deg)
+        self._track_jump = (
+            np.radians(config.hypothesis_track_jump_deg),
+            config.hypothesis_track_jump,
+        )
         self._hypothesis_drag = config.hypothesis_anchor_moved
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
@@ -190,7 +193,6 @@ class Replanner(LeafSystem):
                 t_execute=status.t_phase,
                 X_WA_last=X_WA,
                 X_WE_last=X_WE,
-                X_WA_grasp=X_WA,
             )
         elif current.regrasp:
             # A new grasp after a regrasp: go on from the coordinate achieved before it.
@@ -206,9 +208,9 @@ class Replanner(LeafSystem):
                 refine_votes=0,
                 hypothesis_votes=0,
                 hand_turn_A=None,
+                anchor_drag_W=None,
                 X_WA_last=X_WA,
                 X_WE_last=X_WE,
-                X_WA_grasp=X_WA,
             )
         else:
             # Record the hand's pose in the anchor frame, for the screw refinement; only while
@@ -282,8 +284,9 @@ class Replanner(LeafSystem):
         the achieved coordinate measured on it). The turn is summed update by update, leaving
         out those in which the anchor's track jumped (``hypothesis_track_jump_deg``): a
         laptop's base whose track jumped 15 degrees as its screen rose looked like a turn
-        about another edge. And only once the pull has dragged the body
-        (``hypothesis_anchor_moved``): a wrong hinge moves the body, the right one the part.
+        about another edge. And only once the pull has dragged the body, summed over the
+        same updates (``hypothesis_anchor_moved``): a wrong hinge moves the body, the right
+        one the part.
         Before the screw refinement, which then fits the line on it. Returns ``current``
         itself when nothing changes."""
         plan = current.plan
@@ -298,18 +301,22 @@ class Replanner(LeafSystem):
             return current
         axes = (graph.axis, *graph.axis_hypotheses)
         turn = np.zeros(3) if current.hand_turn_A is None else current.hand_turn_A
+        drag = np.zeros(3) if current.anchor_drag_W is None else current.anchor_drag_W
         if current.X_WA_last is not None:
-            jump = (current.X_WA_last.rotation().inverse() @ X_WA.rotation()).ToAngleAxis()
-            if abs(jump.angle()) <= self._track_jump:
+            step = current.X_WA_last.inverse() @ X_WA
+            moved = X_WA.translation() - current.X_WA_last.translation()
+            if (
+                abs(step.rotation().ToAngleAxis().angle()) <= self._track_jump[0]
+                and np.linalg.norm(moved) <= self._track_jump[1]
+            ):
                 X_AE_last = current.X_WA_last.inverse() @ current.X_WE_last
                 turn = turn + hand_turn(X_AE_last, X_WA.inverse() @ X_WE)
-        current = replace(current, hand_turn_A=turn, X_WA_last=X_WA, X_WE_last=X_WE)
-        i = turning_axis(turn, axes, *self._hypothesis_turn)
-        dragged = current.X_WA_grasp is not None and (
-            np.linalg.norm(X_WA.translation() - current.X_WA_grasp.translation())
-            >= self._hypothesis_drag
+                drag = drag + moved
+        current = replace(
+            current, hand_turn_A=turn, anchor_drag_W=drag, X_WA_last=X_WA, X_WE_last=X_WE
         )
-        if not dragged:
+        i = turning_axis(turn, axes, *self._hypothesis_turn)
+        if np.linalg.norm(drag) < self._hypothesis_drag:
             i = None
         if i is None or i == current.hypothesis:
             return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
