@@ -129,6 +129,10 @@ class ReplannerConfig:
     # grasp, summed over the same updates: pulled on a wrong hinge, the part drags its body
     # along (a box slid 2-4 cm); on the right one the body stays.
     hypothesis_anchor_moved: float = 0.015
+    # ... and the hand must be within this (m) of where turning about that hypothesis would
+    # have carried it (a laptop base's track slid 1.5 cm in small steps: the hand seemed to
+    # turn about another edge, but its position followed no edge's arc).
+    hypothesis_max_residual: float = 0.01
 
 
 @dataclass

@@ -487,19 +487,25 @@ def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(
         assert last.axis_switches == 0 and last.hypothesis == 0
 
 
-def test_a_jump_of_the_anchors_track_is_no_turn_of_the_part(robot):
+def test_a_jump_or_slide_of_the_anchors_track_is_no_turn_of_the_part(robot):
+    from relafford_drake.kinematics.manifolds import joint_motion_A
+
     # The hand holds still while the anchor's track turns 15 degrees and stays there: in the
     # tracked frame the hand seems to have turned about the lid edge.
-    def run(steps):
-        config = ReplannerConfig(max_rotation_deg=90.0, hypothesis_anchor_moved=0.0)
-        system, context, X_WA, X_WE0 = _executing_replanner(robot, config, (OPPOSITE, LID_EDGE))
+    def run(steps, about_edge):
+        system, context, X_WA, X_WE0 = _executing_replanner(
+            robot, ReplannerConfig(max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
+        )
         system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
         system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.5))
         seen = []
         for k in range(16):
-            deg = 15.0 * min(max(k - 2, 0), steps) / steps  # over ``steps`` updates
-            R = RotationMatrix(AngleAxis(np.radians(deg), -LID_EDGE.u_A))
-            X_WA_k = RigidTransform(R, X_WA.translation())
+            q = np.radians(15.0) * min(max(k - 2, 0), steps) / steps  # over ``steps`` updates
+            if about_edge:  # the body turning about the lid's hinge under the held lid
+                X_WA_k = X_WA @ joint_motion_A(LID_EDGE, -q)
+            else:  # the track turning about the body's own origin
+                R = RotationMatrix(AngleAxis(q, -LID_EDGE.u_A))
+                X_WA_k = RigidTransform(R, X_WA.translation())
             poses = TrackedPoses(0.1 * k, X_WE0, X_WA_k, True, True)
             system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
             context.SetTime(0.1 * k)
@@ -508,10 +514,11 @@ def test_a_jump_of_the_anchors_track_is_no_turn_of_the_part(robot):
         return seen
 
     # In one update: a jump of the track, left out.
-    assert all(s.axis_switches == 0 and s.hypothesis_votes == 0 for s in run(1))
-    # The same turn over ten updates (the body turning under a hand that holds its lid
-    # still) is the part's turn relative to its body: it switches.
-    assert run(10)[-1].axis_switches == 1
+    assert all(s.axis_switches == 0 and s.hypothesis_votes == 0 for s in run(1, True))
+    # Over ten updates about the lid's hinge line: the part's turn relative to its body.
+    assert run(10, True)[-1].axis_switches == 1
+    # Over ten updates about the body's own origin: the hand follows no edge's arc.
+    assert run(10, False)[-1].axis_switches == 0
 
 
 def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):

@@ -60,6 +60,19 @@ def hand_turn(X_AE_grasp: RigidTransform, X_AE: RigidTransform) -> np.ndarray:
     return angle_axis.axis() * angle_axis.angle()
 
 
+def arc_residual(
+    axis: ScrewAxis, X_AE_grasp: RigidTransform, X_AE: RigidTransform, w_A: np.ndarray
+) -> float:
+    """How far (m) the hand at ``X_AE`` (in A) is from where turning about ``axis`` by the
+    hand's turn ``w_A`` along it would have carried it from ``X_AE_grasp``: small when the
+    part really turns about that line in the tracked frame, large when the frame itself slid
+    (the hand then seems to turn, but not about any edge of the body)."""
+    u = np.asarray(axis.u_A, float)
+    q = float(np.asarray(w_A, float) @ (u / np.linalg.norm(u)))
+    p = joint_motion_A(axis, q) @ X_AE_grasp.translation()
+    return float(np.linalg.norm(X_AE.translation() - p))
+
+
 def turning_axis(
     w_A: np.ndarray,
     axes: Sequence[ScrewAxis],

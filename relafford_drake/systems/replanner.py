@@ -31,6 +31,7 @@ from relafford_drake.graph import (
 from relafford_drake.planning.replanning import (
     achieved_coordinate,
     anchor_moved,
+    arc_residual,
     hand_lag,
     hand_turn,
     initial_plan,
@@ -137,6 +138,7 @@ class Replanner(LeafSystem):
             config.hypothesis_track_jump,
         )
         self._hypothesis_drag = config.hypothesis_anchor_moved
+        self._hypothesis_residual = config.hypothesis_max_residual
         self._latency = latency or LatencyLog()
         self._perception = self.DeclareAbstractInputPort(
             "perception", AbstractValue.Make(PerceptionState())
@@ -286,7 +288,7 @@ class Replanner(LeafSystem):
         laptop's base whose track jumped 15 degrees as its screen rose looked like a turn
         about another edge. And only once the pull has dragged the body, summed over the
         same updates (``hypothesis_anchor_moved``): a wrong hinge moves the body, the right
-        one the part.
+        one the part; and with the hand on that hypothesis's arc (``arc_residual``).
         Before the screw refinement, which then fits the line on it. Returns ``current``
         itself when nothing changes."""
         plan = current.plan
@@ -318,6 +320,10 @@ class Replanner(LeafSystem):
         i = turning_axis(turn, axes, *self._hypothesis_turn)
         if np.linalg.norm(drag) < self._hypothesis_drag:
             i = None
+        elif i is not None and i != current.hypothesis:
+            residual = arc_residual(axes[i], plan.X_AE_grasp, X_WA.inverse() @ X_WE, turn)
+            if residual > self._hypothesis_residual:
+                i = None
         if i is None or i == current.hypothesis:
             return replace(current, hypothesis_votes=0) if current.hypothesis_votes else current
         votes = current.hypothesis_votes + 1
