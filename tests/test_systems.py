@@ -503,9 +503,9 @@ def test_a_jump_or_slide_of_the_anchors_track_is_no_turn_of_the_part(robot):
             q = np.radians(15.0) * min(max(k - 2, 0), steps) / steps  # over ``steps`` updates
             if about_edge:  # the body turning about the lid's hinge under the held lid
                 X_WA_k = X_WA @ joint_motion_A(LID_EDGE, -q)
-            else:  # the track turning about the body's own origin
+            else:  # the track sliding 3 cm and turning about the body's own origin
                 R = RotationMatrix(AngleAxis(q, -LID_EDGE.u_A))
-                X_WA_k = RigidTransform(R, X_WA.translation())
+                X_WA_k = RigidTransform(R, X_WA.translation() + [0, 0.03 * q / np.radians(15), 0])
             poses = TrackedPoses(0.1 * k, X_WE0, X_WA_k, True, True)
             system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
             context.SetTime(0.1 * k)
@@ -517,7 +517,7 @@ def test_a_jump_or_slide_of_the_anchors_track_is_no_turn_of_the_part(robot):
     assert all(s.axis_switches == 0 and s.hypothesis_votes == 0 for s in run(1, True))
     # Over ten updates about the lid's hinge line: the part's turn relative to its body.
     assert run(10, True)[-1].axis_switches == 1
-    # Over ten updates about the body's own origin: the hand follows no edge's arc.
+    # A track sliding over ten updates: the hand follows no edge's arc.
     assert run(10, False)[-1].axis_switches == 0
 
 
