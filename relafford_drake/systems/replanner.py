@@ -290,7 +290,7 @@ class Replanner(LeafSystem):
         same updates (``hypothesis_anchor_moved``): a wrong hinge moves the body, the right
         one the part; and with the hand on that hypothesis's arc (``arc_residual``).
         Before the screw refinement, which then fits the line on it. Returns ``current``
-        itself when nothing changes."""
+        with its sums updated, with a new plan when it switches."""
         plan = current.plan
         graph = self._perception.Eval(context).graph
         if (
