@@ -188,14 +188,19 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
     held = HeldMotion(episode.station)
     contacts = ReachContacts(episode.station)
     refined = RefinedTruth(episode.station)
-    planner_port = pipeline.GetOutputPort("replanner_status")
+    # A rigid task's pipeline has no replanner.
+    planner_port = (
+        pipeline.GetOutputPort("replanner_status")
+        if pipeline.HasOutputPort("replanner_status")
+        else None
+    )
 
     def monitor(root_context):
         status: SequencerStatus = status_port.Eval(pipeline.GetMyContextFromRoot(root_context))
         t = root_context.get_time()
         held.observe(status.phase, root_context)
         contacts.observe(status.phase, root_context)
-        if status.phase == Phase.EXECUTE:
+        if status.phase == Phase.EXECUTE and planner_port is not None:
             refined.observe(
                 planner_port.Eval(pipeline.GetMyContextFromRoot(root_context)), root_context
             )
