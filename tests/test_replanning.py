@@ -1,6 +1,7 @@
 """Replanning keeps the manifold attached to the anchor and measures progress from the grasp."""
 
 import numpy as np
+import pytest
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 
@@ -85,3 +86,18 @@ def test_turning_axis_names_the_hypothesis_the_hand_turns_about():
     assert turning_axis(hand_turn(X_AE0, turned([0, -1, 0], 2.0)), axes, *args) is None
     assert turning_axis(hand_turn(X_AE0, turned([0, 1, 0], 5.0)), axes, *args) is None
     assert turning_axis(hand_turn(X_AE0, turned([0, 0, 1], 20.0)), axes, *args) is None
+
+
+def test_arc_residual_is_zero_on_the_arc_and_grows_off_it():
+    from relafford_drake.kinematics.manifolds import joint_motion_A
+    from relafford_drake.planning.replanning import arc_residual, hand_turn
+
+    edge = ScrewAxis(JointType.REVOLUTE, np.array([0, -1.0, 0]), np.array([0.1, 0, 0.2]))
+    X_AE0 = RigidTransform(RotationMatrix.MakeZRotation(0.4), [-0.1, 0.05, 0.2])
+    turned = joint_motion_A(edge, np.radians(10.0)) @ X_AE0
+    w = hand_turn(X_AE0, turned)
+    assert np.degrees(w @ edge.u_A) == pytest.approx(10.0, abs=1e-6)
+    assert arc_residual(edge, X_AE0, turned, w) < 1e-9
+    # The same turn about a line 10 cm away: the hand is 10 cm x 0.17 rad off that arc.
+    other = ScrewAxis(JointType.REVOLUTE, edge.u_A, np.array([0.2, 0, 0.2]))
+    assert arc_residual(other, X_AE0, turned, w) == pytest.approx(0.1 * 2 * np.sin(np.radians(5)))
