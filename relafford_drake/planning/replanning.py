@@ -48,8 +48,16 @@ def anchor_moved(
     plan: ManifoldPlan, X_WA_live: RigidTransform, max_translation: float, max_rotation: float
 ) -> bool:
     """|p_A(t) − p_A(plan)| > δ or the anchor turned more than δ_R (rad) since the plan."""
-    dp = np.linalg.norm(X_WA_live.translation() - plan.X_WA.translation())
-    dR = (plan.X_WA.rotation().inverse() @ X_WA_live.rotation()).ToAngleAxis().angle()
+    return pose_moved(plan.X_WA, X_WA_live, max_translation, max_rotation)
+
+
+def pose_moved(
+    X_before: RigidTransform, X_after: RigidTransform, max_translation: float, max_rotation: float
+) -> bool:
+    """Whether a pose moved more than ``max_translation`` (m) or turned more than
+    ``max_rotation`` (rad) from ``X_before`` to ``X_after``."""
+    dp = np.linalg.norm(X_after.translation() - X_before.translation())
+    dR = (X_before.rotation().inverse() @ X_after.rotation()).ToAngleAxis().angle()
     return bool(dp > max_translation or abs(dR) > max_rotation)
 
 

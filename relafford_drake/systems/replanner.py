@@ -36,6 +36,7 @@ from relafford_drake.planning.replanning import (
     hand_turn,
     initial_plan,
     joint_path,
+    pose_moved,
     refine_screw,
     replan,
     resumed_plan,
@@ -225,7 +226,7 @@ class Replanner(LeafSystem):
             )
             samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
             current = replace(current, hand_samples=samples)
-            new = self._next(context, current, tracked, X_WA, X_WE, q_target, t)
+            new = self._next(context, graph, current, tracked, X_WA, X_WE, q_target, t)
         if new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
             new = replace(new, q_achieved=q_achieved)
@@ -236,11 +237,11 @@ class Replanner(LeafSystem):
             new = replace(new, plan=replace(new.plan, q_path=q_path))
         state.get_mutable_abstract_state(self._state).set_value(new)
 
-    def _next(self, context, current, tracked, X_WA, X_WE, q_target, t) -> ReplannerState:
+    def _next(self, context, graph, current, tracked, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The replan triggers in order: the held part turns about another axis hypothesis,
         the anchor moved, the fitted screw departs from the plan's, the hand stalls, the
         traversal ended short."""
-        switched = self._test_hypotheses(context, current, X_WA, X_WE, q_target, t)
+        switched = self._test_hypotheses(graph, current, X_WA, X_WE, q_target, t)
         if switched.plan is not current.plan:
             return switched
         current = switched
@@ -278,7 +279,7 @@ class Replanner(LeafSystem):
             new = self._complete(new, X_WA, X_WE, q_target, t)
         return new
 
-    def _test_hypotheses(self, context, current: ReplannerState, X_WA, X_WE, q_target, t):
+    def _test_hypotheses(self, graph, current: ReplannerState, X_WA, X_WE, q_target, t):
         """Axis hypotheses (beyond the paper): perception left the joint undecided among a few
         axes (``RelationalGraph.axis_hypotheses``: a lid that shows no hinge cue, on the edge
         a prior guessed); once the hand has turned about another of them since the grasp, in
@@ -292,7 +293,6 @@ class Replanner(LeafSystem):
         Before the screw refinement, which then fits the line on it. Returns ``current``
         with its sums updated, with a new plan when it switches."""
         plan = current.plan
-        graph = self._perception.Eval(context).graph
         if (
             graph is None
             or not graph.axis_hypotheses
@@ -304,16 +304,12 @@ class Replanner(LeafSystem):
         axes = (graph.axis, *graph.axis_hypotheses)
         turn = np.zeros(3) if current.hand_turn_A is None else current.hand_turn_A
         drag = np.zeros(3) if current.anchor_drag_W is None else current.anchor_drag_W
-        if current.X_WA_last is not None:
-            step = current.X_WA_last.inverse() @ X_WA
-            moved = X_WA.translation() - current.X_WA_last.translation()
-            if (
-                abs(step.rotation().ToAngleAxis().angle()) <= self._track_jump[0]
-                and np.linalg.norm(moved) <= self._track_jump[1]
-            ):
-                X_AE_last = current.X_WA_last.inverse() @ current.X_WE_last
-                turn = turn + hand_turn(X_AE_last, X_WA.inverse() @ X_WE)
-                drag = drag + moved
+        if current.X_WA_last is not None and not pose_moved(
+            current.X_WA_last, X_WA, self._track_jump[1], self._track_jump[0]
+        ):
+            X_AE_last = current.X_WA_last.inverse() @ current.X_WE_last
+            turn = turn + hand_turn(X_AE_last, X_WA.inverse() @ X_WE)
+            drag = drag + (X_WA.translation() - current.X_WA_last.translation())
         current = replace(
             current, hand_turn_A=turn, anchor_drag_W=drag, X_WA_last=X_WA, X_WE_last=X_WE
         )
