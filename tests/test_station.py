@@ -64,6 +64,10 @@ def test_station_ports_and_stability():
     root = sim.get_mutable_context()
     X0 = station.object_root_pose(root)
     sim.AdvanceTo(1.0)
+    # Nothing in the station publishes or renders on its own: a camera image is rendered only
+    # when a consumer reads it (ApplyCameraConfig's LCM image publisher, which rendered both
+    # cameras at their frame rate, is left out).
+    assert sim.get_num_publishes() == 0
     X1 = station.object_root_pose(root)
     assert np.linalg.norm(X1.translation() - X0.translation()) < 2e-3
     assert abs(station.object_joint_position(root)) < 0.01

@@ -342,8 +342,7 @@ def add_cameras(
     for index, (name, mount) in enumerate(sorted(scenario.cameras.items())):
         parent = "world" if mount.parent == "world" else hand_frame_name(robot.spec)
         config, calib = camera_config(name, mount, scenario.renderer, parent)
-        ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
-        sensor = builder.GetSubsystemByName(f"rgbd_sensor_{name}")
+        sensor = _add_camera_sensor(builder, plant, scene_graph, config)
         ports = {port: sensor.GetOutputPort(port) for port in CAMERA_PORTS}
         if scenario.depth_noise.enabled:
             # The real sensor's noise and dropouts, between the renderer and the robot.
@@ -363,6 +362,23 @@ def add_cameras(
         rng = np.random.default_rng([scenario.random_seed, index, 0xCA1B])
         calibrations[name] = perturb_calibration(calib, scenario.calibration_error, rng)
     return calibrations
+
+
+def _add_camera_sensor(builder, plant, scene_graph, config):
+    """The camera's ``RgbdSensor``, as ``ApplyCameraConfig`` builds it, without the LCM image
+    publisher it adds beside it. That publisher renders the camera's colour, depth and label
+    images at its frame rate whether or not anything reads them (both cameras, all episode
+    long: most of an episode's rendering, and on 2 cores about half its wall time, measured by
+    ``bench.profile``); nothing in the simulated station reads LCM, and the hardware-station
+    driver (``scenes/hardware_station.py``) adds its own publishers. Without it, an image is
+    rendered only when a consumer evaluates its port."""
+    before = {system.get_name() for system in builder.GetSystems()}
+    ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
+    sensor = builder.GetSubsystemByName(f"rgbd_sensor_{config.name}")
+    for system in builder.GetSystems():
+        if system.get_name() not in before | {sensor.get_name()}:
+            builder.RemoveSystem(system)
+    return sensor
 
 
 # Fractions of the explicit-integration stability bounds (damping d < 2 m / h, stiffness
