@@ -18,6 +18,23 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 
+class SharedWhenCopied:
+    """A value that is never changed once made (a frozen dataclass whose containers are
+    tuples or arrays no one writes to), so a copy may be the value itself.
+
+    Drake copies a system's abstract state, a Python object, with ``copy.deepcopy`` whenever
+    it prepares an unrestricted update (every control step, for every system that has one);
+    the states below hold point clouds, plans and pose logs, and copying them deeply was about
+    a twentieth of an episode's CPU time. Updates replace these values
+    (``dataclasses.replace``), never edit them, which is what makes sharing them safe."""
+
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
+
 class JointType(str, enum.Enum):
     """The kinematic edge between primary and anchor.
 
@@ -338,7 +355,7 @@ JOINT_FIELDS = (
 
 
 @dataclass(frozen=True)
-class PerceptionState:
+class PerceptionState(SharedWhenCopied):
     """Output of the PerceptionSystem: the graph once found, or why it could not be."""
 
     graph: RelationalGraph | None = None
@@ -347,7 +364,7 @@ class PerceptionState:
 
 
 @dataclass(frozen=True)
-class TrackerState:
+class TrackerState(SharedWhenCopied):
     """Output of the PoseTracker; ``poses`` is None until the first frame is registered."""
 
     poses: TrackedPoses | None = None
@@ -375,7 +392,7 @@ class ManifoldProgress:
 
 
 @dataclass(frozen=True)
-class ReplannerState:
+class ReplannerState(SharedWhenCopied):
     """Output of the Replanner: the current manifold plan and how many replans happened."""
 
     plan: ManifoldPlan | None = None

@@ -5,7 +5,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 
 from relafford_drake.config import ReplannerConfig, TrajectoryConfig
 from relafford_drake.graph import (
@@ -250,6 +252,48 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves(robot):
     assert third.completions == 1 and third.plan.version == 2 and third.replans == 1
     assert step().completions == 2
     assert step().completions == 2  # no more
+
+
+class _HandAtTime(LeafSystem):
+    """X_WE moving with time: an output that Drake recomputes into the same cached value."""
+
+    def __init__(self):
+        super().__init__()
+        self.DeclareAbstractOutputPort(
+            "X_WE", lambda: AbstractValue.Make(RigidTransform()), self._calc
+        )
+
+    def _calc(self, context, output):
+        output.set_value(RigidTransform([0.7, 0.16 * context.get_time(), 0.2]))
+
+
+def test_replanner_keeps_the_hand_pose_it_planned_from(robot):
+    """The plan stores X_WE0, the hand where it began; the input it came from is a view of
+    another system's output cache, which the next evaluation rewrites in place. (Abstract
+    states are shared when Drake copies them: graph.SharedWhenCopied.)"""
+    plant, handles = robot
+    builder = DiagramBuilder()
+    system = builder.AddSystem(Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig()))
+    hand = builder.AddSystem(_HandAtTime())
+    builder.Connect(hand.get_output_port(), system.GetInputPort("X_WE_measured"))
+    for name in ("robot_state", "perception", "tracked_poses", "sequencer_status"):
+        builder.ExportInput(system.GetInputPort(name), name)
+    builder.ExportInput(system.GetInputPort("manifold_progress"), "manifold_progress")
+    diagram = builder.Build()
+    root = diagram.CreateDefaultContext()
+    diagram.GetInputPort("robot_state").FixValue(root, np.r_[PANDA.q_home, np.zeros(9)])
+    diagram.GetInputPort("perception").FixValue(root, _graph_state())
+    poses = TrackedPoses(0.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
+    diagram.GetInputPort("tracked_poses").FixValue(root, TrackerState(poses=poses))
+    diagram.GetInputPort("sequencer_status").FixValue(root, SequencerStatus(Phase.EXECUTE))
+    diagram.GetInputPort("manifold_progress").FixValue(root, ManifoldProgress())
+    context = system.GetMyMutableContextFromRoot(root)
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    plan = system.GetOutputPort("replanner_status").Eval(context).plan
+    assert plan.X_WE0.translation() == pytest.approx([0.7, 0, 0.2])
+    root.SetTime(0.5)
+    hand.get_output_port().Eval(hand.GetMyContextFromRoot(root))  # the cache is rewritten
+    assert plan.X_WE0.translation() == pytest.approx([0.7, 0, 0.2])
 
 
 def test_sequencer_fails_with_perception_reason(robot):

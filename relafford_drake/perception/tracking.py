@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 
+from relafford_drake.graph import SharedWhenCopied
 from relafford_drake.perception.pointcloud import to_open3d, voxel_downsample
 
 
@@ -31,7 +32,7 @@ class Registration:
     fitness: float
 
 
-class TemplateTracker:
+class TemplateTracker(SharedWhenCopied):
     """ICP of a fixed template (downsampled) onto each frame's current points.
 
     Holds only numpy arrays (the template points), so it can live in a Drake context's

@@ -14,41 +14,26 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import LeafSystem
 
+from relafford_drake.graph import SharedWhenCopied
 from relafford_drake.scenes.scenario import SuctionConfig
 
 
-class GravityCompensation(LeafSystem):
-    """τ = −τ_g(q) from the robot's own model, added to the PD actuators' torques.
-
-    .. pydrake_system::
-
-        name: GravityCompensation
-        input_ports:
-        - robot_state
-        output_ports:
-        - actuation
-    """
-
-    def __init__(self, robot: MultibodyPlant):
-        super().__init__()
-        self._robot = robot
-        self._robot_context = robot.CreateDefaultContext()
-        n = robot.num_positions()
-        self._state_port = self.DeclareVectorInputPort("robot_state", 2 * n)
-        self.DeclareVectorOutputPort("actuation", robot.num_actuated_dofs() or n, self._calc)
-        self._n = n
-
-    def _calc(self, context, output: BasicVector) -> None:
-        x = self._state_port.Eval(context)
-        self._robot.SetPositions(self._robot_context, x[: self._n])
-        tau_g = self._robot.CalcGravityGeneralizedForces(self._robot_context)
-        output.SetFromVector(-tau_g[: output.size()])
+def GravityCompensation(robot: MultibodyPlant) -> InverseDynamics:
+    """τ = −τ_g(q) from the robot's own model (``robot``: the controller's plant, arm and end
+    effector alone), added to the PD actuators' torques: Drake's ``InverseDynamics`` in its
+    gravity-compensation mode, so the term evaluated at every physics step stays in C++
+    (input ``estimated_state`` [q; v], output ``generalized_force``; the robot plant has no
+    actuators of its own, so its generalized forces are the station's actuation, in order)."""
+    system = InverseDynamics(robot, InverseDynamics.InverseDynamicsMode.kGravityCompensation)
+    system.robot_plant = robot  # InverseDynamics keeps a bare pointer: keep the plant alive
+    return system
 
 
 @dataclass(frozen=True)
-class SuctionState:
+class SuctionState(SharedWhenCopied):
     """The cup's seal: the part's pose in the tip frame T captured when it sealed."""
 
     sealed: bool = False

@@ -114,7 +114,6 @@ class PoseTracker(LeafSystem):
         t = context.get_time()
         prev: TrackerState = context.get_abstract_state(self._state).get_value()
         depth = np.array(self._depth.Eval(context).data, copy=False)
-        label = self._label.Eval(context).data
         X_WC = self._calibration.X_PC
         held = self._vacuum.Eval(context)[0] > 0.5
         X_WE: RigidTransform = self._X_WE.Eval(context)
@@ -125,6 +124,9 @@ class PoseTracker(LeafSystem):
         T_A = T_A_prev
         pts = ()
         by_prediction = self._by_prediction
+        # The label image is rendered only when this frame is segmented again (tracking by
+        # prediction crops the depth image by the predicted template instead).
+        label = None if by_prediction else self._label.Eval(context).data
         exclude = hand_exclusion(X_WE) if by_prediction else None
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(

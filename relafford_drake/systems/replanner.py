@@ -182,7 +182,9 @@ class Replanner(LeafSystem):
         graph = self._perception.Eval(context).graph
         tracked: TrackerState = self._tracked.Eval(context)
         X_WA = tracked.poses.X_WA if tracked.poses else graph.X_WA
-        X_WE = self._X_WE.Eval(context)
+        # A copy: an input port's RigidTransform is a view of the end-effector system's
+        # output cache, rewritten in place at the next evaluation, and it is kept in the plan.
+        X_WE = RigidTransform(self._X_WE.Eval(context))
         q_target = graph.topology.q_target
         t = context.get_time()
         X_AE = X_WA.inverse() @ X_WE

@@ -32,6 +32,7 @@ from relafford_drake.graph import (
     RelationalGraph,
     ReplannerState,
     SequencerStatus,
+    SharedWhenCopied,
     TrackerState,
 )
 from relafford_drake.kinematics.manifolds import min_jerk
@@ -107,7 +108,7 @@ PhaseData = PerceiveData | ReachData | GraspData | ExecuteData | ReleaseData | S
 
 
 @dataclass(frozen=True)
-class SequencerMemory:
+class SequencerMemory(SharedWhenCopied):
     """The sequencer's abstract state: status, the phase's data and its current commands."""
 
     status: SequencerStatus = SequencerStatus()
