@@ -261,3 +261,24 @@ def test_points_near_the_hand_are_not_the_part():
         [[0.5, 0.0, 0.5], [0.5, 0.0, 0.3], [0.5, 0.04, 0.25], [0.5, 0.0, 0.6], [0.5, 0.1, 0.4]]
     )
     assert inside(pts).tolist() == [True, True, True, False, False]
+
+
+def test_depth_to_points_in_a_window_is_the_masked_whole_image():
+    """The tracker back-projects only the predicted template's image box: the same points,
+    in the same order, as masking the whole image to that box."""
+    from pydrake.math import RollPitchYaw
+
+    from relafford_drake.perception.pointcloud import depth_to_points
+
+    rng = np.random.default_rng(0)
+    depth = rng.uniform(0.3, 2.0, (48, 64)).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.1] = 0.0
+    depth[3, 4] = np.inf
+    K = np.array([[50.0, 0, 32], [0, 50.0, 24], [0, 0, 1]])
+    X_WC = RigidTransform(RollPitchYaw(0.1, 0.2, 0.3), [1.0, 2.0, 3.0])
+    box = np.zeros(depth.shape, bool)
+    box[5:30, 10:40] = True
+    mask = rng.random(depth.shape) < 0.5
+    whole = depth_to_points(depth, K, X_WC, mask & box)
+    assert len(whole) > 100
+    assert np.array_equal(whole, depth_to_points(depth, K, X_WC, mask, window=(5, 30, 10, 40)))

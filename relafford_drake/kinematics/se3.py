@@ -11,6 +11,14 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a × b of two 3-vectors: the same products as ``np.cross``, without its axis handling,
+    which costs ~10 µs a call at the physics rate (the suction cup's wrench, every step)."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def hat(w: np.ndarray) -> np.ndarray:
     """The skew-symmetric matrix [w]× with [w]× x = w × x."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])

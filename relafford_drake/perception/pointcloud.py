@@ -7,21 +7,33 @@ from pydrake.math import RigidTransform
 
 
 def depth_to_points(
-    depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform, mask: np.ndarray | None = None
+    depth: np.ndarray,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    mask: np.ndarray | None = None,
+    window: tuple[int, int, int, int] | None = None,
 ) -> np.ndarray:
     """Back-project the (masked) pixels of a metric depth image into world points (N, 3).
 
     Pixels with non-finite or non-positive depth (nothing hit, out of range) are dropped.
-    Drake's camera frame: +x right, +y down, +z along the optical axis.
+    ``window`` = (v0, v1, u0, u1) back-projects only the pixels in rows v0:v1 and columns
+    u0:u1 (``mask``, if given, is the whole image's), in the same order as the whole image's
+    pixels would be. Drake's camera frame: +x right, +y down, +z along the optical axis.
     """
-    depth = np.asarray(depth, float).reshape(depth.shape[0], depth.shape[1])
+    depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+    v0, u0 = 0, 0
+    if window is not None:
+        v0, v1, u0, u1 = window
+        depth = depth[v0:v1, u0:u1]
+        mask = None if mask is None else mask[v0:v1, u0:u1]
+    depth = np.asarray(depth, float)
     valid = np.isfinite(depth) & (depth > 0.0)
     if mask is not None:
         valid &= mask
     v, u = np.nonzero(valid)
     z = depth[v, u]
-    x = (u - K[0, 2]) * z / K[0, 0]
-    y = (v - K[1, 2]) * z / K[1, 1]
+    x = (u + u0 - K[0, 2]) * z / K[0, 0]
+    y = (v + v0 - K[1, 2]) * z / K[1, 1]
     p_C = np.column_stack([x, y, z])
     return p_C @ X_WC.rotation().matrix().T + X_WC.translation()
 

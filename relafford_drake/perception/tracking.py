@@ -148,9 +148,7 @@ def predicted_part_points(
     v0, v1 = int(max(0, v.min() - pad)), int(min(h, v.max() + pad + 1))
     if u0 >= u1 or v0 >= v1:
         return np.zeros((0, 3))
-    roi = np.zeros(depth.shape, bool)
-    roi[v0:v1, u0:u1] = True
-    pts = voxel_downsample(depth_to_points(depth, K, X_WC, roi), voxel)
+    pts = voxel_downsample(depth_to_points(depth, K, X_WC, window=(v0, v1, u0, u1)), voxel)
     if exclude is not None and len(pts):
         pts = pts[~exclude(pts)]
     if len(pts) == 0:

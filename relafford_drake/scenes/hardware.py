@@ -18,6 +18,7 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.graph import SharedWhenCopied
+from relafford_drake.kinematics.se3 import cross3, so3_log
 from relafford_drake.scenes.scenario import SuctionConfig
 
 
@@ -101,15 +102,13 @@ def suction_wrench(
     orientation back to the sealed one; ``V_W*`` are spatial velocities (ω, v) of the cup tip
     frame's body and the part, at their body origins, and are shifted to the tip point.
     """
-    from relafford_drake.kinematics.se3 import so3_log
-
     p_Q = X_WT.translation()  # the tip point, on the cup
     p_PQ = X_TP.inverse().translation()  # the sealed material point, in the part frame
     p_Qpart = X_WP @ p_PQ
     w_T, v_T = V_WT[:3], V_WT[3:]
     w_P, v_P = V_WP[:3], V_WP[3:]
     v_Qcup = v_T  # V_WT is already the tip frame's velocity
-    v_Qpart = v_P + np.cross(w_P, p_Qpart - X_WP.translation())
+    v_Qpart = v_P + cross3(w_P, p_Qpart - X_WP.translation())
     f = params.k * (p_Q - p_Qpart) + params.d * (v_Qcup - v_Qpart)
     R_des = X_WT.rotation().matrix() @ X_TP.rotation().matrix()
     r = so3_log(R_des @ X_WP.rotation().matrix().T)
@@ -195,7 +194,7 @@ class SuctionCup(LeafSystem):
         V_Cup = velocities[int(self._cup)]
         # Shift the cup's spatial velocity from its origin to the tip point.
         w = V_Cup.rotational()
-        v_T = V_Cup.translational() + np.cross(w, X_WT.translation() - X_WCup.translation())
+        v_T = V_Cup.translational() + cross3(w, X_WT.translation() - X_WCup.translation())
         V_P = velocities[int(self._part)]
         return (
             X_WT,
