@@ -198,6 +198,11 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
     def monitor(root_context):
         status: SequencerStatus = status_port.Eval(pipeline.GetMyContextFromRoot(root_context))
         t = root_context.get_time()
+        if status.phase != Phase.PERCEIVE and ended.get("moving") is None:
+            # The first command that moves the robot (the reach, planned): wall time since
+            # the episode began to be built.
+            ended["moving"] = time.perf_counter()
+            episode.latency.record("first_motion", (ended["moving"] - episode.started) * 1e3)
         held.observe(status.phase, root_context)
         contacts.observe(status.phase, root_context)
         if status.phase == Phase.EXECUTE and planner_port is not None:

@@ -294,6 +294,7 @@ def measure(
                 stage: latency.mean(stage)
                 for stage in (
                     "init",
+                    "first_motion",
                     "topology",
                     "perception",
                     "tracking",

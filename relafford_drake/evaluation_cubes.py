@@ -152,7 +152,10 @@ def measure_cube_task(episode, root_context, timed_out: bool, wall_time_s: float
         # Plans redone from the live poses (the cube moved, was missed, dropped, turned).
         replans=sum(1 for p in status.log if "event" in p),
         latency_ms={
-            **{stage: latency.mean(stage) for stage in ("init", "topology", "perception", "plan")},
+            **{
+                stage: latency.mean(stage)
+                for stage in ("init", "first_motion", "topology", "perception", "plan")
+            },
             "detail": latency.summary(),
         },
         failure_reason=None if success else failure,

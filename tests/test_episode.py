@@ -25,6 +25,9 @@ def test_open_the_microwave_door_end_to_end():
     assert result.topology["primary"] == "door handle"
     assert result.axis_error_deg < 2.0 and result.axis_distance_cm < 2.0
     assert result.latency_ms["perception"] is not None and result.failure_reason is None
+    # The wall time to the first motion: after the build and the first perception.
+    lat = result.latency_ms
+    assert lat["init"] + lat["perception"] <= lat["first_motion"] < 1e3 * result.wall_time_s
 
 
 @pytest.mark.parametrize("track_anchor", [True, False], ids=["tracked", "anchor_free"])

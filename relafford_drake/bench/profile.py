@@ -154,12 +154,15 @@ def main(argv=None) -> int:
     tracking = latency.get("tracking", {})
     tracking_s = tracking.get("mean", 0.0) * tracking.get("count", 0) / 1e3
     # Renders: the perception system reads colour, depth and labels once per attempt, the
-    # tracker depth and labels once per frame (their latency-log counts).
+    # tracker depth once per frame, and labels too when it segments every frame (their
+    # latency-log counts). Nothing else renders: the station has no image publisher.
     costs = render_costs(episode, episode.diagram.CreateDefaultContext(), args.renders)
+    attempts, frames = latency.get("perception", {}).get("count", 0), tracking.get("count", 0)
+    tracker = episode.diagram.GetSubsystemByName("pipeline").GetSubsystemByName("pose_tracker")
     reads = {
-        "color_image": latency.get("perception", {}).get("count", 0),
-        "depth_image_32f": latency.get("perception", {}).get("count", 0) + tracking.get("count", 0),
-        "label_image": latency.get("perception", {}).get("count", 0) + tracking.get("count", 0),
+        "color_image": attempts,
+        "depth_image_32f": attempts + frames,
+        "label_image": attempts + (0 if tracker.tracks_by_prediction else frames),
     }
     rendering = {port: cost * reads[port.split(".", 1)[1]] for port, cost in costs.items()}
     sim_time = result.sim_time_s

@@ -88,6 +88,12 @@ class PoseTracker(LeafSystem):
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
         self.DeclareStateOutputPort("tracked_poses", self._state)
 
+    @property
+    def tracks_by_prediction(self) -> bool:
+        """Whether later frames are cropped by the predicted template (the segmenter is asked
+        only for the first): then the label image is never read after the first frame."""
+        return self._by_prediction
+
     def _update(self, context, state) -> None:
         perception: PerceptionState = self._perception.Eval(context)
         graph = perception.graph
