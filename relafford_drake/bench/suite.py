@@ -397,7 +397,7 @@ def _cell(rows) -> dict:
 def _latency(rows) -> dict:
     """Per stage: the median over trials of each trial's mean (ms), and the largest p95."""
     stages: dict[str, dict] = {}
-    for name in ("init", "topology", "perception", "tracking", "replan", "control"):
+    for name in ("init", "first_motion", "topology", "perception", "tracking", "replan", "control"):
         means = [((r["result"].get("latency_ms") or {}).get(name)) for r in rows]
         p95 = [
             ((r["result"].get("latency_ms") or {}).get("detail") or {}).get(name, {}).get("p95")
