@@ -136,3 +136,31 @@ def test_a_graspable_spot_outranks_an_ungraspable_one_in_full_view():
     assert placement_rank(0.2, hidden=True) > placement_rank(0.0, hidden=False)
     assert placement_rank(0.5, hidden=False) > placement_rank(1.0, hidden=True)
     assert placement_rank(1.0, hidden=False) > placement_rank(0.5, hidden=False)
+
+
+def test_an_object_is_not_set_up_under_the_waiting_arm(monkeypatch):
+    """A yawed box (category suite, seed 0) whose nearest spot puts its lid's corner by the
+    hand's home position (the arm's first move then struck it) is set up further out, clear of
+    the arm at home."""
+    from relafford_drake.scenes import placement as placement_module
+    from relafford_drake.scenes.placement import (
+        HOME_CLEARANCE,
+        box_distance_O,
+        home_points_W,
+        object_corners_O,
+    )
+
+    spec = robot_spec("panda")
+    robot, handles = make_robot_plant(spec)
+    arm_W = home_points_W(robot, handles.ee_frame(robot), home_positions(spec)[:9])
+    scenario = Scenario(object="box", random_seed=0, instruction="open the box")
+
+    def clearance(placed):
+        R, p = placed.X_WO.rotation().matrix(), placed.X_WO.translation()
+        return box_distance_O((arm_W - p) @ R, object_corners_O(placed))
+
+    placed = load_object(scenario)
+    assert placed.params["placement"]["followed"] == 1.0
+    assert clearance(placed) >= HOME_CLEARANCE
+    monkeypatch.setattr(placement_module, "HOME_CLEARANCE", -1.0)
+    assert clearance(load_object(scenario)) < 0.03  # without the rule: the spot by the hand

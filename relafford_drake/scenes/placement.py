@@ -24,6 +24,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
 
 from relafford_drake.config import SequencerConfig
 from relafford_drake.errors import UnreachablePoseError
@@ -51,6 +52,10 @@ IK_STARTS = 4
 # A path point must project this far (fraction of the image size) inside the static camera's
 # image.
 IMAGE_MARGIN = 0.05
+# How far (m) the object's box must stay from the arm at its home configuration (the origins
+# of the links above the table and the cup's tip: a link's surface is up to ~6 cm from its
+# origin). An object set under the waiting hand is struck by the arm's first move.
+HOME_CLEARANCE = 0.10
 
 
 @dataclass(frozen=True)
@@ -140,6 +145,28 @@ def object_corners_O(obj: GeneratedObject) -> np.ndarray | None:
     )
 
 
+def home_points_W(robot: MultibodyPlant, ee_frame, q_home) -> np.ndarray:
+    """Points of the arm at its home configuration: each link's origin above the table top
+    (not the base's) and the end effector's tip (W)."""
+    context = robot.CreateDefaultContext()
+    robot.SetPositions(context, q_home)
+    points = [ee_frame.CalcPoseInWorld(context).translation()]
+    for index in range(robot.num_bodies()):
+        body = robot.get_body(BodyIndex(index))
+        p = robot.EvalBodyPoseInWorld(context, body).translation()
+        if p[2] > 0.15:
+            points.append(p)
+    return np.array(points)
+
+
+def box_distance_O(points_O: np.ndarray, corners_O: np.ndarray) -> float:
+    """The least distance (m) from ``points_O`` to the axis-aligned box spanned by
+    ``corners_O`` (0 for a point inside it)."""
+    lo, hi = corners_O.min(axis=0), corners_O.max(axis=0)
+    outside = np.maximum(lo - points_O, 0.0) + np.maximum(points_O - hi, 0.0)
+    return float(np.min(np.linalg.norm(outside, axis=1)))
+
+
 def _comfort(p_W: np.ndarray, p_home: np.ndarray) -> float:
     """Lower is better: how far the path leaves the arm's comfortable zone (metres outside a
     ring ``REACH_RING`` around the base, ``REACH_HEIGHT`` high), then its farthest point from
@@ -220,6 +247,7 @@ def place_for_reach(
     path_O = grasp_path_O(obj)
     p_O = np.array([X.translation() for X in path_O])
     corners_O = object_corners_O(obj)
+    arm_W = home_points_W(robot, ee_frame, q_home)
     depth = obj.footprint[0]
     candidates = []
     for d in DISTANCES:
@@ -229,6 +257,10 @@ def place_for_reach(
             p_W = (R @ p_O.T).T + p
             if calibration is not None and not _in_view(p_W, calibration):
                 continue
+            if corners_O is not None and (
+                box_distance_O((arm_W - p) @ R, corners_O) < HOME_CLEARANCE
+            ):
+                continue  # under the waiting arm (a yawed object's corner comes nearest)
             # Perception reads the hinge off the whole front (its edges, the panel the handle
             # is on): where some candidate shows the whole object, those come first.
             whole = (
