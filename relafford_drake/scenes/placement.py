@@ -247,6 +247,13 @@ def place_for_reach(
     path_O = grasp_path_O(obj)
     p_O = np.array([X.translation() for X in path_O])
     corners_O = object_corners_O(obj)
+    # The box kept clear of the arm at home: the object's, or where its height is not known
+    # (a toilet, a PartNet model), its footprint up to the closed part's grasp point at least.
+    clear_O = corners_O
+    if clear_O is None:
+        length, width = obj.footprint
+        top = max(float(p_O[0, 2]), 0.0)
+        clear_O = np.array([[-length / 2, -width / 2, 0.0], [length / 2, width / 2, top]])
     arm_W = home_points_W(robot, ee_frame, q_home)
     depth = obj.footprint[0]
     candidates = []
@@ -257,9 +264,7 @@ def place_for_reach(
             p_W = (R @ p_O.T).T + p
             if calibration is not None and not _in_view(p_W, calibration):
                 continue
-            if corners_O is not None and (
-                box_distance_O((arm_W - p) @ R, corners_O) < HOME_CLEARANCE
-            ):
+            if box_distance_O((arm_W - p) @ R, clear_O) < HOME_CLEARANCE:
                 continue  # under the waiting arm (a yawed object's corner comes nearest)
             # Perception reads the hinge off the whole front (its edges, the panel the handle
             # is on): where some candidate shows the whole object, those come first.
