@@ -164,3 +164,13 @@ def test_an_object_is_not_set_up_under_the_waiting_arm(monkeypatch):
     assert clearance(placed) >= HOME_CLEARANCE
     monkeypatch.setattr(placement_module, "HOME_CLEARANCE", -1.0)
     assert clearance(load_object(scenario)) < 0.03  # without the rule: the spot by the hand
+
+
+def test_where_every_spot_is_by_the_arm_the_object_is_still_placed_and_says_so(monkeypatch):
+    from relafford_drake.scenes import placement as placement_module
+
+    monkeypatch.setattr(placement_module, "HOME_CLEARANCE", 10.0)  # nothing is that far
+    placed = load_object(Scenario(object="box", random_seed=0, instruction="open the box"))
+    placement = placed.params["placement"]
+    assert placement["followed"] == 1.0
+    assert "within 10 m of the arm at home" in placement["reason"]

@@ -158,11 +158,14 @@ def main(argv=None) -> int:
     # latency-log counts). Nothing else renders: the station has no image publisher.
     costs = render_costs(episode, episode.diagram.CreateDefaultContext(), args.renders)
     attempts, frames = latency.get("perception", {}).get("count", 0), tracking.get("count", 0)
-    tracker = episode.diagram.GetSubsystemByName("pipeline").GetSubsystemByName("pose_tracker")
+    pipeline = episode.diagram.GetSubsystemByName("pipeline")
+    by_prediction = pipeline.HasSubsystemNamed("pose_tracker") and (
+        pipeline.GetSubsystemByName("pose_tracker").tracks_by_prediction
+    )
     reads = {
         "color_image": attempts,
         "depth_image_32f": attempts + frames,
-        "label_image": attempts + (0 if tracker.tracks_by_prediction else frames),
+        "label_image": attempts + (0 if by_prediction else frames),
     }
     rendering = {port: cost * reads[port.split(".", 1)[1]] for port, cost in costs.items()}
     sim_time = result.sim_time_s

@@ -256,7 +256,7 @@ def place_for_reach(
         clear_O = np.array([[-length / 2, -width / 2, 0.0], [length / 2, width / 2, top]])
     arm_W = home_points_W(robot, ee_frame, q_home)
     depth = obj.footprint[0]
-    candidates = []
+    candidates, near_arm = [], []
     for d in DISTANCES:
         for h in HEIGHTS:
             X_WO = _candidate(obj.X_WO, depth, d, h)
@@ -264,8 +264,6 @@ def place_for_reach(
             p_W = (R @ p_O.T).T + p
             if calibration is not None and not _in_view(p_W, calibration):
                 continue
-            if box_distance_O((arm_W - p) @ R, clear_O) < HOME_CLEARANCE:
-                continue  # under the waiting arm (a yawed object's corner comes nearest)
             # Perception reads the hinge off the whole front (its edges, the panel the handle
             # is on): where some candidate shows the whole object, those come first.
             whole = (
@@ -274,8 +272,12 @@ def place_for_reach(
                 or _in_view((R @ corners_O.T).T + p, calibration)
             )
             score = _comfort(p_W, p_home) + 0.1 * h  # a counter only where it helps
-            candidates.append((not whole, score, d, h, X_WO))
-    candidates.sort(key=lambda c: (c[0], c[1]))
+            # Under the waiting arm (a yawed object's corner comes nearest): only if no spot
+            # is clear of it.
+            near = box_distance_O((arm_W - p) @ R, clear_O) < HOME_CLEARANCE
+            (near_arm if near else candidates).append((not whole, score, d, h, X_WO))
+    by_arm = not candidates and bool(near_arm)
+    candidates = sorted(candidates or near_arm, key=lambda c: (c[0], c[1]))
     if not candidates:
         return obj, Placement(
             obj.X_WO,
@@ -300,5 +302,7 @@ def place_for_reach(
         reason = f"best found: the arm follows {f:.0%} of the opening motion"
     if hidden:
         reason += " (no candidate shows the whole object)"
+    if by_arm:
+        reason += f" (every spot is within {HOME_CLEARANCE:g} m of the arm at home)"
     placement = Placement(X_WO, d, h, f, checked, reason)
     return dataclasses.replace(obj, X_WO=X_WO), placement
