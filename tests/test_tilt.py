@@ -64,9 +64,14 @@ def test_the_axis_benchmark_writes_one_row_per_case_and_resumes(tmp_path, capsys
     assert "microwave" in capsys.readouterr().out
 
 
-def test_a_body_under_its_lid_takes_its_turn_from_the_whole_object():
+def test_a_body_under_its_lid_takes_its_turn_from_the_whole_object(monkeypatch):
     """Seed 12's box: its body is seen only as slivers of its walls under the lid, whose own
     footprint rectangle is 45° off; turned with the whole object's footprint the lid's hinge
-    is right."""
+    is right. (On the spot this was found at, by the arm's home position: the home clearance
+    of placement now sets it further out, where its hinge shows no cue and the far-edge prior
+    with its hypotheses takes over, a different case.)"""
+    from relafford_drake.scenes import placement
+
+    monkeypatch.setattr(placement, "HOME_CLEARANCE", -1.0)
     row = measure_axis("box", 12, 0.0)
     assert row["failure"] is None and row["axis_error_deg"] < 1.0
