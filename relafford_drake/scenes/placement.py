@@ -146,8 +146,8 @@ def object_corners_O(obj: GeneratedObject) -> np.ndarray | None:
 
 
 def home_points_W(robot: MultibodyPlant, ee_frame, q_home) -> np.ndarray:
-    """Points of the arm at its home configuration: each link's origin above the table top
-    (not the base's) and the end effector's tip (W)."""
+    """Points of the arm at its home configuration (W): the end effector's tip first, then
+    each link's origin above the table top (not the base's)."""
     context = robot.CreateDefaultContext()
     robot.SetPositions(context, q_home)
     points = [ee_frame.CalcPoseInWorld(context).translation()]
@@ -240,9 +240,8 @@ def place_for_reach(
     robot, handles = make_robot_plant(robot_spec)
     ee_frame = handles.ee_frame(robot)
     q_home = home_positions(robot_spec)[: robot.num_positions()]
-    context = robot.CreateDefaultContext()
-    robot.SetPositions(context, q_home)
-    p_home = ee_frame.CalcPoseInWorld(context).translation()
+    arm_W = home_points_W(robot, ee_frame, q_home)
+    p_home = arm_W[0]  # the end effector's tip
 
     path_O = grasp_path_O(obj)
     p_O = np.array([X.translation() for X in path_O])
@@ -254,7 +253,6 @@ def place_for_reach(
         length, width = obj.footprint
         top = max(float(p_O[0, 2]), 0.0)
         clear_O = np.array([[-length / 2, -width / 2, 0.0], [length / 2, width / 2, top]])
-    arm_W = home_points_W(robot, ee_frame, q_home)
     depth = obj.footprint[0]
     candidates, near_arm = [], []
     for d in DISTANCES:

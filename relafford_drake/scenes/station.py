@@ -368,15 +368,16 @@ def _add_camera_sensor(builder, plant, scene_graph, config):
     """The camera's ``RgbdSensor``, as ``ApplyCameraConfig`` builds it, without the LCM image
     publisher it adds beside it. That publisher renders the camera's colour, depth and label
     images at its frame rate whether or not anything reads them (both cameras, all episode
-    long: most of an episode's rendering, and on 2 cores about half its wall time, measured by
-    ``bench.profile``); nothing in the simulated station reads LCM, and the hardware-station
-    driver (``scenes/hardware_station.py``) adds its own publishers. Without it, an image is
+    long: about a third of a microwave episode's CPU time, 28.4 → 18.5 s without it);
+    nothing in the simulated station reads LCM, and the hardware-station driver
+    (``scenes/hardware_station.py``) adds its own publishers. Without it, an image is
     rendered only when a consumer evaluates its port."""
     before = {system.get_name() for system in builder.GetSystems()}
     ApplyCameraConfig(config=config, builder=builder, plant=plant, scene_graph=scene_graph)
     sensor = builder.GetSubsystemByName(f"rgbd_sensor_{config.name}")
+    keep = before | {sensor.get_name()}
     for system in builder.GetSystems():
-        if system.get_name() not in before | {sensor.get_name()}:
+        if system.get_name() not in keep:
             builder.RemoveSystem(system)
     return sensor
 

@@ -306,11 +306,12 @@ class Replanner(LeafSystem):
         axes = (graph.axis, *graph.axis_hypotheses)
         turn = np.zeros(3) if current.hand_turn_A is None else current.hand_turn_A
         drag = np.zeros(3) if current.anchor_drag_W is None else current.anchor_drag_W
+        X_AE = X_WA.inverse() @ X_WE
         if current.X_WA_last is not None and not pose_moved(
             current.X_WA_last, X_WA, self._track_jump[1], self._track_jump[0]
         ):
             X_AE_last = current.X_WA_last.inverse() @ current.X_WE_last
-            turn = turn + hand_turn(X_AE_last, X_WA.inverse() @ X_WE)
+            turn = turn + hand_turn(X_AE_last, X_AE)
             drag = drag + (X_WA.translation() - current.X_WA_last.translation())
         current = replace(
             current, hand_turn_A=turn, anchor_drag_W=drag, X_WA_last=X_WA, X_WE_last=X_WE
@@ -319,7 +320,7 @@ class Replanner(LeafSystem):
         if np.linalg.norm(drag) < self._hypothesis_drag:
             i = None
         elif i is not None and i != current.hypothesis:
-            residual = arc_residual(axes[i], plan.X_AE_grasp, X_WA.inverse() @ X_WE, turn)
+            residual = arc_residual(axes[i], plan.X_AE_grasp, X_AE, turn)
             if residual > self._hypothesis_residual:
                 i = None
         if i is None or i == current.hypothesis:
