@@ -1,8 +1,9 @@
 """The project's on-disk cache: ``$RELAFFORD_CACHE_DIR``, else ``~/.cache/relafford_drake``.
 
 What lives there is derived data that is safe to delete: sentence-embedding tables of the
-knowledge base (``knowledge/retrieval.py``) and convex decompositions of real objects' meshes
-(``scenes/convex.py``).
+knowledge base (``knowledge/retrieval.py``), convex decompositions of real objects' meshes
+(``scenes/convex.py``) and the decimated robot meshes the cameras render
+(``scenes/render_meshes.py``).
 """
 
 from __future__ import annotations

@@ -33,6 +33,7 @@ from relafford_drake.errors import ScenarioError
 from relafford_drake.knowledge.rigid_tasks import RIGID_TASKS
 from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.hardware import GravityCompensation
+from relafford_drake.scenes.render_meshes import lighten_perception_meshes
 from relafford_drake.scenes.robots import add_robot, home_positions, make_robot_plant, robot_spec
 from relafford_drake.scenes.sdf import Link, Shape, model_text
 
@@ -241,6 +242,9 @@ def make_cube_station(scenario, meshcat: Meshcat | None = None, occluder=None):
     )
     spec = robot_spec(scenario.robot)
     robot = add_robot(plant, parser, spec, end_effector="fingers")
+    lighten_perception_meshes(
+        plant, scene_graph, robot.instances, scenario.robot_camera_mesh_fraction
+    )
     _compliant_fingers(plant, scene_graph, robot, config.mu)
     bodies = {}
     for name in task.cubes:

@@ -232,6 +232,10 @@ class Scenario:
     )
     # Render engine: "vtk" (RenderEngineVtk) or "gl" (RenderEngineGl, needs a display).
     renderer: str = "vtk"
+    # The share of triangles the cameras see of the robot's large visual meshes
+    # (scenes/render_meshes.py: decimated copies in the perception role; Meshcat keeps the
+    # full meshes). 1.0 renders the visual meshes themselves.
+    robot_camera_mesh_fraction: float = 0.1
     # The RGB-D cameras by name: the static one perception uses and the wrist camera.
     cameras: dict[str, CameraMount] = field(default_factory=_default_cameras)
     # Controller period (s): sequencer, differential IK and the joint command.
@@ -385,6 +389,10 @@ def validate_scenario(s: Scenario) -> None:
         finite(c.perception_period, "cube_task.perception_period", 0.0, strict=True)
         if len(c.workspace_centre) != 2:
             raise ScenarioError("cube_task.workspace_centre must be two numbers (x, y in m)")
+    if not 0.0 < s.robot_camera_mesh_fraction <= 1.0:
+        raise ScenarioError(
+            f"robot_camera_mesh_fraction must be in (0, 1], not {s.robot_camera_mesh_fraction}"
+        )
     if s.renderer not in ("vtk", "gl"):
         raise ScenarioError(f"unknown renderer {s.renderer!r}; use 'vtk' or 'gl'")
     finite(s.control_period, "control_period", 0.0, strict=True)

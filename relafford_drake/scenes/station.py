@@ -45,6 +45,7 @@ from relafford_drake.scenes.hardware import (
 )
 from relafford_drake.scenes.objects import GeneratedObject, load_object
 from relafford_drake.scenes.objects.base import counter_margins
+from relafford_drake.scenes.render_meshes import lighten_perception_meshes
 from relafford_drake.scenes.robots import (
     RobotHandles,
     RobotSpec,
@@ -222,6 +223,10 @@ def make_simulated_station(
     )
     _add_counter(plant, parser, obj)
     robot = add_robot(plant, parser, robot_spec(scenario.robot))
+    # The cameras see lighter copies of the arm's meshes (rendering them was most of a render).
+    lighten_perception_meshes(
+        plant, scene_graph, robot.instances, scenario.robot_camera_mesh_fraction
+    )
     try:
         (obj_instance,) = parser.AddModelsFromString(obj.sdf, obj.model_format)
     except Exception as e:  # Drake raises RuntimeError/ValueError with the parser's message
