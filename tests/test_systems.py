@@ -164,6 +164,31 @@ def test_suction_cup_system_seals_holds_and_releases():
     assert step() == 1.0
 
 
+def test_suction_cup_passes_other_forces_on_to_the_plant():
+    from pydrake.multibody.math import SpatialForce, SpatialVelocity
+    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+    from pydrake.multibody.tree import BodyIndex
+
+    cup = SuctionCup(BodyIndex(1), RigidTransform(), BodyIndex(2), RigidTransform(), period=0.01)
+    context = cup.CreateDefaultContext()
+    poses = [RigidTransform(), RigidTransform([0.5, 0, 0.2]), RigidTransform([0.51, 0, 0.2])]
+    cup.GetInputPort("body_poses").FixValue(context, poses)
+    cup.GetInputPort("body_spatial_velocities").FixValue(context, [SpatialVelocity.Zero()] * 3)
+    cup.GetInputPort("command").FixValue(context, [1.0])
+    forces = cup.GetOutputPort("spatial_forces")
+    assert forces.Eval(context) == []  # unconnected: none
+    push = ExternallyAppliedSpatialForce()
+    push.body_index = BodyIndex(2)
+    push.F_Bq_W = SpatialForce(np.zeros(3), np.array([3.0, 0, 0]))
+    cup.GetInputPort("other_forces").FixValue(context, [push])
+    (only,) = forces.Eval(context)  # not sealed: the push alone
+    assert np.allclose(only.F_Bq_W.translational(), [3.0, 0, 0])
+    cup.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    on_part, on_cup, pushed = forces.Eval(context)  # sealed: the cup's pair, then the push
+    assert int(on_part.body_index) == 2 and int(on_cup.body_index) == 1
+    assert np.allclose(pushed.F_Bq_W.translational(), [3.0, 0, 0])
+
+
 def _plan(t_start=0.0, q_goal=1.0):
     axis = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.array([0, 0.3, 0]))
     return ManifoldPlan(

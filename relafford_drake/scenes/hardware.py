@@ -132,6 +132,11 @@ class SuctionCup(LeafSystem):
     This is hardware simulation: it reads the bodies' true poses and velocities. The pipeline
     sees only ``vacuum``.
 
+    ``spatial_forces`` carries the cup's wrenches followed by whatever arrives on
+    ``other_forces`` (the disturbance harness's; unconnected, none), so the plant's one
+    applied-force input is fed by this system alone: a separate concatenating LeafSystem cost
+    a Python call at every physics step.
+
     .. pydrake_system::
 
         name: SuctionCup
@@ -139,6 +144,7 @@ class SuctionCup(LeafSystem):
         - command
         - body_poses
         - body_spatial_velocities
+        - other_forces
         output_ports:
         - vacuum
         - spatial_forces
@@ -169,6 +175,9 @@ class SuctionCup(LeafSystem):
         )
         self._velocities = self.DeclareAbstractInputPort(
             "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()])
+        )
+        self._others = self.DeclareAbstractInputPort(
+            "other_forces", AbstractValue.Make([ExternallyAppliedSpatialForce()])
         )
         self._state = self.DeclareAbstractState(AbstractValue.Make(SuctionState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
@@ -237,8 +246,9 @@ class SuctionCup(LeafSystem):
 
     def _calc_forces(self, context, output) -> None:
         s = self.state(context)
+        others = self._others.Eval(context) if self._others.HasValue(context) else []
         if not s.sealed:
-            output.set_value([])
+            output.set_value(list(others))
             return
         X_WT, V_T, X_WP, V_P = self._tip_and_part(context)
         f, tau, p_WQ = suction_wrench(X_WT, V_T, X_WP, V_P, s.X_TP, self._params)
@@ -251,25 +261,4 @@ class SuctionCup(LeafSystem):
         on_cup.body_index = self._cup
         on_cup.p_BoBq_B = poses[int(self._cup)].inverse() @ p_WQ
         on_cup.F_Bq_W = SpatialForce(-tau, -f)
-        output.set_value([on_part, on_cup])
-
-
-class SpatialForceConcatenator(LeafSystem):
-    """Concatenates lists of ExternallyAppliedSpatialForce; an unconnected input adds none."""
-
-    def __init__(self, num_inputs: int):
-        super().__init__()
-        model = AbstractValue.Make([ExternallyAppliedSpatialForce()])
-        self._inputs = [
-            self.DeclareAbstractInputPort(f"forces_{i}", model) for i in range(num_inputs)
-        ]
-        self.DeclareAbstractOutputPort(
-            "forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc
-        )
-
-    def _calc(self, context, output) -> None:
-        out = []
-        for port in self._inputs:
-            if port.HasValue(context):
-                out.extend(port.Eval(context))
-        output.set_value(out)
+        output.set_value([on_part, on_cup, *others])

@@ -40,7 +40,6 @@ from relafford_drake.scenes.depth_sensor import DepthSensorModel, perturb_calibr
 from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.hardware import (
     GravityCompensation,
-    SpatialForceConcatenator,
     SuctionCup,
 )
 from relafford_drake.scenes.objects import GeneratedObject, load_object
@@ -280,10 +279,9 @@ def make_simulated_station(
         plant.get_body_spatial_velocities_output_port(),
         suction.GetInputPort("body_spatial_velocities"),
     )
-    forces = builder.AddSystem(SpatialForceConcatenator(2))
-    forces.set_name("applied_forces")
-    builder.Connect(suction.GetOutputPort("spatial_forces"), forces.GetInputPort("forces_0"))
-    builder.Connect(forces.get_output_port(), plant.get_applied_spatial_force_input_port())
+    builder.Connect(
+        suction.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port()
+    )
 
     calibrations = add_cameras(builder, plant, scene_graph, scenario, robot)
 
@@ -294,7 +292,7 @@ def make_simulated_station(
 
     builder.ExportInput(plant.get_desired_state_input_port(robot.instance), "robot.desired_state")
     builder.ExportInput(suction.GetInputPort("command"), "suction.command")
-    builder.ExportInput(forces.GetInputPort("forces_1"), "object.applied_spatial_force")
+    builder.ExportInput(suction.GetInputPort("other_forces"), "object.applied_spatial_force")
     builder.ExportOutput(plant.get_state_output_port(robot.instance), "robot.state_estimated")
     builder.ExportOutput(suction.GetOutputPort("vacuum"), "suction.vacuum")
     builder.ExportOutput(plant.get_body_poses_output_port(), "body_poses")
