@@ -26,12 +26,17 @@ def depth_to_points(
         v0, v1, u0, u1 = window
         depth = depth[v0:v1, u0:u1]
         mask = None if mask is None else mask[v0:v1, u0:u1]
-    depth = np.asarray(depth, float)
-    valid = np.isfinite(depth) & (depth > 0.0)
-    if mask is not None:
-        valid &= mask
-    v, u = np.nonzero(valid)
-    z = depth[v, u]
+    if mask is None:
+        depth = np.asarray(depth, float)
+        v, u = np.nonzero(np.isfinite(depth) & (depth > 0.0))
+        z = depth[v, u]
+    else:
+        # Only the masked pixels are converted and checked (a part is a few per cent of the
+        # image); np.nonzero's row-major order is kept, so the points are the same.
+        v, u = np.nonzero(mask)
+        z = np.asarray(depth[v, u], float)
+        keep = np.isfinite(z) & (z > 0.0)
+        v, u, z = v[keep], u[keep], z[keep]
     x = (u + u0 - K[0, 2]) * z / K[0, 0]
     y = (v + v0 - K[1, 2]) * z / K[1, 1]
     p_C = np.column_stack([x, y, z])
