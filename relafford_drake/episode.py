@@ -130,17 +130,8 @@ def make_episode_diagram(
         builder.Connect(
             pusher.GetOutputPort("spatial_forces"), st.GetInputPort("object.applied_spatial_force")
         )
-    if meshcat is not None and not scenario.task:
-        from relafford_drake.systems.meshcat_overlay import MeshcatOverlay
-
-        truth = None
-        if show_truth and station.ground_truth is not None:
-            gt = station.ground_truth
-            X_WO = gt.object.X_WO
-            truth = (X_WO @ gt.object.joint.point_O, X_WO.rotation() @ gt.object.joint.axis_O)
-        overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, truth=truth))
-        for name in ("perception", "tracked_poses", "manifold_plan", "replanner_status"):
-            builder.Connect(pl.GetOutputPort(name), overlay.GetInputPort(name))
+    if meshcat is not None:
+        add_meshcat_overlay(builder, meshcat, scenario, station, pipeline, show_truth)
     diagram = builder.Build()
     diagram.set_name("relafford_episode")
     return EpisodeDiagram(
@@ -151,6 +142,41 @@ def make_episode_diagram(
         meshcat=meshcat,
         started=started,
     )
+
+
+def add_meshcat_overlay(
+    builder: DiagramBuilder,
+    meshcat: Meshcat,
+    scenario: Scenario,
+    station: Station,
+    pipeline: Pipeline,
+    show_truth: bool = False,
+) -> None:
+    """What the pipeline thought, from its monitor ports (``systems/meshcat_overlay.py``):
+    the articulated overlay, or the rigid tasks' (``CubeTaskOverlay``); with ``show_truth``,
+    the simulator's joint axis beside it (evaluation only)."""
+    from relafford_drake.systems.meshcat_overlay import CubeTaskOverlay, MeshcatOverlay
+
+    pl = builder.GetSubsystemByName("pipeline")
+    context = dict(topology=pipeline.topology, latency=pipeline.latency)
+    if scenario.task:
+        overlay = CubeTaskOverlay(meshcat, pipeline.robot, pipeline.ee_frame, **context)
+        inputs = {"cube_scene": "cube_scene", "planned_path": "planned_path"}
+    else:
+        truth = None
+        if show_truth and station.ground_truth is not None:
+            gt = station.ground_truth
+            X_WO = gt.object.X_WO
+            truth = (X_WO @ gt.object.joint.point_O, X_WO.rotation() @ gt.object.joint.axis_O)
+        overlay = MeshcatOverlay(
+            meshcat, truth=truth, robot=pipeline.robot, ee_frame=pipeline.ee_frame, **context
+        )
+        names = ("perception", "tracked_poses", "manifold_plan", "replanner_status", "reach_path")
+        inputs = {name: name for name in names}
+    inputs["sequencer_status"] = "status"
+    overlay = builder.AddNamedSystem("meshcat_overlay", overlay)
+    for port, output in inputs.items():
+        builder.Connect(pl.GetOutputPort(output), overlay.GetInputPort(port))
 
 
 def check_task(scenario: Scenario, topology: Topology) -> None:

@@ -455,3 +455,17 @@ class SequencerStatus:
     t_phase: float = 0.0
     log: tuple = ()
     failure: str | None = None
+
+
+@dataclass(frozen=True)
+class PlannedJointPath(SharedWhenCopied):
+    """A joint-space motion the sequencer planned and commands: configurations ``qs`` (k × n,
+    the controller model's positions) at simulation times ``times`` (k), planned at
+    ``t_planned`` (which names it: a new plan has a new time). ``collision_free``: the transit
+    was planned around the perceived obstacles by RRT-Connect (``planning/collision_free.py``)
+    rather than a straight joint-space move. For display (Meshcat) and inspection."""
+
+    t_planned: float
+    times: np.ndarray
+    qs: np.ndarray
+    collision_free: bool = False

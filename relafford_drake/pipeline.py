@@ -17,6 +17,8 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscreteDerivative
 
@@ -52,16 +54,21 @@ MONITOR_PORTS = {
     "replanner_status": ("replanner", "replanner_status"),
     "X_WE_measured": ("end_effector_pose", "X_WE_measured"),
     "X_WE_desired": ("manifold_trajectory_source", "X_WE_desired"),
+    "reach_path": ("sequencer", "reach_path"),
 }
 
 
 @dataclass
 class Pipeline:
-    """The built pipeline diagram, the topology it acts on and its latency log."""
+    """The built pipeline diagram, the topology it acts on and its latency log; ``robot`` and
+    ``ee_frame`` are the controller's own model of the arm and its end-effector frame (what the
+    sequencer plans with, for drawing its joint-space paths)."""
 
     diagram: Diagram
     topology: Topology
     latency: LatencyLog
+    robot: MultibodyPlant | None = None
+    ee_frame: Frame | None = None
 
 
 def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology=None) -> Pipeline:
@@ -206,7 +213,13 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
         builder.ExportOutput(builder.GetSubsystemByName(system).GetOutputPort(port), name)
     diagram = builder.Build()
     diagram.set_name("pipeline")
-    return Pipeline(diagram=diagram, topology=topology_source.topology, latency=latency)
+    return Pipeline(
+        diagram=diagram,
+        topology=topology_source.topology,
+        latency=latency,
+        robot=robot,
+        ee_frame=ee,
+    )
 
 
 def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, topology=None):
@@ -215,7 +228,8 @@ def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, top
 
     Same port names as the articulated pipeline (``robot.state_estimated``, the perception
     camera's images in; ``robot.desired_state``, ``status`` out) and ``cube_scene``, its
-    perceived poses, for evaluation and visualization."""
+    perceived poses, and ``planned_path``, the joint path it follows, for evaluation and
+    visualization."""
     from relafford_drake.scenes.robots import home_positions, make_robot_plant
     from relafford_drake.systems.cube_task import CubePerception, CubeTaskSequencer
 
@@ -260,6 +274,13 @@ def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, top
     builder.ExportOutput(desired.get_output_port(), "robot.desired_state")
     builder.ExportOutput(sequencer.GetOutputPort("status"), "status")
     builder.ExportOutput(perception.GetOutputPort("cube_scene"), "cube_scene")
+    builder.ExportOutput(sequencer.GetOutputPort("planned_path"), "planned_path")
     diagram = builder.Build()
     diagram.set_name("pipeline")
-    return Pipeline(diagram=diagram, topology=topology, latency=latency)
+    return Pipeline(
+        diagram=diagram,
+        topology=topology,
+        latency=latency,
+        robot=robot,
+        ee_frame=handles.ee_frame(robot),
+    )

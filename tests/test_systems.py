@@ -932,3 +932,38 @@ def test_a_bad_compliance_setting_is_a_scenario_error(text, match):
 
     with pytest.raises(ScenarioError, match=match):
         load_scenario("microwave", scenario_text=text)
+
+
+def test_sequencer_reach_path_is_the_reach_it_commands_and_none_after(robot):
+    """``reach_path``: in the reach, the joint commands from the plan's start (at the phase's
+    start) through the transit and the approach to the grasp; none in the other phases."""
+    from relafford_drake.config import SequencerConfig
+    from relafford_drake.graph import Phase, PlannedJointPath, SequencerStatus
+    from relafford_drake.planning.reach import ReachPlan, reach_command
+    from relafford_drake.systems.sequencer import GraspData, ReachData, SequencerMemory
+
+    plant, handles = robot
+    config = SequencerConfig()
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01, config=config)
+    context = system.CreateDefaultContext()
+    q0 = np.array(PANDA.q_home)
+    q_pre, q_grasp = q0 + 0.2, q0 + 0.25
+    plan = ReachPlan(q_start=q0, q_pre=q_pre, q_grasp=q_grasp, T_transit=1.5, X_PG=RigidTransform())
+    status = SequencerStatus(phase=Phase.REACH, t_phase=2.0)
+    memory = SequencerMemory(status=status, data=ReachData(plan=plan), q_command=q0)
+    context.get_mutable_abstract_state(0).set_value(memory)
+    path = system.GetOutputPort("reach_path").Eval(context)
+    assert isinstance(path, PlannedJointPath) and path.t_planned == 2.0
+    assert not path.collision_free  # no RRT-Connect transit in this plan
+    np.testing.assert_allclose(path.times[[0, -1]], [2.0, 2.0 + 1.5 + config.approach_time])
+    np.testing.assert_allclose(path.qs[0], q0)
+    np.testing.assert_allclose(path.qs[-1], q_grasp)
+    k = len(path.times) // 2
+    np.testing.assert_allclose(
+        path.qs[k], reach_command(plan, path.times[k] - 2.0, config.approach_time)
+    )
+    grasp = GraspData(q_grasp=q_grasp)
+    context.get_mutable_abstract_state(0).set_value(
+        SequencerMemory(status=SequencerStatus(phase=Phase.GRASP), data=grasp, q_command=q0)
+    )
+    assert system.GetOutputPort("reach_path").Eval(context) is None

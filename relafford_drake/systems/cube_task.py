@@ -24,7 +24,7 @@ from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.config import CubeTaskConfig
 from relafford_drake.errors import PerceptionError, UnreachablePoseError
-from relafford_drake.graph import JointType, Phase, SequencerStatus, Topology
+from relafford_drake.graph import JointType, Phase, PlannedJointPath, SequencerStatus, Topology
 from relafford_drake.kinematics.manifolds import min_jerk
 from relafford_drake.perception.cubes import (
     estimate_cube,
@@ -179,6 +179,7 @@ class CubeTaskSequencer(LeafSystem):
         output_ports:
         - q_desired
         - status
+        - planned_path
     """
 
     def __init__(
@@ -217,6 +218,10 @@ class CubeTaskSequencer(LeafSystem):
         self.DeclareAbstractOutputPort(
             "status", lambda: AbstractValue.Make(SequencerStatus()), self._calc_status
         )
+        # The joint path being followed (a move, a stroke, the fingers; a hold is one point).
+        self.DeclareAbstractOutputPort(
+            "planned_path", lambda: AbstractValue.Make(None), self._calc_planned_path
+        )
 
     # -- outputs ------------------------------------------------------------------------------
     def _calc_q(self, context, output) -> None:
@@ -226,6 +231,10 @@ class CubeTaskSequencer(LeafSystem):
     def _calc_status(self, context, output) -> None:
         m: CubeMemory = context.get_abstract_state(self._memory).get_value()
         output.set_value(m.status)
+
+    def _calc_planned_path(self, context, output) -> None:
+        path: JointPath = context.get_abstract_state(self._memory).get_value().path
+        output.set_value(PlannedJointPath(t_planned=path.t_start, times=path.times, qs=path.qs))
 
     # -- kinematics helpers -------------------------------------------------------------------
     def _X_WE(self, q) -> RigidTransform:

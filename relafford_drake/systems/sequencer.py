@@ -29,6 +29,7 @@ from relafford_drake.graph import (
     ManifoldProgress,
     PerceptionState,
     Phase,
+    PlannedJointPath,
     RelationalGraph,
     ReplannerState,
     SequencerStatus,
@@ -186,6 +187,7 @@ class Sequencer(LeafSystem):
         - reset_diff_ik
         - suction_command
         - status
+        - reach_path
     """
 
     def __init__(
@@ -252,6 +254,13 @@ class Sequencer(LeafSystem):
             "status",
             lambda: AbstractValue.Make(SequencerStatus()),
             lambda context, out: out.set_value(self.memory(context).status),
+            prerequisites_of_calc=state_only,
+        )
+        # The reach being followed, sampled in joint space (None outside the reach phase).
+        self.DeclareAbstractOutputPort(
+            "reach_path",
+            lambda: AbstractValue.Make(None),
+            lambda context, out: out.set_value(self._reach_path(self.memory(context))),
             prerequisites_of_calc=state_only,
         )
         c = self._config
@@ -371,6 +380,19 @@ class Sequencer(LeafSystem):
     def _calc_q(self, context, output: BasicVector) -> None:
         q = self.memory(context).q_command
         output.SetFromVector(np.zeros(self._n) if q is None else q)
+
+    def _reach_path(self, m: SequencerMemory, samples: int = 40) -> PlannedJointPath | None:
+        """The reach ``m`` follows (transit, then approach), as the commands it gives."""
+        if not isinstance(m.data, ReachData):
+            return None
+        plan, approach = m.data.plan, self._config.approach_time
+        taus = np.linspace(0.0, plan.T_transit + approach, samples)
+        return PlannedJointPath(
+            t_planned=m.status.t_phase,
+            times=m.status.t_phase + taus,
+            qs=np.array([reach_command(plan, tau, approach) for tau in taus]),
+            collision_free=plan.transit is not None,
+        )
 
     def _calc_suction(self, context, output: BasicVector) -> None:
         output.SetAtIndex(0, 1.0 if self.memory(context).suction_on else 0.0)
