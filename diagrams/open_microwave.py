@@ -37,9 +37,11 @@ def main(
     scenario_name: str = "microwave",
     description: str | None = None,
     tasks: tuple[str, ...] = (),
+    hardware: bool = False,
 ):
     """Parse ``argv``, build the episode of ``scenario_name`` (or, with ``tasks``, of the
-    ``--task`` chosen among them), draw it when asked and simulate it."""
+    ``--task`` chosen among them), draw it when asked and simulate it; with ``hardware``, on
+    the hardware station against the simulated LCM driver (``scenes/hardware_station.py``)."""
     p = argparse.ArgumentParser(description=description or __doc__.split("\n")[0])
     if tasks:
         p.add_argument("--task", default=scenario_name, choices=list(tasks))
@@ -58,12 +60,27 @@ def main(
 
         meshcat = Meshcat(MeshcatParams(host="localhost"))
         print(f"Meshcat: {meshcat.web_url()}")
-    episode = make_episode_diagram(scenario, meshcat)
+    if hardware:
+        from relafford_drake.scenes.hardware_station import (
+            make_simulated_robot_episode,
+            simulate_with_driver,
+        )
+
+        episode, driver = make_simulated_robot_episode(scenario, meshcat)
+    else:
+        episode = make_episode_diagram(scenario, meshcat)
     if args.graphviz:
         write_graphviz(episode.diagram, args.graphviz)
     if args.no_simulate:
         return None
-    result = simulate(episode, record=args.record)
+    if not hardware:
+        result = simulate(episode, record=args.record)
+    else:
+        run = simulate_with_driver(episode, driver, record=args.record)
+        result = run.result
+        # What the pipeline estimated (it has no ground truth), then what the driver's
+        # simulation says happened.
+        print(f"the driver's simulated joint moved {run.joint_delta:+.3f} (ground truth)")
     # The outcome line `relafford run` prints (the joint's, or a rigid task's measures).
     print(format_result(result)[-1])
     return result

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 
 from pydrake.geometry import Meshcat
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorStatus
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 
 from relafford_drake.evaluation import (
@@ -200,10 +200,21 @@ def check_task(scenario: Scenario, topology: Topology) -> None:
     )
 
 
-def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResult:
+def simulate(
+    episode: EpisodeDiagram,
+    record: str | None = None,
+    alongside: Simulator | None = None,
+    step: float = 0.01,
+) -> EpisodeResult:
     """Simulate ``episode`` until the sequencer is done or failed (then ``settle_time`` more,
     so the object comes to rest before it is measured) or ``max_sim_time`` passes, and
-    measure it. With ``record`` and a Meshcat, writes a self-contained HTML recording."""
+    measure it. With ``record`` and a Meshcat, writes a self-contained HTML recording.
+
+    ``alongside`` is another diagram's simulator that runs beside the episode's, as another
+    process on the robot's network would (the simulated driver behind a hardware station,
+    on a shared in-process LCM: ``scenes/hardware_station.py``): it is initialized first, so
+    that its first messages are there when the station waits for them, then the two advance
+    in turns, ``step`` s at a time, it first."""
     scenario = episode.scenario
     simulator = Simulator(episode.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -245,13 +256,24 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
         return EventStatus.Succeeded()
 
     simulator.set_monitor(monitor)
+    if alongside is not None:
+        alongside.Initialize()
     simulator.Initialize()
     episode.latency.record("init", (time.perf_counter() - episode.started) * 1e3)
     initial = capture_initial_truth(episode.station, root)
     meshcat = episode.meshcat if record else None
     if meshcat is not None:
         meshcat.StartRecording(set_visualizations_while_recording=False)
-    simulator.AdvanceTo(scenario.max_sim_time + scenario.settle_time)
+    t_end = scenario.max_sim_time + scenario.settle_time
+    if alongside is None:
+        simulator.AdvanceTo(t_end)
+    else:
+        t, ended_by_monitor = root.get_time(), False
+        while t < t_end - 1e-9 and not ended_by_monitor:
+            t = min(t + step, t_end)
+            alongside.AdvanceTo(t)
+            reason = simulator.AdvanceTo(t).reason()
+            ended_by_monitor = reason == SimulatorStatus.ReturnReason.kReachedTerminationCondition
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()

@@ -101,7 +101,9 @@ class ReachContacts:
         self._next = 0.0
         self.object_s = 0.0
         self.table_s = 0.0
-        gt, robot, plant = station.ground_truth, station.robot, station.plant
+        # The hardware station has no ground truth, and no robot or plant of the scene either.
+        gt = station.ground_truth
+        robot, plant = getattr(station, "robot", None), getattr(station, "plant", None)
         self._ok = gt is not None and robot is not None and plant is not None
         if self._ok:
             self._robot = {

@@ -351,8 +351,9 @@ def test_a_cube_lost_from_the_fingers_is_perceived_and_grasped_again():
 
 
 def test_the_diagram_scripts_build_draw_and_simulate_a_short_horizon(tmp_path):
-    """diagrams/: the articulated and the rigid family's scripts build through the one
-    builder, write their Graphviz text and simulate (a 1 s horizon: they time out)."""
+    """diagrams/: the articulated and the rigid family's scripts and the hardware station's
+    (against the simulated LCM driver) build through the one builder, write their Graphviz
+    text and simulate (a 1 s horizon: they time out)."""
     import runpy
     import sys
     from pathlib import Path
@@ -364,13 +365,25 @@ def test_the_diagram_scripts_build_draw_and_simulate_a_short_horizon(tmp_path):
             ("open_microwave", []),
             ("disturbed_microwave", []),
             ("cube_tasks", ["--task", "push_cube"]),
+            ("hardware_station", []),
         ):
             main = runpy.run_path(str(scripts / f"{name}.py"))["main"]
             dot = tmp_path / f"{name}.dot"
-            main([*extra, "--graphviz", str(dot), "--scenario_text", "{max_sim_time: 1.0}"])
+            result = main(
+                [*extra, "--graphviz", str(dot), "--scenario_text", "{max_sim_time: 1.0}"]
+            )
             text = dot.read_text()
             assert "station" in text and "pipeline" in text
             assert ("pusher" in text) == (name == "disturbed_microwave")
+            # The hardware station: Drake's LCM systems in place of the simulated robot, and
+            # the pipeline, knowing only what came over LCM, perceived and began its reach.
+            hardware = name == "hardware_station"
+            assert ("panda_command_publisher" in text) == hardware
+            assert ("plant" in text) == (not hardware)
+            assert result.ground_truth == (not hardware)
+            if hardware:
+                phases = [p["phase"] for p in result.phases]
+                assert phases[:2] == ["perceive", "reach"], phases
     finally:
         sys.path.remove(str(scripts))
 

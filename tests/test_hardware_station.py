@@ -12,13 +12,13 @@ from drake import lcmt_drake_signal
 from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 
-from relafford_drake.episode import make_episode_diagram
 from relafford_drake.errors import ModelLoadError, ScenarioError
 from relafford_drake.scenes.hardware_station import (
     SignalReceiver,
     SignalSender,
     make_hardware_station,
     make_simulated_driver,
+    make_simulated_robot_episode,
     wait_for_robot,
 )
 from relafford_drake.scenes.scenario import load_scenario
@@ -163,18 +163,12 @@ def test_commands_out_status_vacuum_and_images_in():
 
 
 def test_pipeline_reaches_over_lcm():
-    scenario = load_scenario("microwave", scenario_text=HARDWARE)
-    lcm = DrakeLcm("memq://")
-    driver = make_simulated_driver(scenario, lcm)
-    # The segmentation model's vocabulary: the label values the driver's cameras render.
-    labels = {part: list(v) for part, v in driver.station.part_labels.items()}
-    scenario = dataclasses.replace(
-        scenario,
-        hardware_config=dataclasses.replace(scenario.hardware_config, part_labels=labels),
-    )
-    station = make_hardware_station(scenario, lcm=lcm)
-    # The one builder, given the hardware station: the same pipeline, wired by port name.
-    episode = make_episode_diagram(scenario, station=station)
+    # The one builder, given the hardware station: the same pipeline, wired by port name; the
+    # segmentation model's vocabulary is the label values the driver's cameras render.
+    episode, driver = make_simulated_robot_episode(load_scenario("microwave"))
+    station = episode.station
+    assert station.part_labels == driver.station.part_labels
+    assert episode.scenario.hardware and episode.scenario.hardware_config.lcm_url == "memq://"
     pl = episode.diagram.GetSubsystemByName("pipeline")
     robot_sim = Simulator(episode.diagram)
     driver_sim = Simulator(driver.diagram)

@@ -35,7 +35,9 @@ fingers held at home with zero velocity; of ``robot.desired_state`` only the arm
 sent (position mode: the desired velocities stay on this side).
 
 :func:`make_simulated_driver` answers these messages from the simulated station (the test's
-robot), and :func:`run_on_robot` runs an episode against a real one.
+robot); :func:`make_simulated_robot_episode` and :func:`simulate_with_driver` run a whole
+episode against it (``diagrams/hardware_station.py``), and :func:`run_on_robot` runs an episode
+against a real one.
 """
 
 from __future__ import annotations
@@ -66,6 +68,7 @@ from pydrake.manipulation import (
 )
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmPublisherSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import (
@@ -84,6 +87,8 @@ from relafford_drake.scenes.robots import RobotSpec, add_robot, robot_spec
 from relafford_drake.scenes.scenario import Scenario
 
 if TYPE_CHECKING:  # station.py imports this module when it builds a hardware station
+    from relafford_drake.episode import EpisodeDiagram
+    from relafford_drake.graph import EpisodeResult
     from relafford_drake.scenes.station import Station
 
 # The one coordinate of the vacuum messages, both ways.
@@ -657,6 +662,68 @@ def make_simulated_driver(
     diagram = builder.Build()
     diagram.set_name("simulated_driver")
     return SimulatedDriver(diagram=diagram, station=station, lcm=lcm)
+
+
+# -- an episode against the simulated driver ----------------------------------------------------
+
+
+@dataclass
+class DriverRun:
+    """An episode simulated against the simulated driver: the pipeline's own ``result`` (no
+    ground truth: the hardware station has none), the driver's ``simulator`` at the end, and
+    the simulated object's true joint change, from the driver's station (evaluation only)."""
+
+    result: EpisodeResult
+    simulator: Simulator
+    joint_delta: float | None
+
+
+def in_process(scenario: Scenario) -> Scenario:
+    """``scenario`` on the hardware station over an in-process ``memq://`` LCM."""
+    hc = dataclasses.replace(scenario.hardware_config, lcm_url="memq://")
+    return dataclasses.replace(scenario, hardware=True, hardware_config=hc)
+
+
+def make_simulated_robot_episode(
+    scenario: Scenario, meshcat: Meshcat | None = None
+) -> tuple[EpisodeDiagram, SimulatedDriver]:
+    """The episode of ``scenario`` on the hardware station, and the simulated robot behind it:
+    two diagrams, as two processes on a robot's network, over one in-process ``memq://`` LCM
+    (whatever ``hardware_config.lcm_url`` says). The pipeline is built by the one builder
+    (``make_episode_diagram``) on the hardware station; the segmentation model's vocabulary
+    (``hardware_config.part_labels``) is the label values the driver's cameras render. With
+    ``meshcat``, the driver draws the simulated scene and the episode what the pipeline
+    thought (the hardware station's own robot drawing would draw the arm twice)."""
+    from relafford_drake.episode import make_episode_diagram
+
+    scenario = in_process(scenario)
+    lcm = DrakeLcm("memq://")
+    driver = make_simulated_driver(scenario, lcm, meshcat)
+    labels = {part: list(v) for part, v in driver.station.part_labels.items()}
+    hc = dataclasses.replace(scenario.hardware_config, part_labels=labels)
+    scenario = dataclasses.replace(scenario, hardware_config=hc)
+    station = make_hardware_station(scenario, lcm=lcm)
+    return make_episode_diagram(scenario, meshcat, station=station), driver
+
+
+def simulate_with_driver(
+    episode: EpisodeDiagram,
+    driver: SimulatedDriver,
+    record: str | None = None,
+    step: float = 0.01,
+) -> DriverRun:
+    """Simulate ``episode`` (on the hardware station) with ``driver`` beside it, in turns of
+    ``step`` s (``episode.simulate``'s ``alongside``), and measure the object's true joint
+    change on the driver's side."""
+    from relafford_drake.episode import simulate
+
+    driver_sim = Simulator(driver.diagram)
+    ApplySimulatorConfig(episode.scenario.simulator_config, driver_sim)
+    gt = driver.station.ground_truth
+    q0 = gt.joint_position(driver_sim.get_context()) if gt is not None else None
+    result = simulate(episode, record=record, alongside=driver_sim, step=step)
+    delta = None if gt is None else gt.joint_position(driver_sim.get_context()) - q0
+    return DriverRun(result=result, simulator=driver_sim, joint_delta=delta)
 
 
 # -- running on a real robot --------------------------------------------------------------------
