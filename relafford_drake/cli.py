@@ -1,7 +1,9 @@
 """The ``relafford`` command line.
 
 Subcommands:
-  run ["INSTRUCTION"]    one simulated episode (``--json`` prints the EpisodeResult)
+  run ["INSTRUCTION"]    one simulated episode: the topology, the phases with their times, the
+                         latencies and the outcome (``--json``: the EpisodeResult as JSON;
+                         ``--quiet``: nothing but errors)
   topology "INSTRUCTION" the relational topology the reasoner infers
   objects                the articulated object categories the station can build
   eval topology          accuracy and latency of the reasoners on the evaluation set
@@ -183,7 +185,13 @@ def _add_run_parser(sub) -> None:
         action="store_true",
         help="the depth cameras' noise and dropouts (a structured-light sensor's)",
     )
-    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    output = p.add_mutually_exclusive_group()
+    output.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    output.add_argument(
+        "--quiet",
+        action="store_true",
+        help="print nothing but errors (the exit code still says whether the input was good)",
+    )
     p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat view on localhost")
     p.add_argument(
         "--meshcat-host",
@@ -349,14 +357,14 @@ def _cmd_run(args) -> int:
     )
     # Only now that the episode is known to build: nothing is printed for a refused input.
     info = sys.stderr if args.json else sys.stdout
-    if meshcat is not None:
+    if meshcat is not None and not args.quiet:
         print(f"Meshcat: {meshcat.web_url()}", file=info, flush=True)
-    if not args.json:
+    if not args.json and not args.quiet:
         print(format_topology(built.topology), flush=True)
     result = episode.simulate(built, record=record)
     if args.json:
         print(json.dumps(result.to_dict()))
-    else:
+    elif not args.quiet:
         print("\n".join(format_result(result)))
         if record is not None:
             print(f"recording: {record}")

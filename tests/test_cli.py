@@ -123,6 +123,21 @@ def test_run_prints_topology_then_the_result(episode, capsys):
     assert episode.calls[0][2] is None  # no Meshcat unless asked for
 
 
+def test_run_quiet_prints_nothing_but_errors(episode, capsys, tmp_path):
+    record = tmp_path / "run.html"
+    assert main(["run", "open the microwave door", "--quiet", "--record", str(record)]) == 0
+    assert capsys.readouterr() == ("", "")  # no Meshcat URL, topology, result or recording line
+    assert [c[0] for c in episode.calls] == ["build", "simulate"] and record.exists()
+    # An error is still one line on stderr, exit code 2.
+    assert main(["run", "make me coffee", "--quiet"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1 and "not a manipulation" in err
+    # --quiet and --json contradict each other.
+    assert main(["run", "--quiet", "--json"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.startswith("relafford: error: ") and "--json" in err
+
+
 def test_run_json_prints_one_object(episode, capsys):
     import json
 

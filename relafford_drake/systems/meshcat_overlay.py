@@ -363,7 +363,7 @@ class MeshcatOverlay(LeafSystem):
             path = f"{ROOT}/plan/v{plan.version}"
             rgba = PLAN_RGBA if len(self._plans) == 1 else REPLAN_RGBA  # the first is the plan
             m.SetLine(path, plan_path_W(plan), 3.0, rgba)
-            m.SetProperty(path, "visible", True, t)
+            show_from(m, path, t)
         status = self._status.Eval(context)
         refined = getattr(status, "refined_axis", None)
         if refined is not None and not self._refined:
@@ -372,7 +372,7 @@ class MeshcatOverlay(LeafSystem):
             X_WA_r = X_WA if X_WA_r is None else X_WA_r
             near_A = X_WA_r.inverse() @ X_WP.translation()
             draw_axis(m, f"{ROOT}/anchor/refined_axis", refined, near_A, REFINED_RGBA)
-            m.SetProperty(f"{ROOT}/anchor/refined_axis", "visible", True, t)
+            show_from(m, f"{ROOT}/anchor/refined_axis", t)
         return EventStatus.Succeeded()
 
 
