@@ -55,7 +55,8 @@ class EpisodeDiagram:
     def pipeline_output(self, name: str, root_context):
         """The value of the pipeline's exported output ``name`` (``status``, ``perception``,
         ``tracked_poses``, ``manifold_plan``, ``replanner_status``, ``X_WE_measured``,
-        ``X_WE_desired``)."""
+        ``X_WE_desired``, ``reach_path``; a rigid task's: ``status``, ``cube_scene``,
+        ``planned_path``)."""
         pipeline = self.diagram.GetSubsystemByName("pipeline")
         return pipeline.GetOutputPort(name).Eval(pipeline.GetMyContextFromRoot(root_context))
 

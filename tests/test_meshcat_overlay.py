@@ -248,3 +248,21 @@ def test_the_rigid_tasks_overlay_draws_the_perceived_cubes_and_the_planned_path(
     # The triad follows the perceived cube.
     poses = [a[1] for n, a in spy.calls if n == "SetTransform" and a[0] == f"{ROOT}/cubes/primary"]
     assert len(poses) == 3 and np.allclose(poses[-1].translation(), [0.5, 0.1, 0.02])
+
+
+@pytest.mark.parametrize("name", ["microwave", "push_cube"])
+def test_the_episode_builder_wires_each_task_familys_overlay(meshcat, name):
+    """make_episode_diagram with a Meshcat: the articulated overlay with the reach and the
+    text panel connected, or, for a rigid task, the cube overlay; all its inputs connected."""
+    from relafford_drake.episode import make_episode_diagram
+    from relafford_drake.scenes.scenario import load_scenario
+    from relafford_drake.systems.meshcat_overlay import CubeTaskOverlay
+
+    episode = make_episode_diagram(load_scenario(name), meshcat)
+    overlay = episode.diagram.GetSubsystemByName("meshcat_overlay")
+    assert isinstance(overlay, CubeTaskOverlay) == (name == "push_cube")
+    context = overlay.GetMyContextFromRoot(episode.diagram.CreateDefaultContext())
+    names = {overlay.get_input_port(i).get_name() for i in range(overlay.num_input_ports())}
+    assert "sequencer_status" in names and ("reach_path" in names) == (name == "microwave")
+    for port in names:
+        assert overlay.GetInputPort(port).HasValue(context), port
