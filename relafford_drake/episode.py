@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 
 from pydrake.geometry import Meshcat
-from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorStatus
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 
 from relafford_drake.evaluation import (
@@ -55,7 +55,8 @@ class EpisodeDiagram:
     def pipeline_output(self, name: str, root_context):
         """The value of the pipeline's exported output ``name`` (``status``, ``perception``,
         ``tracked_poses``, ``manifold_plan``, ``replanner_status``, ``X_WE_measured``,
-        ``X_WE_desired``)."""
+        ``X_WE_desired``, ``reach_path``; a rigid task's: ``status``, ``cube_scene``,
+        ``planned_path``)."""
         pipeline = self.diagram.GetSubsystemByName("pipeline")
         return pipeline.GetOutputPort(name).Eval(pipeline.GetMyContextFromRoot(root_context))
 
@@ -130,17 +131,8 @@ def make_episode_diagram(
         builder.Connect(
             pusher.GetOutputPort("spatial_forces"), st.GetInputPort("object.applied_spatial_force")
         )
-    if meshcat is not None and not scenario.task:
-        from relafford_drake.systems.meshcat_overlay import MeshcatOverlay
-
-        truth = None
-        if show_truth and station.ground_truth is not None:
-            gt = station.ground_truth
-            X_WO = gt.object.X_WO
-            truth = (X_WO @ gt.object.joint.point_O, X_WO.rotation() @ gt.object.joint.axis_O)
-        overlay = builder.AddNamedSystem("meshcat_overlay", MeshcatOverlay(meshcat, truth=truth))
-        for name in ("perception", "tracked_poses", "manifold_plan", "replanner_status"):
-            builder.Connect(pl.GetOutputPort(name), overlay.GetInputPort(name))
+    if meshcat is not None:
+        add_meshcat_overlay(builder, meshcat, scenario, station, pipeline, show_truth)
     diagram = builder.Build()
     diagram.set_name("relafford_episode")
     return EpisodeDiagram(
@@ -151,6 +143,41 @@ def make_episode_diagram(
         meshcat=meshcat,
         started=started,
     )
+
+
+def add_meshcat_overlay(
+    builder: DiagramBuilder,
+    meshcat: Meshcat,
+    scenario: Scenario,
+    station: Station,
+    pipeline: Pipeline,
+    show_truth: bool = False,
+) -> None:
+    """What the pipeline thought, from its monitor ports (``systems/meshcat_overlay.py``):
+    the articulated overlay, or the rigid tasks' (``CubeTaskOverlay``); with ``show_truth``,
+    the simulator's joint axis beside it (evaluation only)."""
+    from relafford_drake.systems.meshcat_overlay import CubeTaskOverlay, MeshcatOverlay
+
+    pl = builder.GetSubsystemByName("pipeline")
+    context = dict(topology=pipeline.topology, latency=pipeline.latency)
+    if scenario.task:
+        overlay = CubeTaskOverlay(meshcat, pipeline.robot, pipeline.ee_frame, **context)
+        inputs = {"cube_scene": "cube_scene", "planned_path": "planned_path"}
+    else:
+        truth = None
+        if show_truth and station.ground_truth is not None:
+            gt = station.ground_truth
+            X_WO = gt.object.X_WO
+            truth = (X_WO @ gt.object.joint.point_O, X_WO.rotation() @ gt.object.joint.axis_O)
+        overlay = MeshcatOverlay(
+            meshcat, truth=truth, robot=pipeline.robot, ee_frame=pipeline.ee_frame, **context
+        )
+        names = ("perception", "tracked_poses", "manifold_plan", "replanner_status", "reach_path")
+        inputs = {name: name for name in names}
+    inputs["sequencer_status"] = "status"
+    overlay = builder.AddNamedSystem("meshcat_overlay", overlay)
+    for port, output in inputs.items():
+        builder.Connect(pl.GetOutputPort(output), overlay.GetInputPort(port))
 
 
 def check_task(scenario: Scenario, topology: Topology) -> None:
@@ -174,10 +201,21 @@ def check_task(scenario: Scenario, topology: Topology) -> None:
     )
 
 
-def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResult:
+def simulate(
+    episode: EpisodeDiagram,
+    record: str | None = None,
+    alongside: Simulator | None = None,
+    step: float = 0.01,
+) -> EpisodeResult:
     """Simulate ``episode`` until the sequencer is done or failed (then ``settle_time`` more,
     so the object comes to rest before it is measured) or ``max_sim_time`` passes, and
-    measure it. With ``record`` and a Meshcat, writes a self-contained HTML recording."""
+    measure it. With ``record`` and a Meshcat, writes a self-contained HTML recording.
+
+    ``alongside`` is another diagram's simulator that runs beside the episode's, as another
+    process on the robot's network would (the simulated driver behind a hardware station,
+    on a shared in-process LCM: ``scenes/hardware_station.py``): it is initialized first, so
+    that its first messages are there when the station waits for them, then the two advance
+    in turns, ``step`` s at a time, it first."""
     scenario = episode.scenario
     simulator = Simulator(episode.diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -219,13 +257,24 @@ def simulate(episode: EpisodeDiagram, record: str | None = None) -> EpisodeResul
         return EventStatus.Succeeded()
 
     simulator.set_monitor(monitor)
+    if alongside is not None:
+        alongside.Initialize()
     simulator.Initialize()
     episode.latency.record("init", (time.perf_counter() - episode.started) * 1e3)
     initial = capture_initial_truth(episode.station, root)
     meshcat = episode.meshcat if record else None
     if meshcat is not None:
         meshcat.StartRecording(set_visualizations_while_recording=False)
-    simulator.AdvanceTo(scenario.max_sim_time + scenario.settle_time)
+    t_end = scenario.max_sim_time + scenario.settle_time
+    if alongside is None:
+        simulator.AdvanceTo(t_end)
+    else:
+        t, ended_by_monitor = root.get_time(), False
+        while t < t_end - 1e-9 and not ended_by_monitor:
+            t = min(t + step, t_end)
+            alongside.AdvanceTo(t)
+            reason = simulator.AdvanceTo(t).reason()
+            ended_by_monitor = reason == SimulatorStatus.ReturnReason.kReachedTerminationCondition
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
