@@ -6,7 +6,8 @@ hardware station when ``scenario.hardware``), the pipeline (``pipeline.py``), co
 port name, and in simulation the disturbance harness. :func:`simulate` runs it to
 termination through ``Simulator.set_monitor`` with the scenario's ``SimulatorConfig``, and
 measures the result with ``evaluation.py``, the only reader of ground truth outside
-``scenes/``. Nothing here prints; the CLI does.
+``scenes/`` besides the oracle evaluation mode (``bench/oracle.py``, wired in here only when
+``scenario.oracle``). Nothing here prints; the CLI does.
 """
 
 from __future__ import annotations
@@ -87,7 +88,14 @@ def make_episode_diagram(
 
         pipeline = make_cube_pipeline(scenario, station, latency, topology=topology)
     else:
-        pipeline = make_pipeline(scenario, station, latency, topology=topology)
+        stages = None
+        if scenario.oracle:
+            # Evaluation only (the oracle suite): perception's and the tracker's systems are
+            # replaced by ones that read the simulator's part poses and joint axis.
+            from relafford_drake.bench.oracle import oracle_stages
+
+            stages = oracle_stages(station)
+        pipeline = make_pipeline(scenario, station, latency, topology=topology, stages=stages)
 
     builder = DiagramBuilder()
     st = builder.AddNamedSystem("station", station.diagram)

@@ -325,6 +325,7 @@ def measure(
         wall_time_s=round(wall_time_s, 3),
         ground_truth=gt is not None,
         occlusion=occlusion_hidden(episode.station),
+        oracle=bool(scenario.oracle),
     )
 
 

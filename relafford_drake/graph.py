@@ -318,6 +318,9 @@ class EpisodeResult:
     task_metrics: dict | None = None
     # The fraction of the task part an occluder hid in the first frame (None: no occluder).
     occlusion: float | None = None
+    # The executor was handed the simulator's part poses and joint axis instead of
+    # perception's (scenario ``oracle``, bench/oracle.py; evaluation only).
+    oracle: bool = False
 
     def to_dict(self) -> dict:
         """Plain JSON-ready values; a rigid task's record has its own measures instead of

@@ -64,13 +64,34 @@ class Pipeline:
     latency: LatencyLog
 
 
-def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology=None) -> Pipeline:
+# The stages ``make_pipeline(stages=...)`` may replace, and the system each is by default.
+REPLACEABLE_STAGES = ("perception", "pose_tracker")
+
+
+def make_pipeline(
+    scenario,
+    station,
+    latency: LatencyLog | None = None,
+    topology=None,
+    stages: dict | None = None,
+) -> Pipeline:
     """The pipeline for ``scenario``, for a station that provides ``robot_spec``,
     ``calibrations`` and ``part_labels`` (simulated or hardware).
 
     ``topology`` skips the reasoner (it is resolved from ``scenario.instruction`` otherwise,
     raising the knowledge base's named errors for a bad instruction).
+
+    ``stages`` replaces systems by name (``perception``, ``pose_tracker``): each a callable
+    taking the arguments of the system it replaces (calibration, segmenter, config, latency)
+    and returning a system with the same ports; an input port it declares beyond those is
+    exported from the pipeline under its own name, which the episode connects to the
+    station's output of that name. Only the oracle evaluation mode passes any
+    (``bench/oracle.py``, chosen by the episode builder); this module imports nothing of it.
     """
+    stages = dict(stages or {})
+    unknown = sorted(set(stages) - set(REPLACEABLE_STAGES))
+    if unknown:
+        raise ValueError(f"cannot replace pipeline stage(s) {unknown}; only {REPLACEABLE_STAGES}")
     from relafford_drake.scenes.robots import add_robot, home_positions, make_robot_plant
 
     latency = latency or LatencyLog()
@@ -96,10 +117,12 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     builder = DiagramBuilder()
     add = builder.AddNamedSystem
     add("topology_source", topology_source)
+    make_perception = stages.get("perception", PerceptionSystem)
+    make_tracker = stages.get("pose_tracker", PoseTracker)
     perception = add(
-        "perception", PerceptionSystem(calibration, segmenter, scenario.perception, latency)
+        "perception", make_perception(calibration, segmenter, scenario.perception, latency)
     )
-    tracker = add("pose_tracker", PoseTracker(calibration, segmenter, scenario.tracker, latency))
+    tracker = add("pose_tracker", make_tracker(calibration, segmenter, scenario.tracker, latency))
     ee_pose = add("end_effector_pose", EndEffectorPose(robot, ee))
     replanner = add(
         "replanner", Replanner(scenario.tracker.period, robot, ee, scenario.replanner, latency)
@@ -199,6 +222,20 @@ def make_pipeline(scenario, station, latency: LatencyLog | None = None, topology
     # While the part is held, the command yields to the hand's deflection (systems/compliance.py).
     connect(desired.get_output_port(), compliance.GetInputPort("desired_state"))
     connect(sequencer.GetOutputPort("status"), compliance.GetInputPort("sequencer_status"))
+
+    # A replaced stage's own further inputs (the oracle's ground truth), exported by name.
+    extra: set[str] = set()
+    for name in stages:
+        system = builder.GetSubsystemByName(name)
+        for i in range(system.num_input_ports()):
+            port = system.get_input_port(i)
+            if builder.IsConnectedOrExported(port):
+                continue
+            if port.get_name() in extra:
+                builder.ConnectInput(port.get_name(), port)
+            else:
+                builder.ExportInput(port, port.get_name())
+                extra.add(port.get_name())
 
     builder.ExportOutput(compliance.GetOutputPort("desired_state"), "robot.desired_state")
     builder.ExportOutput(sequencer.GetOutputPort("suction_command"), "suction.command")

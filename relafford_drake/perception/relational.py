@@ -22,6 +22,7 @@ from relafford_drake.graph import (
     JointType,
     PartObservation,
     RelationalGraph,
+    ScrewAxis,
     Topology,
 )
 from relafford_drake.kinematics.axis_rules import estimate_axes, nearest_face
@@ -122,6 +123,31 @@ def build_relational_graph(
 ) -> RelationalGraph:
     """RelAfford6D's graph for one frame; raises PerceptionError when a part is not seen.
 
+    The parts (:func:`observe_parts`), the joint axis their topology's rule reads off them
+    (with the hypotheses it could not rule out), then the grasp (:func:`graph_with_axis`).
+    """
+    primary, anchor, panel = observe_parts(
+        topology, segmenter, color, depth, label, K, X_WC, support
+    )
+    axis, hypotheses = estimate_axes(
+        topology.axis_rule, primary, anchor, topology.joint, panel=panel
+    )
+    return graph_with_axis(topology, primary, anchor, axis, hypotheses, time)
+
+
+def observe_parts(
+    topology: Topology,
+    segmenter: PartSegmenter,
+    color: np.ndarray | None,
+    depth: np.ndarray,
+    label: np.ndarray | None,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    support: SupportParams | None = None,
+) -> tuple[PartObservation, PartObservation, PartObservation | None]:
+    """The primary, the anchor and (for a door's handle) the panel it is on, in one frame
+    (f_sem then f_geo); raises PerceptionError when a part is not seen.
+
     The anchor box reaches down to the support plane found around it in ``depth``; where none
     is found, to the anchor's lowest observed point. That fallback, not the table (z = 0), is
     the safer one: the lowest point is off at most by the height of the object's hidden
@@ -175,9 +201,20 @@ def build_relational_graph(
         panel = observe_panel(
             topology, segmenter, color, depth, label, K, X_WC, primary_mask, up_W=up_W
         )
-    axis, hypotheses = estimate_axes(
-        topology.axis_rule, primary, anchor, topology.joint, panel=panel
-    )
+    return primary, anchor, panel
+
+
+def graph_with_axis(
+    topology: Topology,
+    primary: PartObservation,
+    anchor: PartObservation,
+    axis: ScrewAxis,
+    hypotheses: tuple[ScrewAxis, ...] = (),
+    time: float = 0.0,
+) -> RelationalGraph:
+    """The graph of the observed ``primary`` and ``anchor`` with joint ``axis`` (in A): a
+    lift's target past its hinge's vertical, the grasp on the primary's face towards the
+    anchor's nearest face and its alternatives, levered about the hinge when it is decided."""
     if topology.action == Action.LIFT:
         # A lifted part is let go where it stays open, past its hinge's vertical (the task's
         # target is what the evaluation judges, at least; this is how far the hand takes it).

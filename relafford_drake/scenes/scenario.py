@@ -254,6 +254,11 @@ class Scenario:
     calibration_error: CalibrationError = field(default_factory=CalibrationError)
     # An optional push on the object during execution (evaluation harness).
     disturbance: Optional[Disturbance] = None  # noqa: UP045 (yaml_load_typed needs typing)
+    # Evaluation only, never the real pipeline: hand the executor the simulator's part poses
+    # and joint axis instead of perception's (the benchmark's ``oracle`` suite, the upper
+    # bound of what the executor does with perfect perception; bench/oracle.py says exactly
+    # what is ground truth and what is not). Simulated articulated objects only.
+    oracle: bool = False
 
     def __eq__(self, other):
         if not isinstance(other, Scenario):
@@ -385,6 +390,11 @@ def validate_scenario(s: Scenario) -> None:
         finite(c.perception_period, "cube_task.perception_period", 0.0, strict=True)
         if len(c.workspace_centre) != 2:
             raise ScenarioError("cube_task.workspace_centre must be two numbers (x, y in m)")
+    if s.oracle and (s.hardware or s.task):
+        raise ScenarioError(
+            "oracle: true hands the executor the simulator's ground truth, so it runs simulated "
+            "articulated objects only (hardware: false, no task)"
+        )
     if s.renderer not in ("vtk", "gl"):
         raise ScenarioError(f"unknown renderer {s.renderer!r}; use 'vtk' or 'gl'")
     finite(s.control_period, "control_period", 0.0, strict=True)

@@ -9,7 +9,7 @@ from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 
 from relafford_drake.config import PerceptionConfig
 from relafford_drake.errors import PerceptionError
-from relafford_drake.graph import PerceptionState, Topology
+from relafford_drake.graph import PerceptionState, RelationalGraph, Topology
 from relafford_drake.perception.relational import build_relational_graph
 from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.sensors import CameraCalibration
@@ -63,22 +63,26 @@ class PerceptionSystem(LeafSystem):
         topology: Topology = self._topology.Eval(context)
         with self._latency.time("perception"):
             try:
-                graph = build_relational_graph(
-                    topology,
-                    self._segmenter,
-                    self._color.Eval(context).data,
-                    np.array(self._depth.Eval(context).data, copy=False),
-                    self._label.Eval(context).data,
-                    self._K,
-                    self._calibration.X_PC,
-                    time=context.get_time(),
-                )
+                graph = self.build_graph(context, topology)
                 new = PerceptionState(graph=graph, attempts=current.attempts + 1)
             except PerceptionError as e:
                 attempts = current.attempts + 1
                 failure = f"perception_failed: {e}" if attempts >= self._max_attempts else None
                 new = PerceptionState(failure=failure, attempts=attempts)
         state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def build_graph(self, context, topology: Topology) -> RelationalGraph:
+        """Ψ from this frame's images (raises PerceptionError when a part is not seen)."""
+        return build_relational_graph(
+            topology,
+            self._segmenter,
+            self._color.Eval(context).data,
+            np.array(self._depth.Eval(context).data, copy=False),
+            self._label.Eval(context).data,
+            self._K,
+            self._calibration.X_PC,
+            time=context.get_time(),
+        )
 
 
 def declare_image_inputs(system: LeafSystem) -> tuple:
