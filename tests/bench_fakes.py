@@ -1,6 +1,7 @@
 """Stand-in trial runners for the benchmark harness's tests (module level: they are sent to
 spawned worker processes). They run no episode; the rows are shaped as ``run_trial``'s."""
 
+import json
 import time
 
 from relafford_drake.bench.suite import Trial, trial_row
@@ -28,8 +29,18 @@ def fake_result(trial: Trial) -> dict:
     }
 
 
+def fake_oracle_result(trial: Trial) -> dict:
+    """An oracle trial's made-up result: every seed succeeds, its axis exact."""
+    return {**fake_result(trial), "success": True, "reached_target": True,
+            "failure_reason": None, "axis_error_deg": 0.0, "axis_distance_cm": 0.0,
+            "oracle": True}  # fmt: skip
+
+
 def fake_runner(trial: Trial) -> dict:
-    return trial_row(trial, fake_result(trial), "perception:\n  segmenter: label\n")
+    scenario = "perception:\n  segmenter: label\n"
+    if json.loads(trial.overrides).get("oracle"):
+        return trial_row(trial, fake_oracle_result(trial), scenario + "oracle: true\n")
+    return trial_row(trial, fake_result(trial), scenario)
 
 
 def slow_fake_runner(trial: Trial) -> dict:

@@ -55,7 +55,9 @@ def test_a_run_writes_results_tables_and_plots_and_resumes_without_repeating(tmp
         list(SUITES), out, trials=2, seed_base=40, workers=2, runner=fake_runner, progress=False
     )
     rows = _rows(out / "results.jsonl")
-    expected = sum(len(suite_trials(s, 2, 40)) for s in SUITES)
+    # The oracle suite's full-system column is the articulated suite's trials, run once.
+    expected = len({t.key() for s in SUITES for t in suite_trials(s, 2, 40)})
+    assert expected < sum(len(suite_trials(s, 2, 40)) for s in SUITES)
     assert len(rows) == expected and len({r["trial_key"] for r in rows}) == expected
     row = rows[0]
     for field in ("suite", "variant", "seed", "scenario_yaml", "result", "versions"):
@@ -63,7 +65,7 @@ def test_a_run_writes_results_tables_and_plots_and_resumes_without_repeating(tmp
     assert row["versions"]["drake"]
     assert json.loads((out / "summary.json").read_text())["suites"].keys() == set(SUITES)
     md = (out / "summary.md").read_text()
-    assert "Not available: handing ground-truth" in md and "label image (oracle)" in md
+    assert "Not available" not in md and "label image (oracle)" in md
     rigid = summary["suites"]["rigid"]["tasks"]
     assert set(rigid) == {"pick_cube", "stack_cube", "push_cube"}
     assert rigid["stack_cube"]["success"] == 0.5
@@ -73,7 +75,11 @@ def test_a_run_writes_results_tables_and_plots_and_resumes_without_repeating(tmp
     assert art["categories"]["microwave"]["success"] == 0.5  # seeds 40 (ok) and 41 (failed)
     assert art["average_success"] == pytest.approx(0.5)
     assert summary["suites"]["latency"]["ours"]["tracker_hz"] == pytest.approx(50.0)
-    assert summary["suites"]["oracle"] == {"available": False, "why": NOT_AVAILABLE["oracle"]}
+    oracle = summary["suites"]["oracle"]
+    assert oracle["available"] and oracle["trials"] == 2 * len(categories())
+    assert oracle["categories"]["microwave"]["oracle"]["success"] == 1.0
+    assert oracle["categories"]["microwave"]["full"]["success"] == 0.5  # the articulated rows
+    assert "| microwave | 2 | 50 % |" in md and "ground-truth poses and axis (oracle)" not in md
     for name in ("articulated_success.png", "latency.png", "disturbance.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # A second run without --resume refuses to touch the results; with it, runs nothing.
@@ -148,3 +154,41 @@ def test_the_command_runs_a_real_trial_and_bad_options_are_one_line_errors(tmp_p
     assert main([*argv, "--out", str(out)]) == 2  # results in the way, no --resume
     assert "--resume" in capsys.readouterr().err
     assert main(["bench", "--executor", "slurm"]) == 2
+
+
+def test_the_oracle_suite_runs_every_category_with_the_oracle_beside_the_full_system(tmp_path):
+    trials = suite_trials("oracle", 2, 60)
+    oracle = [t for t in trials if t.suite == "oracle"]
+    assert {t.object for t in oracle} == set(categories()) and len(oracle) == 2 * len(categories())
+    for t in oracle:
+        assert t.variant == "oracle" and t.resolve().oracle
+    # The full system's column: exactly the articulated suite's own trials of those seeds.
+    assert [t for t in trials if t.suite != "oracle"] == suite_trials("articulated", 2, 60)
+    assert not any(t.resolve().oracle for t in suite_trials("articulated", 1, 60))
+
+    out = tmp_path / "bench"
+    summary = run_bench(["oracle"], out, trials=2, seed_base=60, runner=fake_runner,
+                        progress=False)  # fmt: skip
+    rows = _rows(out / "results.jsonl")
+    assert {r["perception"] for r in rows if r["suite"] == "oracle"} == {"oracle"}
+    assert {r["perception"] for r in rows if r["suite"] == "articulated"} == {"label"}
+    table = summary["suites"]["oracle"]
+    cell = table["categories"]["microwave"]
+    assert cell["oracle"]["segmenter"] == ["ground-truth poses and axis (oracle)"]
+    assert cell["oracle"]["success"] == 1.0 and cell["full"]["success"] == 0.5
+    assert cell["oracle"]["axis_error_deg"] == 0.0 and cell["oracle"]["trials"] == 2
+    assert table["average"]["oracle"]["success"] == 1.0
+    assert table["average"]["full"]["success"] == pytest.approx(0.5)
+    md = (out / "summary.md").read_text()
+    row = "| microwave | 2 | 50 % | 50 % | 0.05° / 0.50 cm | 2 | 100 % | 100 % | 0.00° / 0.00 cm |"
+    assert row in md
+    assert "oracle: the executor is handed the simulator's part poses and joint axis" in md
+
+
+def test_the_latency_table_leaves_out_the_oracle_trials(tmp_path):
+    out = tmp_path / "bench"
+    summary = run_bench(["oracle", "latency"], out, trials=1, seed_base=60,
+                        runner=fake_runner, progress=False)  # fmt: skip
+    rows = _rows(out / "results.jsonl")
+    not_oracle = [r for r in rows if r["perception"] != "oracle"]
+    assert summary["suites"]["latency"]["ours"]["trials"] == len(not_oracle) < len(rows)

@@ -35,10 +35,8 @@ from relafford_drake.errors import RelaffordError
 from relafford_drake.knowledge.rigid_tasks import RIGID_TASKS
 
 SUITES = ("articulated", "rigid", "ablation", "robustness", "disturbance", "oracle", "latency")
-# Suites whose capability the project does not have yet: what each would need.
-NOT_AVAILABLE = {
-    "oracle": "handing ground-truth part poses and joint axes to the executor is not built",
-}
+# Suites whose capability the project does not have yet: what each would need (none now).
+NOT_AVAILABLE: dict[str, str] = {}
 # Seeds used while developing the methods (not for reported figures; see summary.md).
 DEVELOPMENT_SEEDS = "0–29 (categories, objects, ablations), 100–112 (perception)"
 DEFAULT_SEED_BASE = 1000
@@ -99,6 +97,16 @@ DISTURBANCE_VARIANTS = {
     "replanning": ("moved_base", {}),
     "open_loop": ("moved_base", {"replanner": {"enabled": False}}),
 }
+# The oracle suite (evaluation only, bench/oracle.py): the articulated trials with the
+# simulator's part poses and joint axis handed to the executor, reported beside the full
+# system's (the articulated suite's own trials, run once for both suites).
+ORACLE_VARIANTS = {"oracle": ("microwave", {"oracle": True})}
+ORACLE_NOTE = (
+    "oracle: the executor is handed the simulator's part poses and joint axis (evaluation "
+    "only, bench/oracle.py), the rest of the pipeline unchanged; full: the pipeline's own "
+    "perception. The gap is what perception and axis errors cost; what the oracle still "
+    "fails is control and grasping"
+)
 
 
 class BenchError(RelaffordError):
@@ -160,6 +168,11 @@ def suite_trials(suite: str, trials: int, seed_base: int) -> list[Trial]:
     seeds = range(seed_base, seed_base + trials)
     if suite == "articulated":
         return _trials(suite, {"full": ("microwave", {})}, categories(), seeds)
+    if suite == "oracle":  # beside the articulated suite's own trials of the same seeds
+        return [
+            *_trials(suite, ORACLE_VARIANTS, categories(), seeds),
+            *suite_trials("articulated", trials, seed_base),
+        ]
     if suite == "ablation":
         return _trials(suite, ABLATION_VARIANTS, ABLATION_OBJECTS, seeds)
     if suite == "robustness":
@@ -229,10 +242,24 @@ def trial_row(
         "variant": trial.variant,
         "object": trial.object,
         "seed": trial.seed,
+        "perception": perception_backend(trial, scenario_yaml),
         "scenario_yaml": scenario_yaml,
         "versions": versions(),
         "result": result,
     }
+
+
+def perception_backend(trial: Trial, scenario_yaml: str | None) -> str:
+    """What the executor's part poses and axis came from: ``oracle`` (the simulator's ground
+    truth, bench/oracle.py) or the segmenter perception used (``label``, ``geometric``)."""
+    import yaml
+
+    scenario = yaml.safe_load(scenario_yaml or "") or {}
+    if scenario_yaml is None:  # the trial did not resolve: what it asked for
+        scenario = json.loads(trial.overrides or "{}")
+    if scenario.get("oracle"):
+        return "oracle"
+    return (scenario.get("perception") or {}).get("segmenter", "label")
 
 
 def _row_key(row: dict) -> str:
@@ -332,7 +359,9 @@ def run_bench(
         raise BenchError(f"{path} already holds results: add --resume, or choose another --out")
     if executor not in ("local", "ray"):
         raise BenchError(f"unknown executor {executor!r}; use 'local' or 'ray'")
-    todo = [t for s in suites for t in suite_trials(s, trials, seed_base)]
+    # A trial two suites share (the oracle suite's full-system column is the articulated
+    # suite's trials) runs once.
+    todo = list(dict.fromkeys(t for s in suites for t in suite_trials(s, trials, seed_base)))
     out.mkdir(parents=True, exist_ok=True)
     path.touch()
     bar = Progress(progress)
@@ -361,12 +390,19 @@ def _median(values):
     return statistics.median(values) if values else None
 
 
-def _segmenter(row: dict) -> str:
-    """The segmentation backend a row's scenario used: the label image is an oracle."""
-    import yaml
+def _backend(row: dict) -> str:
+    """A row's ``perception`` (rows written before it: read from its scenario)."""
+    if "perception" in row:
+        return row["perception"]
+    return perception_backend(Trial(**row["trial"]), row.get("scenario_yaml"))
 
-    scenario = yaml.safe_load(row.get("scenario_yaml") or "") or {}
-    name = (scenario.get("perception") or {}).get("segmenter", "label")
+
+def _segmenter(row: dict) -> str:
+    """The perception backend a row's scenario used, as tables name it: the label image is
+    an oracle of the segmentation only, the oracle suite's of the poses and axis."""
+    name = _backend(row)
+    if name == "oracle":
+        return "ground-truth poses and axis (oracle)"
     return "label image (oracle)" if name == "label" else name
 
 
@@ -476,11 +512,39 @@ def summarize(rows: list[dict], suites: list[str], trials: int, seed_base: int) 
             table["note"] = (
                 "their tasks are ManiSkill3's in SAPIEN, ours the same definitions in Drake"
             )
+        if suite == "oracle":
+            table.update(_oracle_table(rows))
         if suite == "latency":
-            table["ours"] = _latency(rows)  # every suite's trials of this run
+            # Every suite's trials of this run but the oracle's (which runs no tracker).
+            table["ours"] = _latency([r for r in rows if _backend(r) != "oracle"])
             table["paper"] = PAPER_LATENCY
         out["suites"][suite] = table
     return out
+
+
+def _oracle_table(rows: list[dict]) -> dict:
+    """Per category, the oracle's cell beside the full system's (the articulated suite's
+    rows of the same results file), and both averages over the categories that have rows."""
+    full = _group([r for r in rows if r["suite"] == "articulated"], "object")
+    oracle = _group([r for r in rows if r["suite"] == "oracle"], "object")
+    categories = sorted({o for (o,) in (*full, *oracle)})
+    cells = {
+        o: {"full": _cell(full.get((o,), [])), "oracle": _cell(oracle.get((o,), []))}
+        for o in categories
+    }
+
+    def average(system, field):
+        rates = [c[system][field] for c in cells.values() if c[system]["trials"]]
+        return statistics.mean(rates) if rates else None
+
+    return {
+        "categories": cells,
+        "average": {
+            system: {"success": average(system, "success"), "reached": average(system, "reached")}
+            for system in ("full", "oracle")
+        },
+        "note": ORACLE_NOTE,
+    }
 
 
 def _rigid_cell(rows) -> dict:
@@ -606,6 +670,43 @@ def summary_markdown(summary: dict) -> str:
                 for f in cell["failures"]:
                     lines.append(f"- {task} seed {f['seed']}: {f['reason']}")
             lines.append("")
+        if suite == "oracle":
+            lines += [
+                "| category | full: trials | success | reached | axis error "
+                "| oracle: trials | success | reached | axis error |",
+                "|---|---|---|---|---|---|---|---|---|",
+            ]
+            for c, both in t["categories"].items():
+                row = [c]
+                for system in ("full", "oracle"):
+                    cell = both[system]
+                    row += [
+                        str(cell["trials"]),
+                        _pct(cell["success"]),
+                        _pct(cell["reached"]),
+                        f"{_num(cell['axis_error_deg'], '°')} / "
+                        f"{_num(cell['axis_distance_cm'], ' cm')}",
+                    ]
+                lines.append("| " + " | ".join(row) + " |")
+            avg = t["average"]
+            lines.append(
+                f"| **average** | | **{_pct(avg['full']['success'])}** | "
+                f"**{_pct(avg['full']['reached'])}** | | | **{_pct(avg['oracle']['success'])}** "
+                f"| **{_pct(avg['oracle']['reached'])}** | |"
+            )
+            segmenters = sorted(
+                {s for both in t["categories"].values() for s in both["full"]["segmenter"]}
+            )
+            lines += [
+                "",
+                f"{t['note']}. The full system's segmentation: {', '.join(segmenters) or '–'}.",
+                "",
+            ]
+            failures = [f for both in t["categories"].values() for f in both["oracle"]["failures"]]
+            if failures:
+                lines += ["Oracle failures (control and grasp):", ""]
+                lines += [f"- {f}" for f in failures]
+                lines.append("")
         if suite == "latency":
             ours = t["ours"]
             lines += ["| stage | ours (median of means / max p95) | paper |", "|---|---|---|"]
