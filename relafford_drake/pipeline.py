@@ -64,7 +64,8 @@ class Pipeline:
     latency: LatencyLog
 
 
-# The stages ``make_pipeline(stages=...)`` may replace, and the system each is by default.
+# The stages ``make_pipeline(stages=...)`` may replace (a PerceptionSystem and a PoseTracker
+# by default).
 REPLACEABLE_STAGES = ("perception", "pose_tracker")
 
 

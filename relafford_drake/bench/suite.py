@@ -704,7 +704,7 @@ def summary_markdown(summary: dict) -> str:
             ]
             failures = [f for both in t["categories"].values() for f in both["oracle"]["failures"]]
             if failures:
-                lines += ["Oracle failures (control and grasp):", ""]
+                lines += ["Oracle failures (segmentation, grasp, control):", ""]
                 lines += [f"- {f}" for f in failures]
                 lines.append("")
         if suite == "latency":
