@@ -16,7 +16,9 @@ What is ground truth (read here from the plant's ``body_poses`` and the object's
 * **the parts' orientations**: A is turned onto the true axes of the body that carries the
   joint (the joint's parent), P onto those of the link the cup seals to, each the signed
   permutation of the link's axes nearest perception's own frame (so A keeps +x towards the
-  primary and +z up); the origins stay where perception put them, then fixed to those bodies;
+  primary and +z up; a frame further than MAX_TURN_DEG from them keeps perception's
+  orientation: the faucet's lever, whose link frame sits 45° from its geometry); the origins
+  stay where perception put them, then fixed to those bodies;
 * **the tracked poses**: X_WA(t) and X_WP(t) are those frames carried by their bodies' true
   motion at every tracker period; both always visible, the anchor never lost.
 
