@@ -17,16 +17,21 @@ $(STAMP): pyproject.toml
 	@$(PY) -c "import ctypes.util,sys; sys.exit(0 if ctypes.util.find_library('usb-1.0') else 1)" \
 	  || (command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ] && apt-get install -y -q libusb-1.0-0 >/dev/null) \
 	  || echo "warning: libusb-1.0 is missing (Open3D needs it): install the libusb-1.0-0 package"
+	@echo "set-up [1/4]: a virtual environment in $(VENV)"
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
+	@echo "set-up [2/4]: torch 2.13.0 (the CPU wheel)"
 	$(BIN)/pip install -q torch==2.13.0
 	@# Compile llama-cpp-python once, portable, into the wheel cache; the package's own
 	@# install then takes that wheel (--find-links) instead of building the sdist again.
+	@echo "set-up [3/4]: llama-cpp-python $(LLAMA_VERSION) (compiled once, minutes; then cached in $(WHEELS))"
 	@ls $(WHEELS)/llama_cpp_python-$(LLAMA_VERSION)-*.whl >/dev/null 2>&1 || \
 	  CMAKE_ARGS="$(LLAMA_CMAKE)" $(BIN)/pip wheel -q --no-cache-dir --no-deps \
 	    llama-cpp-python==$(LLAMA_VERSION) -w $(WHEELS)
+	@echo "set-up [4/4]: relafford-drake and its dependencies (Drake, Open3D, ...)"
 	$(BIN)/pip install -q --find-links $(WHEELS) -e ".[dev,bench]"
 	@touch $(STAMP)
+	@echo "set-up: done"
 
 setup: $(STAMP)
 

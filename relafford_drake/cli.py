@@ -346,6 +346,11 @@ def _cmd_run(args) -> int:
         sys.stdout.write(dump_scenario(scenario))
         return 0
     record = _check_record_path(args.record)
+    if not args.json and not args.quiet and sys.stderr.isatty():
+        # A person is watching: say what slow first-time work is going on.
+        from relafford_drake.progress import show_on_stderr
+
+        show_on_stderr()
     meshcat = None
     if args.meshcat or args.meshcat_host is not None or record is not None:
         meshcat = make_meshcat(args.meshcat_host or DEFAULT_MESHCAT_HOST)

@@ -29,6 +29,7 @@ from relafford_drake.knowledge.llm_common import (
 )
 from relafford_drake.knowledge.parse import is_request, parse_instruction
 from relafford_drake.knowledge.targets import make_topology
+from relafford_drake.progress import note
 
 
 def gguf_path() -> Path:
@@ -55,6 +56,7 @@ def load_llm():
                 from llama_cpp import Llama
             except ImportError as e:
                 raise ReasonerError("the smollm reasoner needs 'llama-cpp-python'") from e
+            note("loading the SmolLM2 reasoner (%s)", gguf_path().name)
             _LLM = Llama(
                 model_path=str(gguf_path()),
                 n_ctx=1024,

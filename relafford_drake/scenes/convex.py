@@ -28,6 +28,7 @@ import numpy as np
 
 from relafford_drake.cache import cache_dir
 from relafford_drake.errors import ModelLoadError
+from relafford_drake.progress import note
 
 log = logging.getLogger(__name__)
 
@@ -127,6 +128,10 @@ def convex_pieces(
             return pieces
     mesh = _placed(instances)
     V, F = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    note(
+        "decomposing %s into convex pieces with CoACD (up to a minute; once, then cached)",
+        ", ".join(sorted({m.path.name for m in instances})),
+    )
     parts = _decompose(V, F, config, FINE_BUDGET)
     if parts is None:
         log.warning("CoACD ran past %.0f s on %s; decomposing coarser", FINE_BUDGET, folder.name)

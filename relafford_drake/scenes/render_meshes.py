@@ -31,6 +31,7 @@ from pydrake.math import RigidTransform
 
 from relafford_drake.cache import cache_dir
 from relafford_drake.errors import ModelLoadError
+from relafford_drake.progress import note
 
 # Meshes with fewer triangles than this are left as they are (a finger, a collision hull).
 MIN_FACES = 2000
@@ -108,13 +109,17 @@ def _decimate(mesh, fraction: float):
     return light
 
 
+def _cache_folder(path: Path, fraction: float) -> Path:
+    key = hashlib.sha256(Path(path).read_bytes())
+    key.update(f"{fraction:.6f}/{_VERSION}".encode())
+    return cache_dir() / "render_meshes" / key.hexdigest()[:32]
+
+
 def decimated_parts(path: Path, fraction: float) -> list[MeshPart]:
     """The mesh at ``path`` decimated to about ``fraction`` of its triangles, one part per
     material colour; computed once, then read from the cache."""
     path = Path(path)
-    key = hashlib.sha256(path.read_bytes())
-    key.update(f"{fraction:.6f}/{_VERSION}".encode())
-    folder = cache_dir() / "render_meshes" / key.hexdigest()[:32]
+    folder = _cache_folder(path, fraction)
     if not (folder / "parts.json").exists():
         _write_parts(path, fraction, folder)
     rows = json.loads((folder / "parts.json").read_text())
@@ -152,33 +157,36 @@ def lighten_perception_meshes(plant, scene_graph, instances, fraction: float) ->
     if fraction >= 1.0:
         return 0
     inspector = scene_graph.model_inspector()
-    source = plant.get_source_id()
-    replaced = 0
+    large = []
     for instance in instances:
         for index in plant.GetBodyIndices(instance):
             body = plant.get_body(index)
             for gid in plant.GetVisualGeometriesForBody(body):
                 shape = inspector.GetShape(gid)
-                original = inspector.GetPerceptionProperties(gid)
-                if not isinstance(shape, Mesh) or original is None:
+                if not isinstance(shape, Mesh) or inspector.GetPerceptionProperties(gid) is None:
                     continue
                 mesh_path = Path(shape.source().path())
-                if mesh_path.suffix.lower() != ".obj" or face_count(mesh_path) < MIN_FACES:
-                    continue
-                # Copies: the inspector returns references into the geometry's data, and the
-                # properties are destroyed with the role.
-                X_BG = RigidTransform(inspector.GetPoseInFrame(gid))
-                label = RenderLabel(int(original.GetProperty("label", "id")))
-                scale = np.array(shape.scale3())
-                scene_graph.RemoveRole(source, gid, Role.kPerception)
-                for k, part in enumerate(decimated_parts(mesh_path, fraction)):
-                    instance_k = GeometryInstance(
-                        X_BG, Mesh(str(part.path), scale), f"camera_mesh_{replaced}_{k}"
-                    )
-                    props = PerceptionProperties()
-                    props.AddProperty("label", "id", label)
-                    props.AddProperty("phong", "diffuse", Rgba(*part.rgba))
-                    instance_k.set_perception_properties(props)
-                    plant.RegisterVisualGeometry(body, instance_k)
-                replaced += 1
-    return replaced
+                if mesh_path.suffix.lower() == ".obj" and face_count(mesh_path) >= MIN_FACES:
+                    large.append((body, gid, shape, mesh_path))
+    building = [m for *_, m in large if not (_cache_folder(m, fraction) / "parts.json").exists()]
+    if building:
+        note("decimating %d of the robot's meshes for the cameras (once; cached)", len(building))
+    source = plant.get_source_id()
+    for replaced, (body, gid, shape, mesh_path) in enumerate(large):
+        # Copies: the inspector returns references into the geometry's data, and the
+        # properties are destroyed with the role.
+        X_BG = RigidTransform(inspector.GetPoseInFrame(gid))
+        original = inspector.GetPerceptionProperties(gid)
+        label = RenderLabel(int(original.GetProperty("label", "id")))
+        scale = np.array(shape.scale3())
+        scene_graph.RemoveRole(source, gid, Role.kPerception)
+        for k, part in enumerate(decimated_parts(mesh_path, fraction)):
+            instance_k = GeometryInstance(
+                X_BG, Mesh(str(part.path), scale), f"camera_mesh_{replaced}_{k}"
+            )
+            props = PerceptionProperties()
+            props.AddProperty("label", "id", label)
+            props.AddProperty("phong", "diffuse", Rgba(*part.rgba))
+            instance_k.set_perception_properties(props)
+            plant.RegisterVisualGeometry(body, instance_k)
+    return len(large)
