@@ -208,15 +208,7 @@ class OraclePerceptionSystem(PerceptionSystem):
         self._body_poses = _body_poses_port(self)
 
     def build_graph(self, context, topology: Topology) -> RelationalGraph:
-        primary, anchor, _ = observe_parts(
-            topology,
-            self._segmenter,
-            self._color.Eval(context).data,
-            np.array(self._depth.Eval(context).data, copy=False),
-            self._label.Eval(context).data,
-            self._K,
-            self._calibration.X_PC,
-        )
+        primary, anchor, _ = observe_parts(topology, self._segmenter, *self.frame(context))
         return oracle_graph(
             topology, primary, anchor, self._bodies, self._body_poses.Eval(context),
             context.get_time(),

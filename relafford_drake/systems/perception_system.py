@@ -71,17 +71,20 @@ class PerceptionSystem(LeafSystem):
                 new = PerceptionState(failure=failure, attempts=attempts)
         state.get_mutable_abstract_state(self._state).set_value(new)
 
-    def build_graph(self, context, topology: Topology) -> RelationalGraph:
-        """Ψ from this frame's images (raises PerceptionError when a part is not seen)."""
-        return build_relational_graph(
-            topology,
-            self._segmenter,
+    def frame(self, context) -> tuple:
+        """This frame's (colour, depth, label, K, X_WC): what perception reads."""
+        return (
             self._color.Eval(context).data,
             np.array(self._depth.Eval(context).data, copy=False),
             self._label.Eval(context).data,
             self._K,
             self._calibration.X_PC,
-            time=context.get_time(),
+        )
+
+    def build_graph(self, context, topology: Topology) -> RelationalGraph:
+        """Ψ from this frame's images (raises PerceptionError when a part is not seen)."""
+        return build_relational_graph(
+            topology, self._segmenter, *self.frame(context), time=context.get_time()
         )
 
 
