@@ -14,6 +14,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import LeafSystem
 
@@ -39,6 +40,8 @@ class SuctionState(SharedWhenCopied):
 
     sealed: bool = False
     X_TP: RigidTransform | None = None
+    # The body sealed on (its index); None: the grasp link.
+    body: int | None = None
     # Set when the seal tore off under load; cleared when the command goes off.
     detached: bool = False
 
@@ -129,6 +132,10 @@ class SuctionCup(LeafSystem):
     seal as a compliant wrench rather than a weld constraint means no snap when the cup seals a
     few millimetres off the nominal grasp point.
 
+    ``other_parts`` are further bodies it seals on the same way, ``(body_index, faces)``: the
+    rest of the part the task moves (a door's panel besides its handle), so a grasp on the
+    panel holds as a real cup on a flat panel would. The grasp link is tried first.
+
     This is hardware simulation: it reads the bodies' true poses and velocities. The pipeline
     sees only ``vacuum``.
 
@@ -159,8 +166,10 @@ class SuctionCup(LeafSystem):
         period: float,
         params: SuctionConfig | None = None,
         part_faces=None,
+        other_parts=(),
     ):
         super().__init__()
+        self._others_sealable = [(b, list(f)) for b, f in other_parts if len(f)]
         # Facet planes of the part's convex hulls (see can_seal_on_faces): where the cup seals.
         self._faces = list(part_faces or [])
         self._cup = cup_body_index
@@ -192,10 +201,15 @@ class SuctionCup(LeafSystem):
             self._calc_forces,
         )
 
+    @property
+    def sealable_bodies(self) -> list[int]:
+        """The bodies the cup seals on (their indices), in the order they are tried."""
+        return [int(self._part)] + [int(b) for b, _ in self._others_sealable]
+
     def state(self, context) -> SuctionState:
         return context.get_abstract_state(self._state).get_value()
 
-    def _tip_and_part(self, context):
+    def _tip_and_part(self, context, body=None):
         poses = self._poses.Eval(context)
         velocities = self._velocities.Eval(context)
         X_WCup = poses[int(self._cup)]
@@ -204,11 +218,12 @@ class SuctionCup(LeafSystem):
         # Shift the cup's spatial velocity from its origin to the tip point.
         w = V_Cup.rotational()
         v_T = V_Cup.translational() + cross3(w, X_WT.translation() - X_WCup.translation())
-        V_P = velocities[int(self._part)]
+        part = int(self._part) if body is None else body
+        V_P = velocities[part]
         return (
             X_WT,
             np.concatenate([w, v_T]),
-            poses[int(self._part)],
+            poses[part],
             np.concatenate([V_P.rotational(), V_P.translational()]),
         )
 
@@ -219,7 +234,9 @@ class SuctionCup(LeafSystem):
         if not on:
             new = SuctionState()
         elif current.sealed:
-            f, _, _ = suction_wrench(*self._tip_and_part(context), current.X_TP, self._params)
+            f, _, _ = suction_wrench(
+                *self._tip_and_part(context, current.body), current.X_TP, self._params
+            )
             if np.linalg.norm(f) > self._params.max_force:
                 new = SuctionState(detached=True)
         elif not current.detached:
@@ -238,6 +255,15 @@ class SuctionCup(LeafSystem):
                 )
             if sealed:
                 new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WP)
+            else:
+                poses = self._poses.Eval(context)
+                for body, faces in self._others_sealable:
+                    X_WB = poses[int(body)]
+                    if can_seal_on_faces(
+                        X_WT, X_WB, faces, self._params.contact_distance, self._max_tilt
+                    ):
+                        new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WB, body=int(body))
+                        break
         if new is not current:
             state.get_mutable_abstract_state(self._state).set_value(new)
 
@@ -250,11 +276,11 @@ class SuctionCup(LeafSystem):
         if not s.sealed:
             output.set_value(list(others))
             return
-        X_WT, V_T, X_WP, V_P = self._tip_and_part(context)
+        X_WT, V_T, X_WP, V_P = self._tip_and_part(context, s.body)
         f, tau, p_WQ = suction_wrench(X_WT, V_T, X_WP, V_P, s.X_TP, self._params)
         poses = self._poses.Eval(context)
         on_part = ExternallyAppliedSpatialForce()
-        on_part.body_index = self._part
+        on_part.body_index = self._part if s.body is None else BodyIndex(s.body)
         on_part.p_BoBq_B = X_WP.inverse() @ p_WQ
         on_part.F_Bq_W = SpatialForce(tau, f)
         on_cup = ExternallyAppliedSpatialForce()

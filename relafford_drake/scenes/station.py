@@ -271,6 +271,11 @@ def make_simulated_station(
                 scenario.suction, plant, obj_instance, part_body, obj.X_LG
             ),
             part_faces=hull_faces(scene_graph.model_inspector(), plant, part_body),
+            other_parts=[
+                (body.index(), hull_faces(scene_graph.model_inspector(), plant, body))
+                for body in moving_bodies(plant, joint)
+                if body.index() != part_body.index()
+            ],
         )
     )
     suction.set_name("suction_cup")
@@ -389,6 +394,12 @@ def _add_camera_sensor(builder, plant, scene_graph, config):
 # k < 4 m / h^2 for an undamped one) that the cup's bellows may use on a part of effective mass m.
 SUCTION_DAMPING_FRACTION = 0.25
 SUCTION_STIFFNESS_FRACTION = 0.125
+
+
+def moving_bodies(plant: MultibodyPlant, joint) -> list:
+    """The bodies the task's ``joint`` moves: its child and everything welded or jointed
+    outboard of it (a door's panel and its handle)."""
+    return [plant.get_body(i) for i in plant.GetBodiesKinematicallyAffectedBy([joint.index()])]
 
 
 def part_effective_inertia(
