@@ -164,6 +164,12 @@ def _add_run_parser(sub) -> None:
         help="ablation: track the primary alone; the anchor stays where it was first seen",
     )
     p.add_argument(
+        "--oracle",
+        action="store_true",
+        help="evaluation only: hand the executor the simulator's part poses and joint axis "
+        "(bench/oracle.py), the upper bound of the oracle suite",
+    )
+    p.add_argument(
         "--stiff",
         action="store_true",
         help="no compliance while the part is held: the arm's joint PD alone (tears the seal "
@@ -237,6 +243,8 @@ def _variant_overrides(args) -> dict:
         out["tracker"] = {"track_anchor": False}
     if getattr(args, "stiff", False):
         out["compliance"] = {"enabled": False}
+    if getattr(args, "oracle", False):
+        out["oracle"] = True
     if getattr(args, "no_reach_planner", False):
         out["sequencer"] = {"planner": {"enabled": False}}
     if getattr(args, "segmenter", None):

@@ -182,9 +182,12 @@ def test_ablation_flags_set_their_fields_over_the_scenario_text(episode):
     assert s.replanner.enabled is False and s.replanner.max_completions == 1  # merged
     assert s.tracker.track_anchor is False and s.tracker.period == pytest.approx(0.2)
     assert s.sequencer.planner.enabled is False
+    assert main(["run", "--oracle"]) == 0
+    assert episode.calls[-1][1].oracle is True
     assert main(["run"]) == 0  # without the flags: the full system
     s = episode.calls[-1][1]
     assert s.replanner.enabled and s.tracker.track_anchor and s.sequencer.planner.enabled
+    assert s.oracle is False
 
 
 def test_print_scenario_prints_reloadable_yaml_and_does_not_build(episode, capsys):
