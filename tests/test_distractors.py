@@ -61,3 +61,42 @@ def test_station_with_distractors_stands_still():
     assert max(np.linalg.norm(a - b) for a, b in zip(p0, p1, strict=True)) < 5e-3
     # A different number of distractors leaves the target of the seed unchanged.
     assert generate("microwave", 3).sdf == station.object.sdf
+
+
+def test_distractors_stand_where_the_perception_camera_sees_them():
+    from relafford_drake.scenes.distractors import in_view
+    from relafford_drake.scenes.scenario import load_scenario
+    from relafford_drake.scenes.station import perception_view
+
+    scenario = load_scenario("microwave", seed=0)
+    view = perception_view(scenario)
+    assert view is not None and not in_view(view, [0.3, -0.6, 0.05])  # the table's corner
+    seen = total = 0
+    for seed in range(10):
+        target = generate("microwave", seed)
+        ds = sample_distractors(np.random.default_rng(seed), 3, target, view=view)
+        assert len(ds) == 3
+        for d in ds:
+            assert in_view(view, d.X_WD.translation() + [0, 0, 0.03])
+            assert not _inside_keepout(d.X_WD.translation()[:2], d.radius, target)
+        without = sample_distractors(np.random.default_rng(seed), 3, target)
+        seen += sum(in_view(view, d.X_WD.translation() + [0, 0, 0.03]) for d in without)
+        total += len(without)
+    assert seen < 0.8 * total  # unconstrained, many fall outside the picture
+
+
+def test_station_distractors_show_in_the_label_image():
+    scenario = Scenario(distractors=3, random_seed=1001)
+    station = make_station(scenario)
+    d = station.diagram
+    label = np.array(
+        d.GetOutputPort("static_camera.label_image").Eval(d.CreateDefaultContext()).data
+    )
+    plant = station.plant
+    ids = [
+        int(b.index())
+        for b in (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
+        if b.name().startswith("distractor_")
+    ]
+    assert len(ids) == 3
+    assert sum((label == i).sum() > 300 for i in ids) >= 2

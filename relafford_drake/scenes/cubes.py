@@ -227,6 +227,7 @@ def make_cube_station(scenario, meshcat: Meshcat | None = None, occluder=None):
         Station,
         add_cameras,
         add_occluder,
+        perception_view,
         table_sdf,
     )
 
@@ -262,7 +263,14 @@ def make_cube_station(scenario, meshcat: Meshcat | None = None, occluder=None):
     else:
         bodies_goal = None
     add_occluder(plant, parser, occluder)
-    add_distractors(plant, parser, scenario.distractors, scenario.random_seed, workspace(config))
+    add_distractors(
+        plant,
+        parser,
+        scenario.distractors,
+        scenario.random_seed,
+        workspace(config),
+        perception_view(scenario),
+    )
     plant.Finalize()
     plant.SetDefaultPositions(robot.instance, home_positions(spec))
 

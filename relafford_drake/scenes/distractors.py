@@ -3,7 +3,10 @@
 RelAfford6D's robustness study adds clutter next to the target. Each distractor is a free
 body on four small feet (stable contact), placed by rejection sampling on the table outside
 three keep-out zones: the robot's base disc, the target's footprint (plus a margin) together
-with the area in front of it that a door or drawer sweeps, and the other distractors.
+with the area in front of it that a door or drawer sweeps, and the other distractors. Given
+the perception camera (``view``), a distractor also stands where that camera sees it (its
+centre projects into the image, ``VIEW_MARGIN_PX`` from the border), so the clutter is in the
+picture beside the target rather than anywhere on the table.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ REGION_X = (0.2, 1.0)
 REGION_Y = (-0.65, 0.65)
 ROBOT_KEEPOUT = 0.3  # radius around the robot base (m)
 MARGIN = 0.05  # clearance to the target's footprint and between distractors (m)
+VIEW_MARGIN_PX = 30  # how far inside the perception image a distractor's centre projects
 _COLOURS = [
     (0.85, 0.2, 0.15, 1),
     (0.15, 0.55, 0.25, 1),
@@ -84,18 +88,38 @@ def _inside_keepout(p_W: np.ndarray, r: float, target: GeneratedObject) -> bool:
     return bool(x_lo <= p_O[0] <= x_hi and abs(p_O[1]) <= y_half)
 
 
+def in_view(view, p_W: np.ndarray, margin_px: float = VIEW_MARGIN_PX) -> bool:
+    """Whether the world point ``p_W`` projects into the image of the camera ``view`` (a
+    ``CameraCalibration`` whose ``X_PC`` is its pose in the world), ``margin_px`` inside."""
+    p_C = view.X_PC.inverse() @ np.asarray(p_W, float)
+    if p_C[2] <= 0.05:
+        return False
+    u = view.fx * p_C[0] / p_C[2] + view.cx
+    v = view.fy * p_C[1] / p_C[2] + view.cy
+    return bool(
+        margin_px <= u <= view.width - margin_px and margin_px <= v <= view.height - margin_px
+    )
+
+
 def sample_distractors(
-    rng: np.random.Generator, n: int, target: GeneratedObject, max_tries: int = 2000
+    rng: np.random.Generator,
+    n: int,
+    target: GeneratedObject,
+    max_tries: int = 2000,
+    view=None,
 ) -> list[Distractor]:
-    """Up to ``n`` distractors (fewer only when the table is too full), seeded by ``rng``."""
+    """Up to ``n`` distractors (fewer only when the table is too full), seeded by ``rng``;
+    with ``view`` (the perception camera's calibration), only where it sees them."""
     out: list[Distractor] = []
     tries = 0
     while len(out) < n and tries < max_tries:
         tries += 1
         name = f"distractor_{len(out)}"
-        sdf, radius, _ = _shape(rng, name)
+        sdf, radius, height = _shape(rng, name)
         p = np.array([rng.uniform(*REGION_X), rng.uniform(*REGION_Y)])
         if np.linalg.norm(p) < ROBOT_KEEPOUT + radius:
+            continue
+        if view is not None and not in_view(view, [p[0], p[1], height / 2]):
             continue
         if _inside_keepout(p, radius, target):
             continue
@@ -109,14 +133,15 @@ def sample_distractors(
     return out
 
 
-def add_distractors(plant, parser, n: int, seed: int, target: GeneratedObject) -> list:
-    """Add ``n`` distractors to ``plant`` (before Finalize); returns their model instances."""
+def add_distractors(plant, parser, n: int, seed: int, target: GeneratedObject, view=None) -> list:
+    """Add ``n`` distractors to ``plant`` (before Finalize), where the camera ``view`` sees
+    them when given; returns their model instances."""
     if n <= 0:
         return []
     # A stream of its own, so adding distractors does not change the target for a seed.
     rng = np.random.default_rng([seed, 7919])
     instances = []
-    for d in sample_distractors(rng, n, target):
+    for d in sample_distractors(rng, n, target, view=view):
         (instance,) = parser.AddModelsFromString(d.sdf, "sdf")
         plant.SetDefaultFloatingBaseBodyPose(plant.GetBodyByName(d.name, instance), d.X_WD)
         instances.append(instance)

@@ -237,7 +237,9 @@ def make_simulated_station(
         plant.SetDefaultFloatingBaseBodyPose(root, obj.X_WO)
     joint = plant.GetJointByName(obj.joint.name, obj_instance)
     joint.set_default_positions([obj.q0])
-    add_distractors(plant, parser, scenario.distractors, scenario.random_seed, obj)
+    add_distractors(
+        plant, parser, scenario.distractors, scenario.random_seed, obj, perception_view(scenario)
+    )
     add_occluder(plant, parser, occluder)
 
     cup_body = plant.GetBodyByName("cup", robot.cup_instance)
@@ -394,6 +396,15 @@ def _add_camera_sensor(builder, plant, scene_graph, config):
 # k < 4 m / h^2 for an undamped one) that the cup's bellows may use on a part of effective mass m.
 SUCTION_DAMPING_FRACTION = 0.25
 SUCTION_STIFFNESS_FRACTION = 0.125
+
+
+def perception_view(scenario: Scenario):
+    """The calibration of the camera perception reads, when it is fixed in the world (where
+    distractors are put in its view); None for a hand-mounted one."""
+    mount = scenario.cameras.get(scenario.perception.camera)
+    if mount is None or mount.parent != "world":
+        return None
+    return camera_config(scenario.perception.camera, mount, scenario.renderer)[1]
 
 
 def moving_bodies(plant: MultibodyPlant, joint) -> list:
