@@ -67,13 +67,16 @@ def make_episode_diagram(
     meshcat: Meshcat | None = None,
     station: Station | None = None,
     show_truth: bool = False,
+    segmenter=None,
 ) -> EpisodeDiagram:
     """Station + pipeline (+ the disturbance harness), wired by port name; with ``meshcat``,
     also what the pipeline thought (``systems/meshcat_overlay.py``), and with ``show_truth``
     the simulator's joint axis beside it (evaluation only).
 
     ``station`` defaults to ``make_station(scenario, meshcat)``; pass one to use a station
-    built elsewhere (e.g. a hardware station on a given LCM). Resolves the instruction first,
+    built elsewhere (e.g. a hardware station on a given LCM); ``segmenter``, a part segmenter
+    of your own for the articulated pipeline (``perception/segmentation.py``:
+    ``PromptedModelSegmenter`` around a mask network). Resolves the instruction first,
     so a bad instruction raises its named error before anything is built.
     """
     started = time.perf_counter()
@@ -96,7 +99,9 @@ def make_episode_diagram(
             from relafford_drake.bench.oracle import oracle_stages
 
             stages = oracle_stages(station)
-        pipeline = make_pipeline(scenario, station, latency, topology=topology, stages=stages)
+        pipeline = make_pipeline(
+            scenario, station, latency, topology=topology, stages=stages, segmenter=segmenter
+        )
 
     builder = DiagramBuilder()
     st = builder.AddNamedSystem("station", station.diagram)

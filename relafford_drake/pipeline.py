@@ -82,12 +82,15 @@ def make_pipeline(
     latency: LatencyLog | None = None,
     topology=None,
     stages: dict | None = None,
+    segmenter=None,
 ) -> Pipeline:
     """The pipeline for ``scenario``, for a station that provides ``robot_spec``,
     ``calibrations`` and ``part_labels`` (simulated or hardware).
 
     ``topology`` skips the reasoner (it is resolved from ``scenario.instruction`` otherwise,
-    raising the knowledge base's named errors for a bad instruction).
+    raising the knowledge base's named errors for a bad instruction). ``segmenter`` replaces
+    the scenario's ``perception.segmenter`` with a user's ``PartSegmenter`` (e.g.
+    ``PromptedModelSegmenter(my_network)``).
 
     ``stages`` replaces systems by name (``perception``, ``pose_tracker``): each a callable
     taking the arguments of the system it replaces (calibration, segmenter, config, latency)
@@ -110,7 +113,9 @@ def make_pipeline(
     # the geometric segmenter uses no simulator ground truth. Either way the parts are
     # grounded in the scene's vocabulary (the names a trained model would know).
     vocabulary = LabelImageSegmenter(station.part_labels)
-    segmenter = make_segmenter(scenario.perception.segmenter, station.part_labels)
+    # ``segmenter``: a user's PartSegmenter (a network behind PromptedModelSegmenter), else
+    # the scenario's.
+    segmenter = segmenter or make_segmenter(scenario.perception.segmenter, station.part_labels)
     # Parts the segmenter cannot find: choose the relation again from those it can.
     topology = ground_topology(topology, scenario.instruction, vocabulary.resolve)
     topology_source = TopologySource(scenario.instruction, topology=topology)

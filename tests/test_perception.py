@@ -305,3 +305,28 @@ def test_a_lid_raised_at_its_back_is_grasped_by_its_free_edge():
     )
     X_flat = grasp_pose(flat, np.array([0.0, 0.0, 1.0]))
     assert lever_first(X_flat, grasp_alternatives(flat, X_flat, hinge), hinge)[0] is X_flat
+
+
+def test_a_mask_network_plugs_into_a_whole_episode():
+    """``make_episode_diagram(segmenter=PromptedModelSegmenter(network))``: the network gets
+    perception's colour frames and the graph's part names; finding nothing, the episode ends
+    with perception's named failure, not an error."""
+    from relafford_drake.episode import make_episode_diagram, simulate
+    from relafford_drake.perception.segmentation import PromptedModelSegmenter
+    from relafford_drake.scenes.scenario import load_scenario
+
+    calls = []
+
+    def network(rgb, prompts):
+        calls.append((rgb.shape, rgb.dtype, tuple(prompts)))
+        return []
+
+    scenario = load_scenario(
+        "microwave", seed=0, scenario_text="{max_sim_time: 1.0, perception: {max_attempts: 3}}"
+    )
+    segmenter = PromptedModelSegmenter(network)
+    episode = make_episode_diagram(scenario, segmenter=segmenter)
+    result = simulate(episode)
+    assert calls and calls[0][:2] == ((480, 640, 3), np.uint8)
+    assert {"door handle", "microwave body"} <= set(calls[0][2])
+    assert not result.success and result.failure_reason.startswith("perception_failed")

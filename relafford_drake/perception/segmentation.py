@@ -133,9 +133,13 @@ class PromptedModelSegmenter:
     graph's part names, else the one asked), and a part's mask is the union of its
     detections scoring at least ``min_score``. No network weights ship with this project; a
     user plugs one in, e.g. ``PromptedModelSegmenter(lambda rgb, prompts: run_sam3(...))``.
+
+    The network segments perception's frames (which have the colour image); the tracker, which
+    reads depth only, then crops each frame by the parts' predicted poses, as for the
+    geometric segmenter (``segments_every_frame`` false).
     """
 
-    segments_every_frame = True
+    segments_every_frame = False
 
     def __init__(self, model: PromptedMaskModel, min_score: float = 0.5):
         self._model = model
