@@ -16,6 +16,7 @@ import json
 import math
 import re
 import statistics
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -113,6 +114,18 @@ def _step_ok(t, s: ExpectedStep) -> bool:
     )
 
 
+def _progress(items: list, name: str):
+    """``items``, with a progress bar on stderr when a person is watching (a terminal): the
+    SmolLM reasoners take seconds an instruction here."""
+    if not sys.stderr.isatty():
+        return items
+    try:
+        from tqdm import tqdm
+    except ImportError:  # tqdm comes with the bench extra
+        return items
+    return tqdm(items, desc=name, unit="instr", file=sys.stderr, leave=False, disable=False)
+
+
 def evaluate_reasoner(name: str, items: list[EvalItem], verbose: bool = False) -> dict:
     """Run one reasoner over ``items``; returns the metrics dict (see module docstring)."""
     from relafford_drake.knowledge.reasoners import get_reasoner
@@ -123,7 +136,7 @@ def evaluate_reasoner(name: str, items: list[EvalItem], verbose: bool = False) -
     exact = joint_ok = dir_ok = n_steps = rejected = false_rejects = crashes = 0
     latencies, failures = [], []
     n_bad = sum(1 for it in items if it.expects_error)
-    for it in items:
+    for it in _progress(items, name):
         t = time.perf_counter()
         try:
             out = reasoner.resolve(it.text)
