@@ -40,7 +40,7 @@ class SuctionState(SharedWhenCopied):
 
     sealed: bool = False
     X_TP: RigidTransform | None = None
-    # The body sealed on (its index); None: the grasp link.
+    # The body sealed on (its index), while sealed.
     body: int | None = None
     # Set when the seal tore off under load; cleared when the command goes off.
     detached: bool = False
@@ -169,11 +169,13 @@ class SuctionCup(LeafSystem):
         other_parts=(),
     ):
         super().__init__()
-        self._others_sealable = [(b, list(f)) for b, f in other_parts if len(f)]
-        # Facet planes of the part's convex hulls (see can_seal_on_faces): where the cup seals.
-        self._faces = list(part_faces or [])
+        # The bodies it seals on, in the order tried, each with the facet planes of its convex
+        # hulls (see can_seal_on_faces): the grasp link first (its faces may be empty: then
+        # its nominal grasp frame), then the other parts that have faces.
+        self._sealable = [(int(part_body_index), list(part_faces or []))] + [
+            (int(b), list(f)) for b, f in other_parts if len(f)
+        ]
         self._cup = cup_body_index
-        self._part = part_body_index
         self._X_CupTip = X_CupTip
         self._X_PartG = X_PartG
         self._params = params or SuctionConfig()
@@ -204,12 +206,12 @@ class SuctionCup(LeafSystem):
     @property
     def sealable_bodies(self) -> list[int]:
         """The bodies the cup seals on (their indices), in the order they are tried."""
-        return [int(self._part)] + [int(b) for b, _ in self._others_sealable]
+        return [body for body, _ in self._sealable]
 
     def state(self, context) -> SuctionState:
         return context.get_abstract_state(self._state).get_value()
 
-    def _tip_and_part(self, context, body=None):
+    def _tip_and_part(self, context, body: int):
         poses = self._poses.Eval(context)
         velocities = self._velocities.Eval(context)
         X_WCup = poses[int(self._cup)]
@@ -218,12 +220,11 @@ class SuctionCup(LeafSystem):
         # Shift the cup's spatial velocity from its origin to the tip point.
         w = V_Cup.rotational()
         v_T = V_Cup.translational() + cross3(w, X_WT.translation() - X_WCup.translation())
-        part = int(self._part) if body is None else body
-        V_P = velocities[part]
+        V_P = velocities[body]
         return (
             X_WT,
             np.concatenate([w, v_T]),
-            poses[part],
+            poses[body],
             np.concatenate([V_P.rotational(), V_P.translational()]),
         )
 
@@ -240,30 +241,21 @@ class SuctionCup(LeafSystem):
             if np.linalg.norm(f) > self._params.max_force:
                 new = SuctionState(detached=True)
         elif not current.detached:
-            X_WT, _, X_WP, _ = self._tip_and_part(context)
-            if self._faces:
-                sealed = can_seal_on_faces(
-                    X_WT,
-                    X_WP,
-                    self._faces,
-                    self._params.contact_distance,
-                    self._max_tilt,
-                )
-            else:
-                sealed = can_seal(
-                    X_WT, X_WP @ self._X_PartG, self._params.max_distance, self._max_tilt
-                )
-            if sealed:
-                new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WP)
-            else:
-                poses = self._poses.Eval(context)
-                for body, faces in self._others_sealable:
-                    X_WB = poses[int(body)]
-                    if can_seal_on_faces(
+            poses = self._poses.Eval(context)
+            X_WT = poses[int(self._cup)] @ self._X_CupTip
+            for body, faces in self._sealable:
+                X_WB = poses[body]
+                if faces:
+                    sealed = can_seal_on_faces(
                         X_WT, X_WB, faces, self._params.contact_distance, self._max_tilt
-                    ):
-                        new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WB, body=int(body))
-                        break
+                    )
+                else:
+                    sealed = can_seal(
+                        X_WT, X_WB @ self._X_PartG, self._params.max_distance, self._max_tilt
+                    )
+                if sealed:
+                    new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WB, body=body)
+                    break
         if new is not current:
             state.get_mutable_abstract_state(self._state).set_value(new)
 
@@ -280,7 +272,7 @@ class SuctionCup(LeafSystem):
         f, tau, p_WQ = suction_wrench(X_WT, V_T, X_WP, V_P, s.X_TP, self._params)
         poses = self._poses.Eval(context)
         on_part = ExternallyAppliedSpatialForce()
-        on_part.body_index = self._part if s.body is None else BodyIndex(s.body)
+        on_part.body_index = BodyIndex(s.body)
         on_part.p_BoBq_B = X_WP.inverse() @ p_WQ
         on_part.F_Bq_W = SpatialForce(tau, f)
         on_cup = ExternallyAppliedSpatialForce()
