@@ -17,6 +17,7 @@ trimesh's.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -54,8 +55,10 @@ class MeshPart:
     faces: int
 
 
+@functools.lru_cache(maxsize=256)
 def face_count(path: Path) -> int:
-    """Triangles in an OBJ file, counted from its ``f`` lines (a polygon of n sides is n-2)."""
+    """Triangles in an OBJ file, counted from its ``f`` lines (a polygon of n sides is n-2);
+    read once per process (every station build asks for each of the robot's meshes)."""
     n = 0
     with open(path, "rb") as f:
         for line in f:
@@ -109,8 +112,14 @@ def _decimate(mesh, fraction: float):
     return light
 
 
+@functools.lru_cache(maxsize=256)
+def _mesh_digest(path: Path) -> bytes:
+    """SHA-256 of a mesh file's bytes, read once per process."""
+    return hashlib.sha256(Path(path).read_bytes()).digest()
+
+
 def _cache_folder(path: Path, fraction: float) -> Path:
-    key = hashlib.sha256(Path(path).read_bytes())
+    key = hashlib.sha256(_mesh_digest(Path(path)))
     key.update(f"{fraction:.6f}/{_VERSION}".encode())
     return cache_dir() / "render_meshes" / key.hexdigest()[:32]
 
