@@ -164,7 +164,31 @@ def test_pose_error_forgives_only_the_symmetries():
     c = b.points.mean(axis=0)
     turn = RigidTransform(RollPitchYaw(0, 0, np.pi), [0, 0, 0])
     about_centre = RigidTransform(c) @ turn @ RigidTransform(-c)
-    assert pose_error(about_centre, RigidTransform(), b, G)[1] < 0.5  # sampled: to a fraction of a degree
-    quarter = RigidTransform(c) @ RigidTransform(RollPitchYaw(0, 0, np.pi / 2), [0, 0, 0]) @ RigidTransform(-c)
+    # Sampled surfaces: a symmetry is found to a fraction of a degree.
+    assert pose_error(about_centre, RigidTransform(), b, G)[1] < 0.5
+    quarter = (
+        RigidTransform(c)
+        @ RigidTransform(RollPitchYaw(0, 0, np.pi / 2), [0, 0, 0])
+        @ RigidTransform(-c)
+    )
     assert pose_error(quarter, RigidTransform(), b, G)[1] == pytest.approx(90.0, abs=0.5)
     assert pose_error(about_centre, RigidTransform(), b)[1] == pytest.approx(180.0, abs=0.5)
+
+
+def test_free_space_tells_a_part_from_one_the_camera_would_have_seen():
+    from relafford_drake.perception.registration import free_space_violation, visible_points
+
+    b = box()
+    model = mesh_model(b.vertices, b.faces)
+    v = view(b, FRONT, 6)
+    at_truth = free_space_violation(model.points, model.normals, RigidTransform(), v)
+    # Moved 10 cm to the side, part of it stands where the camera saw past the box: surface
+    # the camera would have measured.
+    aside = free_space_violation(model.points, model.normals, RigidTransform([0, -0.1, 0]), v)
+    assert at_truth < 0.02 and aside > 0.15  # register_model refuses more than 0.05
+    seen = visible_points(model.points, model.normals, RigidTransform(), v)
+    # What the camera should see of the box is what it saw: its points lie on the rendered
+    # surface, and no face turned away from it (the +x end, the bottom) is among them.
+    assert len(seen) > 500
+    assert (seen[:, 0] < 0.149).all() and (seen[:, 2] > 0.001).all()
+

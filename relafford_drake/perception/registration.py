@@ -72,7 +72,8 @@ class PoseEstimate:
     """X_WM of a model on a frame, with the registration's quality: ``fitness`` (share of the
     frame's points within the inlier distance of the model), ``rmse`` (m, of those inliers),
     ``ok`` and, when not ok, ``failure`` (why). ``method``: ``icp`` (from the initial guess)
-    or ``global`` (FPFH/RANSAC or principal axes, then ICP)."""
+    or ``global`` (FPFH/RANSAC or principal axes, then ICP); ``violation``: the share of the
+    model's camera-facing points in front of what the camera saw (0 without a view)."""
 
     X_WM: RigidTransform
     fitness: float
@@ -80,6 +81,7 @@ class PoseEstimate:
     ok: bool
     failure: str | None
     method: str
+    violation: float = 0.0
 
 
 def fuse_views(
@@ -144,14 +146,21 @@ def fuse_views(
     )
 
 
-def mesh_model(vertices: np.ndarray, faces: np.ndarray, n: int = 4000, seed: int = 0):
-    """The part's model-based model: ``n`` points sampled on its mesh (area-weighted, seeded)
-    with their faces' normals, in the mesh's frame."""
+def mesh_model(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    spacing: float = 0.003,
+    seed: int = 0,
+    max_points: int = 200_000,
+):
+    """The part's model-based model: points sampled on its mesh (area-weighted, seeded, about
+    ``spacing`` apart, at least 1,000) with their faces' normals, in the mesh's frame."""
     import trimesh
 
     mesh = trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, int), process=True)
     if mesh.area <= 0:
         raise PerceptionError("the part's mesh has no area")
+    n = int(np.clip(mesh.area / spacing**2, 1000, max_points))
     points, face = trimesh.sample.sample_surface(mesh, n, seed=seed)
     return PartModel(
         points=np.asarray(points, float),
@@ -169,21 +178,60 @@ def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return centre, R
 
 
-_FLIPS = [np.diag(s) for s in ((1, 1, 1), (-1, -1, 1), (-1, 1, -1), (1, -1, -1))]
+def _axis_rotations() -> list[np.ndarray]:
+    """The 24 proper rotations that permute and flip three axes."""
+    out = []
+    for perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1), (1, 0, 2), (0, 2, 1), (2, 1, 0)):
+        for signs in np.ndindex(2, 2, 2):
+            P = np.zeros((3, 3))
+            for i, (j, s) in enumerate(zip(perm, signs, strict=True)):
+                P[i, j] = -1.0 if s else 1.0
+            if np.linalg.det(P) > 0:
+                out.append(P)
+    return out
+
+
+_AXIS_ROTATIONS = _axis_rotations()
 
 
 def _pca_candidates(model_points: np.ndarray, scene: np.ndarray) -> list[np.ndarray]:
-    """Scene → model transforms that align the two point sets' principal axes."""
+    """Scene → model transforms that align the two point sets' principal axes, in each of
+    the 24 ways (a part seen from one side need not spread most along the model's longest
+    axis)."""
     c_m, R_m = _principal_frame(model_points)
     c_s, R_s = _principal_frame(scene)
     out = []
-    for F in _FLIPS:
+    for F in _AXIS_ROTATIONS:
         R = R_m @ F @ R_s.T  # scene axes onto model axes
         T = np.eye(4)
         T[:3, :3] = R
         T[:3, 3] = c_m - R @ c_s
         out.append(T)
     return out
+
+
+def _visible_centred(
+    T: np.ndarray, points_M: np.ndarray, normals_M: np.ndarray, scene: np.ndarray, view
+) -> np.ndarray:
+    """Scene → model transform ``T`` with its translation reset so that the centroid of the
+    model points facing the camera (with ``view``; all of them without) meets the scene
+    points' centroid: a single view sees one side of a part, whose centroid is not the
+    model's."""
+    T = T.copy()
+    c_s = scene.mean(axis=0)
+    for _ in range(2):
+        X_WM = np.linalg.inv(T)
+        pts = points_M
+        if view is not None:
+            cam = view.X_WC.translation()
+            p_W = points_M @ X_WM[:3, :3].T + X_WM[:3, 3]
+            n_W = normals_M @ X_WM[:3, :3].T
+            facing = np.einsum("ij,ij->i", n_W, cam - p_W) > 0
+            if facing.sum() >= 10:
+                pts = points_M[facing]
+        c_m = pts.mean(axis=0)  # in M: it must land on c_s
+        T[:3, 3] = c_m - T[:3, :3] @ c_s
+    return T
 
 
 def _fpfh(cloud, voxel: float):
@@ -205,11 +253,23 @@ def register_model(
     max_rmse: float = 0.006,
     min_points: int = 30,
     seed: int = 0,
+    view: MaskedView | None = None,
+    max_violation: float = 0.05,
+    free_space_margin: float = 0.015,
+    symmetries: Sequence[np.ndarray] = (),
 ) -> PoseEstimate:
     """X_WM that puts ``model`` on ``points_W`` (a frame's points of the part), by ICP from
     ``X_init``, or by a global estimate and ICP when ``X_init`` is None or its ICP fails.
     The estimate is ``ok`` when the fitness within ``inlier_distance`` (default: 2 voxels) is
-    at least ``min_fitness`` and the inliers' RMSE at most ``max_rmse``."""
+    at least ``min_fitness`` and the inliers' RMSE at most ``max_rmse``. With ``view`` (the
+    frame's depth and camera; its mask unused) it must also respect free space: at most
+    ``max_violation`` of the model's camera-facing points may lie more than
+    ``free_space_margin`` in front of the depth the camera measured there (the camera would
+    have seen them), which tells a part from its mirror image when both fit the points; the
+    global stage ranks its candidates by fitness less that violation. ``symmetries`` (from
+    :func:`model_symmetries`) are near-symmetries of the model: the global stage also tries
+    its best candidates turned by each, since a part seen from one side often fits both
+    ways, and free space tells them apart."""
     import open3d as o3d
 
     reg = o3d.pipelines.registration
@@ -246,53 +306,203 @@ def register_model(
             )
             T = result.transformation
         score = reg.evaluate_registration(source, target, inlier, T)
-        return np.asarray(T), float(score.fitness), float(score.inlier_rmse)
+        T = np.asarray(T)
+        return T, float(score.fitness), float(score.inlier_rmse), violation(T)
 
-    def good(fit: float, rmse: float) -> bool:
-        return fit >= min_fitness and rmse <= max_rmse
+    model_pts = np.asarray(target.points)
+    model_normals = np.asarray(target.normals)
+
+    scene_cloud = None
+
+    def both_ways(T: np.ndarray, rounds: int = 3) -> np.ndarray:
+        """Alternate the frame → model ICP with one of the model's predicted-visible points
+        onto the frame's: a partial view leaves a part free to slide along what it shows,
+        and the model surface it slides out where the camera saw nothing pulls it back."""
+        nonlocal scene_cloud
+        if scene_cloud is None:
+            scene_cloud = to_open3d(scene_pts)
+            scene_cloud.estimate_normals(
+                o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30)
+            )
+        for _ in range(rounds):
+            X_WM = np.linalg.inv(T)
+            seen = visible_points(model_pts, model_normals, X_WM, view, free_space_margin)
+            if len(seen) < min_points:
+                break
+            D = reg.registration_icp(
+                to_open3d(seen),
+                scene_cloud,
+                max_distance,
+                np.eye(4),
+                reg.TransformationEstimationPointToPlane(reg.TukeyLoss(k=voxel)),
+                reg.ICPConvergenceCriteria(max_iteration=20),
+            ).transformation
+            T = np.asarray(icp_fine(np.linalg.inv(np.asarray(D) @ X_WM)))
+        return T
+
+    def icp_fine(T0: np.ndarray) -> np.ndarray:
+        return reg.registration_icp(
+            source,
+            target,
+            0.5 * max_distance,
+            T0,
+            reg.TransformationEstimationPointToPlane(reg.TukeyLoss(k=voxel)),
+            reg.ICPConvergenceCriteria(max_iteration=20),
+        ).transformation
+
+    def violation(T: np.ndarray, margin: float = free_space_margin) -> float:
+        if view is None:
+            return 0.0
+        return free_space_violation(model_pts, model_normals, np.linalg.inv(T), view, margin)
+
+    def good(fit: float, rmse: float, viol: float = 0.0) -> bool:
+        return fit >= min_fitness and rmse <= max_rmse and viol <= max_violation
 
     best = None
     method = "icp"
     if X_init is not None:
         best = icp(X_init.inverse().GetAsMatrix4())
-    if best is None or not good(best[1], best[2]):
+    if best is None or not good(*best[1:]):
         method = "global"
-        candidates = _pca_candidates(np.asarray(target.points), scene_pts)
-        if len(scene_pts) >= 50:
-            source.estimate_normals(
-                o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30)
-            )
+        # The global stage works at a coarser voxel for a large part (FPFH's support grows
+        # with it), about 40 across the model; each candidate is pulled in by a coarse ICP,
+        # ranked by fitness less free-space violation, and the best two refined.
+        extent = float(np.linalg.norm(np.ptp(model.points, axis=0)))
+        coarse = max(voxel, extent / 40.0)
+        source_g = to_open3d(voxel_downsample(scene_pts, coarse))
+        target_g = target.voxel_down_sample(coarse)
+        g_pts, g_normals = np.asarray(target_g.points), np.asarray(target_g.normals)
+        candidates = [
+            _visible_centred(T, g_pts, g_normals, np.asarray(source_g.points), view)
+            for T in _pca_candidates(g_pts, np.asarray(source_g.points))
+        ]
+        if len(source_g.points) >= 50:
+            search = o3d.geometry.KDTreeSearchParamHybrid(radius=3 * coarse, max_nn=30)
+            source_g.estimate_normals(search)
             o3d.utility.random.seed(seed)
             ransac = reg.registration_ransac_based_on_feature_matching(
-                source,
-                target,
-                _fpfh(source, voxel),
-                _fpfh(target, voxel),
+                source_g,
+                target_g,
+                _fpfh(source_g, coarse),
+                _fpfh(target_g, coarse),
                 False,
-                1.5 * voxel,
+                1.5 * coarse,
                 reg.TransformationEstimationPointToPoint(False),
                 3,
                 [
                     reg.CorrespondenceCheckerBasedOnEdgeLength(0.9),
-                    reg.CorrespondenceCheckerBasedOnDistance(1.5 * voxel),
+                    reg.CorrespondenceCheckerBasedOnDistance(1.5 * coarse),
                 ],
-                reg.RANSACConvergenceCriteria(20000, 0.999),
+                reg.RANSACConvergenceCriteria(100000, 0.999),
             )
             candidates.append(np.asarray(ransac.transformation))
-        for T0 in candidates:
+
+        def coarse_icp(T0: np.ndarray) -> tuple[float, np.ndarray]:
+            T = reg.registration_icp(
+                source_g,
+                target_g,
+                4.0 * coarse,
+                T0,
+                reg.TransformationEstimationPointToPlane(reg.TukeyLoss(k=2.0 * coarse)),
+                reg.ICPConvergenceCriteria(max_iteration=30),
+            ).transformation
+            T = np.asarray(T)
+            fit = reg.evaluate_registration(source_g, target_g, 2.0 * coarse, T).fitness
+            # A coarse pose is a few centimetres off: free space is judged as coarsely.
+            return float(fit) - violation(T, max(free_space_margin, 3.0 * coarse)), T
+
+        ranked = sorted((coarse_icp(T0) for T0 in candidates), key=lambda r: -r[0])
+        c = model.points.mean(axis=0)
+        turned = []
+        for _, T in ranked[:2]:
+            for G in list(symmetries)[1:]:
+                S = np.eye(4)  # the turn G about the model's centroid, in M
+                S[:3, :3] = G
+                S[:3, 3] = c - G @ c
+                turned.append(coarse_icp(S @ T))
+        ranked = sorted(ranked + turned, key=lambda r: -r[0])
+        for _, T0 in ranked[:2]:
             trial = icp(T0)
-            if best is None or (trial[1], -trial[2]) > (best[1], -best[2]):
+            if view is not None:
+                trial = max(trial, icp(both_ways(trial[0])), key=lambda r: r[1] - r[3])
+            if best is None or (trial[1] - trial[3], -trial[2]) > (best[1] - best[3], -best[2]):
                 best = trial
-    T, fit, rmse = best
+    T, fit, rmse, viol = best
     X_WM = RigidTransform(np.linalg.inv(T))
     X_WM = RigidTransform(RotationMatrix(X_WM.rotation().ToQuaternion()), X_WM.translation())
     failure = None
-    if not good(fit, rmse):
+    if not good(fit, rmse, viol):
         failure = (
             f"registration fitness {fit:.2f} (need {min_fitness:.2f}), RMSE "
             f"{1e3 * rmse:.1f} mm (at most {1e3 * max_rmse:.1f})"
         )
-    return PoseEstimate(X_WM, fit, rmse, failure is None, failure, method)
+        if viol > max_violation:
+            failure += f", {100 * viol:.0f} % of the model where the camera saw free space"
+    return PoseEstimate(X_WM, fit, rmse, failure is None, failure, method, viol)
+
+
+def visible_points(
+    points_M: np.ndarray,
+    normals_M: np.ndarray,
+    X_WM: RigidTransform | np.ndarray,
+    view: MaskedView,
+    margin: float = 0.015,
+) -> np.ndarray:
+    """The model's points (in world, at ``X_WM``) the camera should see: facing it, in its
+    image, and not behind what it measured there by more than ``margin``."""
+    T = X_WM if isinstance(X_WM, np.ndarray) else X_WM.GetAsMatrix4()
+    p_W = points_M @ T[:3, :3].T + T[:3, 3]
+    T_CW = view.X_WC.inverse().GetAsMatrix4()
+    p = p_W @ T_CW[:3, :3].T + T_CW[:3, 3]
+    n = normals_M @ (T_CW[:3, :3] @ T[:3, :3]).T
+    depth = np.asarray(view.depth, float).reshape(np.shape(view.depth)[:2])
+    h, w = depth.shape
+    keep = (np.einsum("ij,ij->i", n, -p) > 0) & (p[:, 2] > 0.05)
+    u = np.full(len(p), -1)
+    v = np.full(len(p), -1)
+    u[keep] = np.round(view.K[0, 0] * p[keep, 0] / p[keep, 2] + view.K[0, 2]).astype(int)
+    v[keep] = np.round(view.K[1, 1] * p[keep, 1] / p[keep, 2] + view.K[1, 2]).astype(int)
+    keep &= (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    d = np.zeros(len(p))
+    d[keep] = depth[v[keep], u[keep]]
+    keep &= np.isfinite(d) & (d > 0)
+    keep &= p[:, 2] <= d + margin
+    return p_W[keep]
+
+
+def free_space_violation(
+    points_M: np.ndarray,
+    normals_M: np.ndarray,
+    X_WM: RigidTransform | np.ndarray,
+    view: MaskedView,
+    margin: float = 0.015,
+) -> float:
+    """The share of the model's points that face the camera and project into its image with
+    a measured depth, that lie more than ``margin`` in front of that depth: surface the camera
+    would have seen, had the part been at ``X_WM``."""
+    T = X_WM if isinstance(X_WM, np.ndarray) else X_WM.GetAsMatrix4()
+    T_CW = view.X_WC.inverse().GetAsMatrix4()
+    T_CM = T_CW @ T
+    p = points_M @ T_CM[:3, :3].T + T_CM[:3, 3]
+    n = normals_M @ T_CM[:3, :3].T
+    depth = np.asarray(view.depth, float).reshape(np.shape(view.depth)[:2])
+    h, w = depth.shape
+    facing = (np.einsum("ij,ij->i", n, -p) > 0) & (p[:, 2] > 0.05)
+    p = p[facing]
+    if len(p) == 0:
+        return 0.0
+    K = view.K
+    u = np.round(K[0, 0] * p[:, 0] / p[:, 2] + K[0, 2]).astype(int)
+    v = np.round(K[1, 1] * p[:, 1] / p[:, 2] + K[1, 2]).astype(int)
+    inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    if not inside.any():
+        return 0.0
+    d = depth[v[inside], u[inside]]
+    z = p[inside, 2]
+    seen = np.isfinite(d) & (d > 0)
+    if not seen.any():
+        return 0.0
+    return float(np.mean(z[seen] < d[seen] - margin))
 
 
 def model_symmetries(
@@ -308,17 +518,13 @@ def model_symmetries(
     centre, R = _principal_frame(pts)
     tree = cKDTree(pts)
     out = [np.eye(3)]
-    for perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1), (1, 0, 2), (0, 2, 1), (2, 1, 0)):
-        for signs in np.ndindex(2, 2, 2):
-            P = np.zeros((3, 3))
-            for i, (j, s) in enumerate(zip(perm, signs, strict=True)):
-                P[i, j] = -1.0 if s else 1.0
-            if np.linalg.det(P) < 0 or np.allclose(P, np.eye(3)):
-                continue
-            G = R @ P @ R.T
-            moved = (pts - centre) @ G.T + centre
-            if float(np.mean(tree.query(moved)[0])) <= tol:
-                out.append(_refined(pts, G, centre, tol))
+    for P in _AXIS_ROTATIONS:
+        if np.allclose(P, np.eye(3)):
+            continue
+        G = R @ P @ R.T
+        moved = (pts - centre) @ G.T + centre
+        if float(np.mean(tree.query(moved)[0])) <= tol:
+            out.append(_refined(pts, G, centre, tol))
     return out
 
 
