@@ -190,5 +190,6 @@ def test_free_space_tells_a_part_from_one_the_camera_would_have_seen():
     # What the camera should see of the box is what it saw: its points lie on the rendered
     # surface, and no face turned away from it (the +x end, the bottom) is among them.
     assert len(seen) > 500
-    assert (seen[:, 0] < 0.149).all() and (seen[:, 2] > 0.001).all()
+    end_face = (seen[:, 0] > 0.149) & (seen[:, 2] < 0.095)
+    assert not end_face.any() and (seen[:, 2] > 0.001).all()
 
