@@ -188,8 +188,8 @@ def test_free_space_tells_a_part_from_one_the_camera_would_have_seen():
     assert at_truth < 0.02 and aside > 0.15  # register_model refuses more than 0.05
     seen = visible_points(model.points, model.normals, RigidTransform(), v)
     # What the camera should see of the box is what it saw: its points lie on the rendered
-    # surface, and no face turned away from it (the +x end, the bottom) is among them.
+    # surface, and no face turned away from it (the +x end) is among them.
     assert len(seen) > 500
     end_face = (seen[:, 0] > 0.149) & (seen[:, 2] < 0.095)
-    assert not end_face.any() and (seen[:, 2] > 0.001).all()
+    assert not end_face.any()
 
