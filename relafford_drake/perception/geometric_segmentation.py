@@ -88,6 +88,9 @@ class GeometricParams:
     # A vertical region whose bottom is on a horizontal one and whose top is this much higher
     # stands on it (the horizontal one is its support).
     stands_above: float = 0.015
+    # The object is the cluster (regions joined in 3D) of the region nearest the image's centre,
+    # unless a cluster near the centre is this many times larger (area × a centre weight).
+    cluster_switch: float = 2.0
 
 
 @dataclass
@@ -187,9 +190,8 @@ def decompose(
     # The table (the robot's own mounting surface) is background wherever it is seen.
     candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
 
-    # 3. The object: from the seed (below), every candidate joined to it in 3D, except a
-    # horizontal region that a joined vertical one stands on: that is its support (a counter's
-    # top), and the search does not go past it.
+    # 3. The object: from the seed (below), every candidate joined to it in 3D. A support in
+    # view (a counter's top) is found by what it carries, not by where the search stops.
     adjacency = _adjacency(regions, P, candidate, p.join_distance)
     sizable = candidate & (area >= max(p.min_region_px, 0.002 * h * w))
     # The seed is the region nearest the image's centre: the object is set up in view, the
@@ -197,37 +199,53 @@ def decompose(
     ys, xs = np.nonzero(sizable[regions])
     nearest = np.argmin((xs - w / 2.0) ** 2 + (ys - h / 2.0) ** 2)
     seed = int(regions[ys[nearest], xs[nearest]])
-    horizontal_level = mean_p[:, 2]
-    members, frontier = {seed}, [seed]
-    while frontier:
-        r = frontier.pop()
-        for s in adjacency.get(r, ()):
-            if s in members or not candidate[s]:
-                continue
-            if (
-                horizontal[s]
-                and not horizontal[r]
-                and abs(horizontal_level[s] - z_min[r]) < 0.02
-                and z_max[r] > horizontal_level[s] + p.stands_above
-            ):
-                continue  # r stands on s and rises from it
-            members.add(s)
-            frontier.append(s)
-    # A support taken in (the seed was on it): the lowest horizontal level, at the bottom of
-    # the object, on which vertical members stand and rise above it; it and what is below it
-    # (a counter's front) go. A box's bare deck is above its walls' bottom, so it stays.
-    vertical_bottom = min((z_min[s] for s in members if not horizontal[s]), default=np.inf)
-    for r in sorted(members, key=lambda r: horizontal_level[r]):
-        if not horizontal[r]:
-            continue
-        level = horizontal_level[r]
-        if level < vertical_bottom + 0.02 and any(
-            not horizontal[s] and abs(z_min[s] - level) < 0.02 and z_max[s] > level + p.stands_above
+    level = mean_p[:, 2]
+    support: set[int] = set()
+    if horizontal[seed]:
+        # A horizontal seed that carries something (sizable regions higher than it inside its
+        # outline: a laptop on a counter) is the support; the seed is the largest of them.
+        # (The support's pieces at its level, split by what stands on it, outline it together.)
+        flat_at = np.nonzero(candidate & horizontal & (np.abs(level - level[seed]) < 0.01))[0]
+        carried = _carried(regions, flat_at, sizable, level, p.stands_above)
+        if carried:
+            seed = max(carried, key=lambda r: area[r])
+            support = {int(r) for r in flat_at}
+    # The seed's cluster (the candidates joined to it in 3D) gives way to a cluster near the
+    # centre that is much larger (a cabinet's inside, seen through its opening, is nearest the
+    # centre but joined to little), unless that cluster holds the support.
+    clusters = _clusters(adjacency, np.nonzero(candidate)[0])
+    cy, cx = np.mgrid[0:h, 0:w]
+    dist = np.hypot(cx - w / 2.0, cy - h / 2.0).ravel()
+    near = np.full(count, np.inf)
+    np.minimum.at(near, flat, dist)
+    scale = 0.25 * np.hypot(h, w)
+
+    def score(cl):
+        return sum(area[r] for r in cl) * np.exp(-((min(near[r] for r in cl) / scale) ** 2))
+
+    mine = next(cl for cl in clusters if seed in cl)
+    rivals = [cl for cl in clusters if cl is not mine and not (cl & support)]
+    best = max(rivals, key=score, default=None)
+    if best is not None and score(best) > p.cluster_switch * score(mine):
+        seed = min((r for r in best if sizable[r]), key=lambda r: near[r], default=seed)
+    members = set(next(cl for cl in clusters if seed in cl))
+    # The support: the lowest horizontal member that members stand on and rise from, with
+    # nothing that rises above it reaching below it (an object's walls do not pass through
+    # its support: a box's deck, a cabinet's inner floor are not one). It and what is below
+    # it (a counter's front) go.
+    for r in sorted((r for r in members if horizontal[r]), key=lambda r: level[r]):
+        lv = level[r]
+        rising = [s for s in members if s != r and z_max[s] > lv + p.stands_above]
+        standing = [
+            s
             for s in adjacency.get(r, ())
-            if s in members
+            if s in members and not horizontal[s] and abs(z_min[s] - lv) < 0.02
+        ]
+        if any(z_max[s] > lv + p.stands_above for s in standing) and all(
+            z_min[s] > lv - 0.02 for s in rising
         ):
-            members = {s for s in members if s != r and z_max[s] > level + 0.01}
-        break
+            members = {s for s in members if s != r and z_max[s] > lv + 0.01}
+            break
     if not members:
         return Decomposition(regions, {})
     ids = sorted(members)
@@ -342,6 +360,46 @@ def decompose(
     roles["body"] = [r for r in ids if r not in taken]
     roles["object"] = ids + handle_ids
     return Decomposition(regions, roles)
+
+
+def _clusters(adjacency: dict[int, set[int]], nodes) -> list[set[int]]:
+    """The connected components of the region graph over ``nodes``."""
+    nodes = {int(n) for n in nodes}
+    out, seen = [], set()
+    for n in nodes:
+        if n in seen:
+            continue
+        cl, frontier = {n}, [n]
+        while frontier:
+            for m in adjacency.get(frontier.pop(), ()):
+                if m in nodes and m not in cl:
+                    cl.add(m)
+                    frontier.append(m)
+        seen |= cl
+        out.append(cl)
+    return out
+
+
+def _carried(
+    regions: np.ndarray, support, sizable: np.ndarray, level: np.ndarray, above: float
+) -> list[int]:
+    """Sizable regions mostly inside the outline (convex hull) of the horizontal ``support``
+    regions (one level), and higher than it by more than ``above``: what it carries."""
+    on = np.isin(regions, support)
+    ys, xs = np.nonzero(on)
+    hull = cv2.convexHull(np.stack([xs, ys], axis=1).astype(np.int32))
+    inside = np.zeros(regions.shape, np.uint8)
+    cv2.fillConvexPoly(inside, hull, 1)
+    inside = (inside > 0) & ~on
+    counts = np.bincount(regions[inside], minlength=len(level))
+    return [
+        int(r)
+        for r in np.nonzero(counts)[0]
+        if r
+        and sizable[r]
+        and counts[r] >= 0.5 * (regions == r).sum()
+        and level[r] > level[support].max() + above
+    ]
 
 
 def _adjacency(
