@@ -11,7 +11,11 @@ from relafford_drake.bench.perception import (
     iou,
 )
 from relafford_drake.cli import main
-from relafford_drake.perception.geometric_segmentation import GeometricSegmenter, role_of
+from relafford_drake.perception.geometric_segmentation import (
+    GeometricSegmenter,
+    decompose,
+    role_of,
+)
 from relafford_drake.perception.segmentation import LabelImageSegmenter
 
 
@@ -104,6 +108,31 @@ def test_geometric_segmenter_finds_the_door_without_labels():
     gt = station.ground_truth
     angle, dist = axis_errors(graph, gt.object.joint, gt.root_pose(context))
     assert angle < 3.0 and dist < 3.0
+
+
+def _counter_scene(slab_lo, slab_hi):
+    """A counter in view (its top at the image centre) and on it a slab (a closed laptop)."""
+    from synthetic_rgbd import Box, calibration, render
+
+    calib = calibration()
+    boxes = [
+        Box(np.array([-2.0, -2.0, -0.05]), np.array([3.0, 2.0, 0.0]), 3),
+        Box(np.array([0.55, -0.3, 0.0]), np.array([1.0, 0.3, 0.14]), 4),
+        Box(np.asarray(slab_lo, float), np.asarray(slab_hi, float), 5),
+    ]
+    depth, label = render(boxes, calib)
+    color = np.full(depth.shape + (4,), 128, np.uint8)
+    return decompose(color, depth, calib.intrinsics(), calib.X_PC), label == 5
+
+
+def test_a_support_is_found_by_what_it_carries():
+    # The image centre falls on the counter's top, and the slab on it (2.5 cm thick, its sides
+    # seen edge-on) is joined to it in 3D: the counter is the support (it carries a region
+    # inside its outline), and the object is what it carries, not the counter.
+    dec, slab = _counter_scene([0.72, 0.02, 0.14], [0.92, 0.26, 0.165])
+    obj = dec.mask("object")
+    assert (obj & slab).sum() > 0.95 * obj.sum()  # none of the counter
+    assert (obj & slab).sum() > 0.5 * slab.sum()  # the slab's top (its rim is boundary)
 
 
 def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):

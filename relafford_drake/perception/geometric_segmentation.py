@@ -229,6 +229,10 @@ def decompose(
     if best is not None and score(best) > p.cluster_switch * score(mine):
         seed = min((r for r in best if sizable[r]), key=lambda r: near[r], default=seed)
     members = set(next(cl for cl in clusters if seed in cl))
+    if support and seed not in support:
+        # What the support carries is the object: the support, and what is below it, go.
+        top_of_support = max(level[r] for r in support)
+        members = {r for r in members if r not in support and z_max[r] > top_of_support + 0.01}
     # The support: the lowest horizontal member that members stand on and rise from, with
     # nothing that rises above it reaching below it (an object's walls do not pass through
     # its support: a box's deck, a cabinet's inner floor are not one). It and what is below
