@@ -4,11 +4,15 @@ import numpy as np
 import pytest
 from pydrake.math import RotationMatrix
 
+from relafford_drake.bench import perception
 from relafford_drake.bench.perception import (
     CorruptedSegmenter,
+    _key,
     box_rotation_error_deg,
     evaluate_scene,
+    format_table,
     iou,
+    summarize,
 )
 from relafford_drake.cli import main
 from relafford_drake.perception.geometric_segmentation import GeometricSegmenter, role_of
@@ -66,6 +70,52 @@ def test_a_missed_part_is_a_named_failure_not_a_pose(microwave_rows):
     assert not missed["registered"]
     assert missed["failure"].startswith("PerceptionError")
     assert "axis_error_deg" not in missed
+
+
+@pytest.fixture(scope="module")
+def scene_rows():
+    return evaluate_scene("microwave", 0, "label", ("clean", "occlusion", "clutter"))
+
+
+def test_the_occlusion_condition_hides_30_percent_of_the_task_part(scene_rows):
+    clean, occluded, _ = scene_rows
+    assert occluded["condition"] == "occlusion"
+    # The object stands where it stands in the clean scene: the poses compare directly.
+    assert occluded["placement_identical"]
+    assert occluded["occluded_fraction"] == pytest.approx(0.3, abs=0.04)
+    # The oracle's mask is the visible part (IoU 1 against itself), and that is the
+    # unoccluded part less what the panel hides.
+    assert occluded["primary_iou"] == 1.0
+    assert occluded["primary_iou_unoccluded"] < 0.8
+    assert occluded["primary_iou_unoccluded"] == pytest.approx(
+        1.0 - occluded["occluded_fraction"], abs=0.05
+    )
+    assert clean["primary_iou"] == 1.0 and "occluded_fraction" not in clean
+    assert occluded["registered"] and occluded["primary_translation_cm"] > 0.0
+    assert occluded["axis_error_deg"] < 5.0
+
+
+def test_the_clutter_condition_puts_distractors_in_the_picture(scene_rows):
+    clutter = scene_rows[2]
+    assert clutter["condition"] == "clutter" and clutter["placement_identical"]
+    assert clutter["distractors_placed"] == 3
+    assert 1 <= clutter["distractors_visible"] <= 3
+    assert clutter["registered"] and clutter["axis_error_deg"] < 5.0
+
+
+def test_scene_conditions_have_their_own_keys_and_table_entries(scene_rows):
+    assert len({_key(r) for r in scene_rows}) == 3
+    table = format_table(summarize(scene_rows))
+    assert "occlusion" in table and "hid 0.3" in table and "/3.00 seen" in table
+
+
+def test_a_scene_condition_renders_its_station_only_when_asked(monkeypatch):
+    built = []
+    first_frame = perception._first_frame
+    monkeypatch.setattr(perception, "_first_frame", lambda s: built.append(s) or first_frame(s))
+    (row,) = evaluate_scene("microwave", 0, "label", ("clean",))
+    assert row["registered"] and len(built) == 1
+    assert built[0].occlusion == 0.0 and built[0].distractors == 0
 
 
 def test_geometric_segmenter_finds_the_door_without_labels():

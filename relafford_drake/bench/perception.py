@@ -14,7 +14,22 @@ builds it, with the sensor corruption applied in between:
 - ``erode``, ``dilate``, ``boundary``: depth noise and the masks eroded or dilated by 3 px,
   or with their boundary pixels flipped at random (a segmenter's usual errors);
 - ``missed_part``: depth noise and the primary part not found at all (the expected outcome is
-  a named perception failure, counted, never a pose).
+  a named perception failure, counted, never a pose);
+- ``occlusion``: depth noise and a real occluder (``scenes/occluder.py``) hiding 30 % of the
+  task (primary) part's pixels in the first frame: a station of its own (the same category and
+  seed, ``Scenario.occlusion = 0.3``), rendered only when the condition is asked for. The row
+  records the fraction the panel hid (``occluded_fraction``, as the station measured it);
+- ``clutter``: depth noise and 3 more distractor objects than the other conditions' scene
+  (``Scenario.distractors``; ``scenes/distractors.py`` stands them in the perception camera's
+  view), again a station of its own. The row records how many were placed
+  (``distractors_placed``) and how many distractor bodies the label image shows
+  (``distractors_visible``).
+
+The occluder is welded and the distractors draw from a random stream of their own, so the
+object stands exactly where it stands in the ``clean`` scene (checked per scene: the rows of
+those two conditions record ``placement_identical``, the ground-truth root poses compared; where
+they differ, the clean reference poses are carried to the object's new place, X_WO' X_WO⁻¹,
+and the IoU against the clean frame is not computed, its pixels no longer lining up).
 
 Measured per condition, for the primary and the anchor:
 - pose error: the part's box centre (cm) and orientation (deg, the box's symmetries factored
@@ -22,7 +37,10 @@ Measured per condition, for the primary and the anchor:
   so even the clean box is not the CAD part's box; this isolates what the corruption costs;
 - the joint axis against the simulator's joint (angle, and line distance for a hinge), the
   figure that decides the task, absolute;
-- mask IoU against the oracle's masks (1 for the oracle itself);
+- mask IoU against the oracle's masks of the same image (1 for the oracle itself). Under
+  ``occlusion`` and ``clutter`` that image is the condition's own, so the oracle's mask is what
+  stays visible; ``{part}_iou_unoccluded`` is the same mask against the clean frame's oracle
+  mask (the whole part), which is what the occluder costs the mask;
 - registration success: a graph built, no PerceptionError;
 - the tracker's rate: segmentation and ICP of one frame per part (rendering excluded).
 
@@ -37,6 +55,7 @@ import json
 import os
 import statistics
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +64,19 @@ from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
 from relafford_drake.config import SEGMENTERS
 from relafford_drake.errors import RelaffordError, ScenarioError
 
-CONDITIONS = ("clean", "depth_noise", "calibration", "erode", "dilate", "boundary", "missed_part")
+CONDITIONS = (
+    "clean",
+    "depth_noise",
+    "calibration",
+    "erode",
+    "dilate",
+    "boundary",
+    "missed_part",
+    "occlusion",
+    "clutter",
+)
+OCCLUSION = 0.3  # the fraction of the task part the occlusion condition's panel hides
+CLUTTER_DISTRACTORS = 3  # the clutter condition's distractors, beyond --distractors
 CALIBRATION_ERROR = (0.01, 1.0)  # m, deg
 MASK_PIXELS = 3
 
@@ -111,7 +142,9 @@ class CorruptedSegmenter:
         return [self._corrupt(part, m) for m in masks]
 
 
-def _graph_row(graph, reference, gt, X_WO) -> dict:
+def _graph_row(graph, reference, gt, X_WO, X_moved=None) -> dict:
+    """The graph's figures; ``X_moved`` carries the reference's poses to where the object
+    stands in this frame's scene (None: where it stood in the reference's)."""
     from relafford_drake.evaluation import axis_errors
 
     angle, dist = axis_errors(graph, gt.object.joint, X_WO)
@@ -119,15 +152,17 @@ def _graph_row(graph, reference, gt, X_WO) -> dict:
     if reference is not None:
         for part in ("primary", "anchor"):
             a, b = getattr(graph, part).X_WB, getattr(reference, part).X_WB
+            if X_moved is not None:
+                b = X_moved @ b
             row[f"{part}_translation_cm"] = round(
                 100 * float(np.linalg.norm(a.translation() - b.translation())), 3
             )
             row[f"{part}_rotation_deg"] = round(
                 box_rotation_error_deg(a.rotation().matrix(), b.rotation().matrix()), 3
             )
+        X_WG_ref = reference.X_WG if X_moved is None else X_moved @ reference.X_WG
         row["grasp_cm"] = round(
-            100 * float(np.linalg.norm(graph.X_WG.translation() - reference.X_WG.translation())),
-            3,
+            100 * float(np.linalg.norm(graph.X_WG.translation() - X_WG_ref.translation())), 3
         )
     return row
 
@@ -136,11 +171,55 @@ def _r(x, n=3):
     return None if x is None else round(float(x), n)
 
 
+@dataclass
+class _Frame:
+    """A station's first frame from the perception camera, and what the simulator knows of
+    it (scoring only)."""
+
+    station: object
+    rgb: np.ndarray
+    depth: np.ndarray
+    label: np.ndarray
+    calib: object
+    X_WO: object  # the object's true root pose
+
+
+def _first_frame(scenario) -> _Frame:
+    from relafford_drake.scenes.station import make_station
+
+    station = make_station(scenario)
+    camera = scenario.perception.camera
+    context = station.diagram.CreateDefaultContext()
+
+    def image(kind):
+        return np.array(station.diagram.GetOutputPort(f"{camera}.{kind}").Eval(context).data)
+
+    return _Frame(
+        station=station,
+        rgb=image("color_image"),
+        depth=image("depth_image_32f")[..., 0],
+        label=image("label_image")[..., 0],
+        calib=station.calibrations[camera],
+        X_WO=station.ground_truth.root_pose(context),
+    )
+
+
+def distractor_labels(station) -> list[int]:
+    """The render labels (body indices) of the distractors ``scenes/distractors.py`` placed."""
+    plant, out = station.plant, []
+    while plant.HasBodyNamed(f"distractor_{len(out)}"):
+        out.append(int(plant.GetBodyByName(f"distractor_{len(out)}").index()))
+    return out
+
+
 def evaluate_scene(
     category: str, seed: int, segmenter_name: str, conditions=CONDITIONS, distractors: int = 0
 ) -> list[dict]:
     """One scene's rows, one per condition (see the module's docstring), with ``distractors``
-    random objects scattered on the table around the object."""
+    random objects scattered on the table around the object. The ``occlusion`` and ``clutter``
+    conditions render a station of their own, built only when asked for."""
+    import dataclasses
+
     from relafford_drake.knowledge.grounding import ground_topology
     from relafford_drake.perception.pointcloud import depth_to_points
     from relafford_drake.perception.relational import build_relational_graph
@@ -153,35 +232,38 @@ def evaluate_scene(
         perturb_calibration,
     )
     from relafford_drake.scenes.scenario import load_scenario
-    from relafford_drake.scenes.station import make_station
     from relafford_drake.systems.topology_source import TopologySource
 
     instruction = CATEGORY_INSTRUCTIONS[category]
     scenario = load_scenario(
         "microwave", seed=seed, object=category, instruction=instruction, distractors=distractors
     )
-    station = make_station(scenario)
-    oracle = LabelImageSegmenter(station.part_labels)
-    segmenter = make_segmenter(segmenter_name, station.part_labels)
-    topology = ground_topology(TopologySource(instruction).topology, instruction, oracle.resolve)
-    camera = scenario.perception.camera
-    calib = station.calibrations[camera]
-    context = station.diagram.CreateDefaultContext()
-
-    def image(kind):
-        data = np.array(station.diagram.GetOutputPort(f"{camera}.{kind}").Eval(context).data)
-        return data
-
-    rgb = image("color_image")
-    depth = image("depth_image_32f")[..., 0]
-    label = image("label_image")[..., 0]
-    K = calib.intrinsics()
-    gt = station.ground_truth
-    X_WO = gt.root_pose(context)
-    noise = DepthNoise(enabled=True)
-    truth = {
-        part: oracle.mask(getattr(topology, part), rgb, label) for part in ("primary", "anchor")
+    scene_overrides = {
+        "occlusion": {"occlusion": OCCLUSION},
+        "clutter": {"distractors": distractors + CLUTTER_DISTRACTORS},
     }
+    clean = _first_frame(scenario)
+    station = clean.station
+    oracle = LabelImageSegmenter(station.part_labels)
+    topology = ground_topology(TopologySource(instruction).topology, instruction, oracle.resolve)
+    noise = DepthNoise(enabled=True)
+    parts = ("primary", "anchor")
+
+    def scored(frame):
+        """The frame, the oracle's masks of it, and the segmenter under test on its scene."""
+        truth = {p: oracle.mask(getattr(topology, p), frame.rgb, frame.label) for p in parts}
+        return frame, truth, make_segmenter(segmenter_name, frame.station.part_labels)
+
+    frames = {"clean": scored(clean)}
+
+    def frame_of(condition):
+        name = condition if condition in scene_overrides else "clean"
+        if name not in frames:
+            frames[name] = scored(
+                _first_frame(dataclasses.replace(scenario, **scene_overrides[name]))
+            )
+        return frames[name]
+
     base = {
         "category": category,
         "seed": seed,
@@ -191,21 +273,39 @@ def evaluate_scene(
     reference = None
     rows = []
     for condition in conditions:
+        frame, truth, segmenter = frame_of(condition)
+        gt, calib, rgb, label = frame.station.ground_truth, frame.calib, frame.rgb, frame.label
+        K = calib.intrinsics()
+        row = {**base, "condition": condition}
+        X_moved = None
+        if condition in scene_overrides:
+            same = bool(np.abs(frame.X_WO.GetAsMatrix4() - clean.X_WO.GetAsMatrix4()).max() < 1e-9)
+            row["placement_identical"] = same
+            if not same:
+                X_moved = frame.X_WO @ clean.X_WO.inverse()
+        if condition == "occlusion":
+            row["occluded_fraction"] = _r(frame.station.occlusion)
+        if condition == "clutter":
+            ids = distractor_labels(frame.station)
+            row["distractors_placed"] = len(ids)
+            row["distractors_visible"] = int(np.isin(ids, np.unique(label)).sum())
         rng = np.random.default_rng([seed, CONDITIONS.index(condition)])
-        d = depth if condition == "clean" else corrupt_depth(depth, rgb, noise, rng)
+        d = frame.depth if condition == "clean" else corrupt_depth(frame.depth, rgb, noise, rng)
         X_WC = calib.X_PC
         if condition == "calibration":
             X_WC = perturb_calibration(calib, CalibrationError(*CALIBRATION_ERROR), rng).X_PC
         seg = oracle if condition == "clean" else segmenter
         if condition in ("erode", "dilate", "boundary", "missed_part"):
             seg = CorruptedSegmenter(seg, condition, rng, missed=topology.primary)
-        row = {**base, "condition": condition}
-        frame = {"depth": d, "K": K, "X_WC": X_WC}
+        frame_args = {"depth": d, "K": K, "X_WC": X_WC}
         t0 = time.perf_counter()
-        masks = {p: seg.mask(getattr(topology, p), rgb, label, **frame) for p in truth}
+        masks = {p: seg.mask(getattr(topology, p), rgb, label, **frame_args) for p in truth}
         row["segment_ms"] = round(1e3 * (time.perf_counter() - t0), 2)
         for p, m in masks.items():
             row[f"{p}_iou"] = _r(iou(m, truth[p]))
+            if condition in scene_overrides:
+                whole = frames["clean"][1][p]
+                row[f"{p}_iou_unoccluded"] = None if X_moved is not None else _r(iou(m, whole))
         try:
             t0 = time.perf_counter()
             graph = build_relational_graph(topology, seg, rgb, d, label, K, X_WC)
@@ -215,7 +315,9 @@ def evaluate_scene(
             continue
         if condition == "clean":
             reference = graph
-        row.update(registered=True, failure=None, **_graph_row(graph, reference, gt, X_WO))
+        row.update(
+            registered=True, failure=None, **_graph_row(graph, reference, gt, frame.X_WO, X_moved)
+        )
         if condition == "depth_noise":
             # One tracker frame per part: segment, back-project, ICP from a 1 cm-off guess.
             from pydrake.math import RigidTransform
@@ -223,7 +325,7 @@ def evaluate_scene(
             # A segmenter of the first frame only is not asked again: the tracker crops the
             # frame by the predicted pose (as the PoseTracker does).
             by_prediction = not getattr(seg, "segments_every_frame", True)
-            for p in ("primary", "anchor"):
+            for p in parts:
                 template = getattr(graph, p).points_W
                 tracker = TemplateTracker(template)
                 guess = RigidTransform([0.01, 0.0, 0.0])
@@ -233,7 +335,7 @@ def evaluate_scene(
                         d, K, X_WC, tracker.points, guess, voxel=tracker.voxel
                     )
                 else:
-                    mask = seg.mask(getattr(topology, p), rgb, label, **frame)
+                    mask = seg.mask(getattr(topology, p), rgb, label, **frame_args)
                     pts = depth_to_points(d, K, X_WC, mask)
                 tracker.register(pts, guess)
                 row[f"{p}_tracker_hz"] = round(1.0 / (time.perf_counter() - t0), 1)
@@ -284,8 +386,15 @@ def summarize(rows: list[dict]) -> list[dict]:
             "primary_tracker_hz",
             "anchor_tracker_hz",
             "segment_ms",
+            "primary_iou_unoccluded",
+            "anchor_iou_unoccluded",
+            "occluded_fraction",
+            "distractors_placed",
+            "distractors_visible",
         ):
             s[f"{f}_median"] = _r(_median([r.get(f) for r in rs]))
+        # Scenes where the condition's own station put the object elsewhere than the clean one.
+        s["placement_moved"] = sum(r.get("placement_identical") is False for r in rs)
         out.append(s)
     return out
 
@@ -295,10 +404,14 @@ def format_table(summary: list[dict]) -> str:
         return "-" if x is None else f"{x:.2f}{unit}"
 
     lines = [
-        "pose errors vs the clean oracle frame (median / p90); axis vs the true joint (median)",
+        "pose errors vs the clean oracle frame (median / p90); axis vs the true joint (median);",
+        "IoU vs the oracle's masks of the condition's own image (occlusion: what stays visible;",
+        "IoU whole P: the primary vs its clean, unoccluded mask); scene: the fraction the",
+        "occluder hid, or distractors seen / placed (medians)",
         f"{'segmenter':9s} {'condition':12s} {'n':>3s} {'reg':>5s} {'primary cm':>12s} "
         f"{'primary °':>12s} {'anchor cm':>12s} {'anchor °':>12s} {'axis °':>7s} "
-        f"{'axis cm':>7s} {'IoU P/A':>10s} {'track Hz P/A':>13s}",
+        f"{'axis cm':>7s} {'IoU P/A':>10s} {'track Hz P/A':>13s} {'IoU whole P':>11s} "
+        f"{'scene':>11s}",
     ]
     for s in summary:
 
@@ -310,12 +423,24 @@ def format_table(summary: list[dict]) -> str:
             if s["primary_tracker_hz_median"]
             else "-"
         )
+        scene = "-"
+        if s["occluded_fraction_median"] is not None:
+            scene = f"hid {f(s['occluded_fraction_median'])}"
+        elif s["distractors_placed_median"] is not None:
+            scene = f"{f(s['distractors_visible_median'])}/{f(s['distractors_placed_median'])} seen"
         lines.append(
             f"{s['segmenter']:9s} {s['condition']:12s} {s['n']:3d} {f(s['registered']):>5s} "
             f"{mp('primary_translation_cm'):>12s} {mp('primary_rotation_deg'):>12s} "
             f"{mp('anchor_translation_cm'):>12s} {mp('anchor_rotation_deg'):>12s} "
             f"{f(s['axis_error_deg_median']):>7s} {f(s['axis_distance_cm_median']):>7s} "
-            f"{f(s['primary_iou_median']) + '/' + f(s['anchor_iou_median']):>10s} {hz:>13s}"
+            f"{f(s['primary_iou_median']) + '/' + f(s['anchor_iou_median']):>10s} {hz:>13s} "
+            f"{f(s['primary_iou_unoccluded_median']):>11s} {scene:>11s}"
+        )
+    moved = [s for s in summary if s["placement_moved"]]
+    for s in moved:
+        lines.append(
+            f"{s['condition']}: in {s['placement_moved']} scene(s) the object stood elsewhere "
+            "than in the clean scene; its reference poses were moved with it"
         )
     return "\n".join(lines)
 
