@@ -38,6 +38,8 @@ def fake_oracle_result(trial: Trial) -> dict:
 
 def fake_runner(trial: Trial) -> dict:
     scenario = "perception:\n  segmenter: label\n"
+    if json.loads(trial.overrides).get("depth_noise", {}).get("enabled"):
+        scenario += "depth_noise:\n  enabled: true\n"
     if json.loads(trial.overrides).get("oracle"):
         return trial_row(trial, fake_oracle_result(trial), scenario + "oracle: true\n")
     return trial_row(trial, fake_result(trial), scenario)

@@ -14,7 +14,9 @@ from pathlib import Path
 import pytest
 from bench_fakes import fake_runner
 
+from relafford_drake.bench import suite as bench_suite
 from relafford_drake.bench.suite import (
+    NOISY_DEPTH,
     NOT_AVAILABLE,
     SUITES,
     BenchError,
@@ -22,7 +24,7 @@ from relafford_drake.bench.suite import (
     run_bench,
     suite_trials,
 )
-from relafford_drake.cli import main
+from relafford_drake.cli import build_parser, main
 from relafford_drake.scenes.objects import categories
 
 
@@ -35,7 +37,8 @@ def test_each_suite_lists_its_trials_with_distinct_stable_keys():
     assert len(articulated) == 2 * len(categories())
     keys = [t.key() for t in articulated]
     assert len(set(keys)) == len(keys)
-    assert Trial("articulated", "full", "microwave", 500).key() in keys  # the same trial
+    noisy = json.dumps(NOISY_DEPTH)
+    assert Trial("articulated", "full", "microwave", 500, "microwave", noisy).key() in keys
     # The key is the resolved scenario's: another variant or override is another trial.
     a = Trial("ablation", "full", "microwave", 500)
     b = Trial("ablation", "open_loop", "microwave", 500, "moved_base",
@@ -148,6 +151,7 @@ def test_the_command_runs_a_real_trial_and_bad_options_are_one_line_errors(tmp_p
     summary = json.loads(capsys.readouterr().out)
     (row,) = _rows(out / "results.jsonl")
     assert row["result"]["success"] and row["result"]["failure_reason"] is None
+    assert row["depth"] == "noisy" and "depth_noise:\n  enabled: true" in row["scenario_yaml"]
     ours = summary["suites"]["latency"]["ours"]
     assert ours["trials"] == 1 and ours["real_time_factor"] > 0
     assert ours["worker_max_rss_mb"] > 100 and ours["trials_per_hour_per_worker"] > 0
@@ -192,3 +196,57 @@ def test_the_latency_table_leaves_out_the_oracle_trials(tmp_path):
     rows = _rows(out / "results.jsonl")
     not_oracle = [r for r in rows if r["perception"] != "oracle"]
     assert summary["suites"]["latency"]["ours"]["trials"] == len(not_oracle) < len(rows)
+
+
+def test_bench_trials_have_noisy_depth_unless_asked_for_exact_depth():
+    for suite in SUITES:
+        noisy = suite_trials(suite, 1, 500)
+        exact = suite_trials(suite, 1, 500, depth_noise=False)
+        assert noisy[0].resolve().depth_noise.enabled, suite
+        assert not exact[0].resolve().depth_noise.enabled, suite
+        # The flag is in the resolved scenario: the twins are different trials.
+        assert not {t.key() for t in noisy} & {t.key() for t in exact}, suite
+    # Exact depth is the trial as it was before noise became the default (old results resume).
+    assert Trial("articulated", "full", "microwave", 500).key() in {
+        t.key() for t in suite_trials("articulated", 1, 500, depth_noise=False)
+    }
+    # The variants' own overrides stay: the ablation's geometric segmenter, with the noise.
+    (other,) = [t for t in suite_trials("ablation", 1, 500) if t.variant == "other_segmenter"][:1]
+    resolved = other.resolve()
+    assert resolved.perception.segmenter == "geometric" and resolved.depth_noise.enabled
+
+
+def test_rows_and_tables_say_which_depth_and_keep_the_modes_apart(tmp_path):
+    out = tmp_path / "bench"
+    kwargs = dict(trials=1, seed_base=40, runner=fake_runner, progress=False)
+    summary = run_bench(["robustness"], out, **kwargs)
+    rows = _rows(out / "results.jsonl")
+    assert {r["depth"] for r in rows} == {"noisy"}
+    assert summary["depth"] == "noisy" and summary["suites"]["robustness"]["depth"] == ["noisy"]
+    assert all(c["depth"] == ["noisy"] for c in summary["suites"]["robustness"]["cells"].values())
+    md = (out / "summary.md").read_text()
+    assert "## robustness (depth: noisy)" in md and "Depth: noisy" in md
+    # The same trials on exact depth in the same file: new keys, and a table of their own.
+    summary = run_bench(["robustness"], out, depth_noise=False, resume=True, **kwargs)
+    rows = _rows(out / "results.jsonl")
+    assert len(rows) == 2 * len(suite_trials("robustness", 1, 40))
+    assert summary["suites"]["robustness"]["trials"] == len(rows) // 2
+    md = (out / "summary.md").read_text()
+    assert "## robustness (depth: exact)" in md and "left out of these tables" in md
+
+
+def test_the_clean_depth_switch_reaches_the_run(tmp_path, monkeypatch):
+    assert not build_parser().parse_args(["bench"]).clean_depth
+    seen = {}
+
+    def fake_run_bench(suites, out, **kwargs):
+        seen.update(kwargs)
+        Path(out).mkdir(parents=True, exist_ok=True)
+        (Path(out) / "summary.md").write_text("")
+        return {}
+
+    monkeypatch.setattr(bench_suite, "run_bench", fake_run_bench)
+    assert main(["bench", "--suite", "latency", "--out", str(tmp_path)]) == 0
+    assert seen["depth_noise"] is True
+    assert main(["bench", "--suite", "latency", "--clean-depth", "--out", str(tmp_path)]) == 0
+    assert seen["depth_noise"] is False

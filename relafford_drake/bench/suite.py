@@ -2,19 +2,25 @@
 
     relafford bench --suite {articulated,rigid,ablation,robustness,disturbance,oracle,latency,all}
                     [--trials N] [--seed-base S] [--workers W] [--executor local|ray]
-                    [--out DIR] [--resume] [--json]
+                    [--out DIR] [--resume] [--clean-depth] [--json]
 
 A suite is a list of independent trials (:class:`Trial`: suite, variant, object, seed, the
-named scenario and the YAML laid over it). Each runs one ``run_episode`` in a worker process
-(a local process pool, or Ray tasks with ``--executor ray``: ``ray.init()`` starts Ray on this
-machine, ``RAY_ADDRESS=ray://HEAD:10001`` or ``ray start --address`` joins a cluster). Every
-finished trial is appended to ``DIR/results.jsonl`` as one JSON line (one ``write`` then
-``fsync``: a killed run loses only the trials in flight) with the suite, variant, seed, the
-resolved scenario as YAML, the result (latencies and failure reason included) and the
-package, Drake and Python versions. Trials are keyed by a hash of the suite, the variant and
-the resolved scenario, so ``--resume`` skips exactly what is recorded; without it an existing
-non-empty results file is refused, never overwritten. A trial that raises is recorded as a
-failure with its error and the run goes on.
+named scenario and the YAML laid over it). Every trial's depth camera has the sensor model's
+seeded noise and dropouts (``depth_noise.enabled: true``, scenes/depth_sensor.py) laid over
+its scenario; ``--clean-depth`` runs them on exact rendered depth instead. Each row and each
+table says which (``depth``: ``noisy`` or ``exact``). Each trial runs one ``run_episode`` in
+a worker process (a local process pool, or Ray tasks with ``--executor ray``: ``ray.init()``
+starts Ray on this machine, ``RAY_ADDRESS=ray://HEAD:10001`` or ``ray start --address`` joins
+a cluster). Every finished trial is appended to ``DIR/results.jsonl`` as one JSON line (one
+``write`` then ``fsync``: a killed run loses only the trials in flight) with the suite,
+variant, seed, the resolved scenario as YAML, the result (latencies and failure reason
+included) and the package, Drake and Python versions. Trials are keyed by a hash of the
+suite, the variant and the resolved scenario, so ``--resume`` skips exactly what is recorded;
+without it an existing non-empty results file is refused, never overwritten. The noise flag is
+part of the resolved scenario, so a noisy trial and its exact twin have different keys; a
+run's tables hold the rows of its own depth mode only (rows of the other mode in the same file
+are counted, not mixed in). A trial that raises is recorded as a failure with its error and
+the run goes on.
 
 From the results file it writes ``summary.md`` and ``summary.json`` (the tables, every
 figure naming its suite, segmentation backend and seeds) and PNG plots. A suite whose
@@ -41,6 +47,9 @@ NOT_AVAILABLE: dict[str, str] = {}
 DEVELOPMENT_SEEDS = "0–29 (categories, objects, ablations), 100–112 (perception)"
 DEFAULT_SEED_BASE = 1000
 DEFAULT_TRIALS = 30
+# Laid under every trial's overrides unless the run asks for exact depth (--clean-depth): the
+# issue's "seeded, on by default in the benchmark scenarios, with a switch to turn it off".
+NOISY_DEPTH = {"depth_noise": {"enabled": True}}
 # The paper's figures (RelAfford6D; SAPIEN PartNet-Mobility, not our Drake tasks).
 PAPER_ARTICULATED = {
     "Where2Act": 0.27,
@@ -152,37 +161,45 @@ class Trial:
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _trials(suite, variants: dict, objects, seeds) -> list[Trial]:
+def _overrides(over: dict, depth_noise: bool) -> str:
+    """A trial's overrides: the variant's, over the depth noise when the run has it."""
+    return json.dumps({**NOISY_DEPTH, **over} if depth_noise else over)
+
+
+def _trials(suite, variants: dict, objects, seeds, depth_noise: bool = True) -> list[Trial]:
     return [
-        Trial(suite, v, o, s, scenario, json.dumps(over))
+        Trial(suite, v, o, s, scenario, _overrides(over, depth_noise))
         for v, (scenario, over) in variants.items()
         for o in objects
         for s in seeds
     ]
 
 
-def suite_trials(suite: str, trials: int, seed_base: int) -> list[Trial]:
-    """The trials of ``suite``: ``trials`` seeds from ``seed_base`` per object and variant."""
+def suite_trials(suite: str, trials: int, seed_base: int, depth_noise: bool = True) -> list[Trial]:
+    """The trials of ``suite``: ``trials`` seeds from ``seed_base`` per object and variant,
+    with the depth sensor's noise (``depth_noise``, the default) or exact depth."""
     from relafford_drake.scenes.objects import categories
 
     seeds = range(seed_base, seed_base + trials)
+    noise = depth_noise
     if suite == "articulated":
-        return _trials(suite, {"full": ("microwave", {})}, categories(), seeds)
+        return _trials(suite, {"full": ("microwave", {})}, categories(), seeds, noise)
     if suite == "oracle":  # beside the articulated suite's own trials of the same seeds
         return [
-            *_trials(suite, ORACLE_VARIANTS, categories(), seeds),
-            *suite_trials("articulated", trials, seed_base),
+            *_trials(suite, ORACLE_VARIANTS, categories(), seeds, noise),
+            *suite_trials("articulated", trials, seed_base, noise),
         ]
     if suite == "ablation":
-        return _trials(suite, ABLATION_VARIANTS, ABLATION_OBJECTS, seeds)
+        return _trials(suite, ABLATION_VARIANTS, ABLATION_OBJECTS, seeds, noise)
     if suite == "robustness":
-        return _trials(suite, ROBUSTNESS_VARIANTS, ROBUSTNESS_OBJECTS, seeds)
+        return _trials(suite, ROBUSTNESS_VARIANTS, ROBUSTNESS_OBJECTS, seeds, noise)
     if suite == "disturbance":
-        return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds)
+        return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds, noise)
     if suite == "rigid":
-        return [Trial(suite, "full", t, s, t) for t in RIGID_TASKS for s in seeds]
+        over = _overrides({}, noise)
+        return [Trial(suite, "full", t, s, t, over) for t in RIGID_TASKS for s in seeds]
     if suite == "latency":  # its own microwave episodes (and every other suite's rows)
-        return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds)
+        return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds, noise)
     if suite in NOT_AVAILABLE:
         return []
     raise BenchError(f"unknown suite {suite!r}; choose one of {', '.join((*SUITES, 'all'))}")
@@ -243,6 +260,7 @@ def trial_row(
         "object": trial.object,
         "seed": trial.seed,
         "perception": perception_backend(trial, scenario_yaml),
+        "depth": depth_mode(trial, scenario_yaml),
         "scenario_yaml": scenario_yaml,
         "versions": versions(),
         "result": result,
@@ -260,6 +278,17 @@ def perception_backend(trial: Trial, scenario_yaml: str | None) -> str:
     if scenario.get("oracle"):
         return "oracle"
     return (scenario.get("perception") or {}).get("segmenter", "label")
+
+
+def depth_mode(trial: Trial, scenario_yaml: str | None) -> str:
+    """``noisy`` when the trial's depth camera had the sensor model's noise and dropouts
+    (``depth_noise.enabled``), else ``exact`` (the renderer's depth)."""
+    import yaml
+
+    scenario = yaml.safe_load(scenario_yaml or "") or {}
+    if scenario_yaml is None:  # the trial did not resolve: what it asked for
+        scenario = json.loads(trial.overrides or "{}")
+    return "noisy" if (scenario.get("depth_noise") or {}).get("enabled") else "exact"
 
 
 def _row_key(row: dict) -> str:
@@ -347,10 +376,12 @@ def run_bench(
     resume: bool = False,
     runner=run_trial,
     progress: bool = True,
+    depth_noise: bool = True,
 ) -> dict:
     """Run ``suites`` into ``out`` (results.jsonl, summary.md, summary.json, plots); returns
     the summary. ``runner(trial) -> row`` runs one trial (a module-level function: it is sent
-    to worker processes)."""
+    to worker processes). ``depth_noise``: the trials' depth camera has the sensor model's
+    noise (the default), else exact depth; the tables hold that mode's rows."""
     from relafford_drake.bench.episodes import read_rows
 
     out = Path(out)
@@ -361,7 +392,9 @@ def run_bench(
         raise BenchError(f"unknown executor {executor!r}; use 'local' or 'ray'")
     # A trial two suites share (the oracle suite's full-system column is the articulated
     # suite's trials) runs once.
-    todo = list(dict.fromkeys(t for s in suites for t in suite_trials(s, trials, seed_base)))
+    todo = list(
+        dict.fromkeys(t for s in suites for t in suite_trials(s, trials, seed_base, depth_noise))
+    )
     out.mkdir(parents=True, exist_ok=True)
     path.touch()
     bar = Progress(progress)
@@ -370,7 +403,7 @@ def run_bench(
     finally:
         bar.close()
     rows = [r for r in read_rows(path) if "trial_key" in r]
-    summary = summarize(rows, suites, trials, seed_base)
+    summary = summarize(rows, suites, trials, seed_base, "noisy" if depth_noise else "exact")
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "summary.md").write_text(summary_markdown(summary))
     summary["plots"] = plot(rows, summary, out)
@@ -397,6 +430,13 @@ def _backend(row: dict) -> str:
     return perception_backend(Trial(**row["trial"]), row.get("scenario_yaml"))
 
 
+def _depth(row: dict) -> str:
+    """A row's ``depth`` (rows written before it: read from its scenario)."""
+    if "depth" in row:
+        return row["depth"]
+    return depth_mode(Trial(**row["trial"]), row.get("scenario_yaml"))
+
+
 def _segmenter(row: dict) -> str:
     """The perception backend a row's scenario used, as tables name it: the label image is
     an oracle of the segmentation only, the oracle suite's of the poses and axis."""
@@ -421,6 +461,7 @@ def _cell(rows) -> dict:
         "axis_error_deg": _median(r["result"].get("axis_error_deg") for r in rows),
         "axis_distance_cm": _median(r["result"].get("axis_distance_cm") for r in rows),
         "segmenter": sorted({_segmenter(r) for r in rows}),
+        "depth": sorted({_depth(r) for r in rows}),
         "seeds": sorted({r["seed"] for r in rows}),
         "failures": sorted(
             f"{r['object']} seed {r['seed']}: {r['result'].get('failure_reason')}"
@@ -465,14 +506,21 @@ def _latency(rows) -> dict:
     }
 
 
-def summarize(rows: list[dict], suites: list[str], trials: int, seed_base: int) -> dict:
-    """The tables of ``suites`` from the results ``rows`` (a suite's own rows only)."""
+def summarize(
+    rows: list[dict], suites: list[str], trials: int, seed_base: int, depth: str | None = None
+) -> dict:
+    """The tables of ``suites`` from the results ``rows`` (a suite's own rows only; with
+    ``depth``, ``noisy`` or ``exact``, only the rows of that depth mode)."""
+    other = [] if depth is None else [r for r in rows if _depth(r) != depth]
+    rows = rows if depth is None else [r for r in rows if _depth(r) == depth]
     by_suite = _group(rows, "suite")
     out = {
         "trials_per_cell": trials,
         "seed_base": seed_base,
         "development_seeds": DEVELOPMENT_SEEDS,
         "versions": versions(),
+        "depth": depth,
+        "other_depth_rows": len(other),
         "suites": {},
     }
     for suite in suites:
@@ -480,7 +528,8 @@ def summarize(rows: list[dict], suites: list[str], trials: int, seed_base: int) 
         if suite in NOT_AVAILABLE:
             out["suites"][suite] = {"available": False, "why": NOT_AVAILABLE[suite]}
             continue
-        table: dict = {"available": True, "trials": len(mine)}
+        modes = sorted({_depth(r) for r in mine}) or ([depth] if depth else [])
+        table: dict = {"available": True, "trials": len(mine), "depth": modes}
         if suite == "articulated":
             cells = {o: _cell(rs) for (o,), rs in sorted(_group(mine, "object").items())}
             table["categories"] = cells
@@ -597,8 +646,27 @@ def summary_markdown(summary: dict) -> str:
         f"Versions: {summary['versions']}.",
         "",
     ]
+    if summary.get("depth"):
+        lines += [
+            f"Depth: {summary['depth']} ("
+            + (
+                "the depth sensor model's seeded noise and dropouts, scenes/depth_sensor.py; "
+                "--clean-depth for exact depth"
+                if summary["depth"] == "noisy"
+                else "the renderer's exact depth, --clean-depth"
+            )
+            + ")."
+            + (
+                f" {summary['other_depth_rows']} rows of the other depth mode in the results "
+                "file are left out of these tables."
+                if summary.get("other_depth_rows")
+                else ""
+            ),
+            "",
+        ]
     for suite, t in summary["suites"].items():
-        lines.append(f"## {suite}")
+        depth = ", ".join(t.get("depth") or []) or "–"
+        lines.append(f"## {suite} (depth: {depth})" if t["available"] else f"## {suite}")
         lines.append("")
         if not t["available"]:
             lines += [f"Not available: {t['why']}.", ""]
@@ -806,6 +874,7 @@ def command(args) -> int:
         workers=args.workers,
         executor=args.executor,
         resume=args.resume,
+        depth_noise=not args.clean_depth,
     )
     if args.json:
         print(json.dumps(summary))
@@ -823,4 +892,9 @@ def add_parser(sub) -> None:
     p.add_argument("--executor", default="local", choices=["local", "ray"])
     p.add_argument("--out", default="results/bench")
     p.add_argument("--resume", action="store_true", help="skip the trials already recorded")
+    p.add_argument(
+        "--clean-depth",
+        action="store_true",
+        help="exact rendered depth (default: the depth sensor's seeded noise and dropouts)",
+    )
     p.add_argument("--json", action="store_true", help="print summary.json instead")
