@@ -61,6 +61,13 @@ from pathlib import Path
 import numpy as np
 
 from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
+from relafford_drake.bench.registration import (
+    REGISTRATION_CONDITIONS,
+    format_registration_table,
+    model_based_row,
+    model_free_row,
+    summarize_registration,
+)
 from relafford_drake.config import SEGMENTERS
 from relafford_drake.errors import RelaffordError, ScenarioError
 
@@ -74,6 +81,8 @@ CONDITIONS = (
     "missed_part",
     "occlusion",
     "clutter",
+    "model_based",
+    "model_free",
 )
 OCCLUSION = 0.3  # the fraction of the task part the occlusion condition's panel hides
 CLUTTER_DISTRACTORS = 3  # the clutter condition's distractors, beyond --distractors
@@ -318,6 +327,27 @@ def evaluate_scene(
         row.update(
             registered=True, failure=None, **_graph_row(graph, reference, gt, frame.X_WO, X_moved)
         )
+        if condition in REGISTRATION_CONDITIONS:
+            context = frame.station.diagram.CreateDefaultContext()
+            if condition == "model_based":
+                extra = model_based_row(
+                    frame.station, context, topology, seg, frame_args, rgb, label
+                )
+            else:
+                extra = model_free_row(
+                    scenario,
+                    frame.station,
+                    context,
+                    topology,
+                    graph,
+                    seg,
+                    frame_args,
+                    rgb,
+                    label,
+                    oracle,
+                    rng,
+                )
+            row.update(extra)
         if condition == "depth_noise":
             # One tracker frame per part: segment, back-project, ICP from a 1 cm-off guess.
             from pydrake.math import RigidTransform
@@ -496,8 +526,12 @@ def run(args: argparse.Namespace) -> int:
                 f.flush()
                 os.fsync(f.fileno())
     summary = summarize(rows)
+    registration = summarize_registration(rows)
     if args.json:
-        print(json.dumps({"summary": summary, "rows": rows}))
+        print(json.dumps({"summary": summary, "registration": registration, "rows": rows}))
     else:
         print(format_table(summary))
+        if registration:
+            print()
+            print(format_registration_table(registration))
     return 0

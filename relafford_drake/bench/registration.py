@@ -85,29 +85,32 @@ def model_based_row(station, context, topology, seg, frame, rgb, label) -> dict:
             view=MaskedView(frame["depth"], mask, frame["K"], frame["X_WC"]),
             symmetries=symmetries,
         )
-        row[f"{role}_register_ms"] = round(1e3 * (time.perf_counter() - t0), 1)
-        dt, dr = pose_error(est.X_WM, plant.EvalBodyPoseInWorld(plant_context, body), model, symmetries)
+        row[f"{role}_mb_register_ms"] = round(1e3 * (time.perf_counter() - t0), 1)
+        dt, dr = pose_error(
+            est.X_WM, plant.EvalBodyPoseInWorld(plant_context, body), model, symmetries
+        )
         correct = 100 * dt <= CORRECT[0] and dr <= CORRECT[1]
         row.update(
             {
-                f"{role}_ok": est.ok,
-                f"{role}_correct": bool(est.ok and correct),
-                f"{role}_false_accept": bool(est.ok and not correct),
-                f"{role}_translation_cm": round(100 * dt, 3),
-                f"{role}_rotation_deg": round(dr, 3),
-                f"{role}_fitness": round(est.fitness, 3),
-                f"{role}_violation": round(est.violation, 3),
-                f"{role}_failure": est.failure,
-                f"{role}_symmetries": len(symmetries),
+                f"{role}_mb_ok": est.ok,
+                f"{role}_mb_correct": bool(est.ok and correct),
+                f"{role}_mb_false_accept": bool(est.ok and not correct),
+                f"{role}_mb_translation_cm": round(100 * dt, 3),
+                f"{role}_mb_rotation_deg": round(dr, 3),
+                f"{role}_mb_fitness": round(est.fitness, 3),
+                f"{role}_mb_violation": round(est.violation, 3),
+                f"{role}_mb_failure": est.failure,
+                f"{role}_mb_symmetries": len(symmetries),
             }
         )
-    row["registered"] = bool(row["primary_ok"] and row["anchor_ok"])
+    row["model_registered"] = bool(row["primary_mb_ok"] and row["anchor_mb_ok"])
     return row
 
 
 def _wrist_views(station, scenario, graph, topology, depth_noise, rng):
     """Two wrist views of the scene from the pre-grasp (the robot's own IK on the perceived
     grasp; the robot is put there in a copy of the context): [(depth, label, K, X_WC)]."""
+    from relafford_drake.errors import UnreachablePoseError
     from relafford_drake.planning.grasp_ik import rolled_to, solve_pose_ik
     from relafford_drake.scenes.depth_sensor import corrupt_depth
     from relafford_drake.scenes.robots import home_positions, make_robot_plant
@@ -117,8 +120,22 @@ def _wrist_views(station, scenario, graph, topology, depth_noise, rng):
     robot, handles = make_robot_plant(spec)
     ee = handles.ee_frame(robot)
     hand = robot.GetFrameByName(spec.hand_link)
-    q_home = home_positions(spec)
-    q_grasp = solve_pose_ik(robot, ee, graph.X_WG, q_home, what="grasp", free_roll=True)
+    # Multi-start, as the pipeline's grasp search does: home, then seeded random starts.
+    starts = np.random.default_rng(1)
+    lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
+    seeds = [home_positions(spec)] + [starts.uniform(lower, upper) for _ in range(12)]
+    q_grasp = None
+    for seed in seeds:
+        try:
+            q_grasp = solve_pose_ik(robot, ee, graph.X_WG, seed, what="grasp", free_roll=True)
+            break
+        except UnreachablePoseError:
+            continue
+    if q_grasp is None:
+        raise UnreachablePoseError(
+            f"no IK solution for the grasp at {np.round(graph.X_WG.translation(), 3).tolist()} "
+            f"({len(seeds)} starts)"
+        )
     robot_context = robot.CreateDefaultContext()
     robot.SetPositions(robot_context, q_grasp)
     X_WG = rolled_to(graph.X_WG, ee.CalcPoseInWorld(robot_context))
@@ -136,6 +153,14 @@ def _wrist_views(station, scenario, graph, topology, depth_noise, rng):
         rgb, depth, label = _render(station, context, WRIST_CAMERA)
         views.append((corrupt_depth(depth, rgb, depth_noise, rng), label, calib.intrinsics(), X_WC))
     return views
+
+
+def _set_joint(joint, plant_context, q: float) -> None:
+    """Put a revolute or prismatic ``joint`` at ``q``."""
+    if hasattr(joint, "set_angle"):
+        joint.set_angle(plant_context, q)
+    else:
+        joint.set_translation(plant_context, q)
 
 
 def model_free_row(
@@ -162,14 +187,14 @@ def model_free_row(
     plant_moved = plant.GetMyContextFromRoot(moved)
     plant_before = plant.GetMyContextFromRoot(context)
     joint = plant.GetJointByName(gt.object.joint.name, gt.object_instance)
-    step = JOINT_MOTION.get(gt.object.joint.kind, JOINT_MOTION["revolute"])
+    step = JOINT_MOTION.get(gt.object.joint.joint.value, JOINT_MOTION["revolute"])
     q0 = joint.GetOnePosition(plant_before)
     lo, hi = joint.position_lower_limits()[0], joint.position_upper_limits()[0]
     q1 = q0 + gt.object.joint.sign * step
     q1 = float(np.clip(q1, lo, hi)) if np.isfinite(lo) and np.isfinite(hi) else q1
-    joint.SetPositions(plant_moved, [q1])
+    _set_joint(joint, plant_moved, q1)
     root = gt.root_body()
-    knocked = root.is_floating()
+    knocked = root.is_floating_base_body()
     if knocked:
         X_WO = plant.EvalBodyPoseInWorld(plant_before, root)
         X_new = RigidTransform(KNOCK.translation() + X_WO.translation()) @ RigidTransform(
@@ -184,9 +209,10 @@ def model_free_row(
         part = getattr(topology, role)
         obs = getattr(graph, role)
         body = plant.GetBodyByName(gt.object.parts[part][0], gt.object_instance)
-        T_true = plant.EvalBodyPoseInWorld(plant_moved, body) @ plant.EvalBodyPoseInWorld(
-            plant_before, body
-        ).inverse()
+        T_true = (
+            plant.EvalBodyPoseInWorld(plant_moved, body)
+            @ plant.EvalBodyPoseInWorld(plant_before, body).inverse()
+        )
         mask0 = seg.mask(part, rgb, label, **frame)
         static = MaskedView(frame["depth"], mask0, frame["K"], frame["X_WC"])
         mask1 = seg.mask(part, rgb1, label1, **frame1)
@@ -228,5 +254,79 @@ def model_free_row(
         row[f"{role}_true_motion_cm"] = round(
             100 * float(np.linalg.norm((T_true @ centre) - centre)), 3
         )
-    row["registered"] = all(row.get(f"{r}_static_ok") for r in ("primary", "anchor"))
+    row["model_registered"] = all(row.get(f"{r}_static_ok") for r in ("primary", "anchor"))
     return row
+
+
+def _stats(values) -> tuple[float | None, float | None]:
+    values = sorted(v for v in values if v is not None)
+    if not values:
+        return None, None
+    p90 = values[min(len(values) - 1, int(np.ceil(0.9 * len(values))) - 1)]
+    return round(float(np.median(values)), 3), round(float(p90), 3)
+
+
+def _share(rows, field) -> float | None:
+    values = [r.get(field) for r in rows if r.get(field) is not None]
+    return round(sum(bool(v) for v in values) / len(values), 3) if values else None
+
+
+def summarize_registration(rows: list[dict]) -> list[dict]:
+    """Per segmenter, registration condition, part and model: the share registered (``ok``),
+    correct and falsely accepted (model-based), and the median / p90 errors of the accepted
+    (model-based) or of all (model-free motions, and the tracker's template beside them)."""
+    out = []
+    for segmenter in sorted({r["segmenter"] for r in rows}):
+        for condition in REGISTRATION_CONDITIONS:
+            rs = [r for r in rows if r["segmenter"] == segmenter and r["condition"] == condition]
+            if not rs:
+                continue
+            for role in ("primary", "anchor"):
+                models = ("mb",) if condition == "model_based" else ("static", "wrist", "template")
+                for m in models:
+                    key = f"{role}_{m}"
+                    have = [r for r in rs if r.get(f"{key}_translation_cm") is not None]
+                    accepted = [r for r in have if r.get(f"{key}_ok", True)]
+                    s = {
+                        "segmenter": segmenter,
+                        "condition": condition,
+                        "part": role,
+                        "model": {"mb": "mesh"}.get(m, m),
+                        "n": len(have),
+                        "ok": _share(have, f"{key}_ok") if m != "template" else None,
+                        "correct": _share(have, f"{key}_correct") if m == "mb" else None,
+                        "false_accept": _share(have, f"{key}_false_accept") if m == "mb" else None,
+                    }
+                    pool = accepted if m == "mb" else have
+                    s["translation_cm"] = _stats([r[f"{key}_translation_cm"] for r in pool])
+                    s["rotation_deg"] = _stats([r[f"{key}_rotation_deg"] for r in pool])
+                    s["register_ms"] = _stats([r.get(f"{key}_register_ms") for r in have])[0]
+                    out.append(s)
+    return out
+
+
+def format_registration_table(summary: list[dict]) -> str:
+    def f(x):
+        return "-" if x is None else f"{x:.2f}"
+
+    def mp(pair):
+        return f"{f(pair[0])}/{f(pair[1])}"
+
+    lines = [
+        "registration (noisy depth): model_based = the part's mesh, no initial guess, against",
+        "the simulator's pose (errors of the accepted, median / p90; correct: accepted within",
+        f"{CORRECT[0]:g} cm and {CORRECT[1]:g}°); model_free = a model fused from the static",
+        "view (static) or with two wrist views (wrist), tracked from its last pose through a",
+        "joint step and a knock, against the true motion (template: the tracker's first-frame",
+        "points)",
+        f"{'segmenter':9s} {'condition':11s} {'part':7s} {'model':8s} {'n':>3s} {'ok':>5s} "
+        f"{'correct':>7s} {'false':>6s} {'cm':>11s} {'°':>11s} {'ms':>7s}",
+    ]
+    for s in summary:
+        lines.append(
+            f"{s['segmenter']:9s} {s['condition']:11s} {s['part']:7s} {s['model']:8s} "
+            f"{s['n']:3d} {f(s['ok']):>5s} {f(s['correct']):>7s} {f(s['false_accept']):>6s} "
+            f"{mp(s['translation_cm']):>11s} {mp(s['rotation_deg']):>11s} "
+            f"{f(s['register_ms']):>7s}"
+        )
+    return "\n".join(lines)

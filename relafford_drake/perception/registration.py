@@ -289,41 +289,52 @@ def register_model(
     target = target.voxel_down_sample(voxel)
     source = to_open3d(scene_pts)
 
-    def icp(T0: np.ndarray) -> tuple[np.ndarray, float, float]:
-        T = T0
-        # Coarse to fine: a wide radius pulls a rough (global, or a knocked part's) guess in,
-        # the tight, robust pass refines.
-        for distance, kernel in ((2.0 * max_distance, 3.0 * voxel), (0.5 * max_distance, voxel)):
-            result = reg.registration_icp(
-                source,
-                target,
-                distance,
-                T,
-                reg.TransformationEstimationPointToPlane(reg.TukeyLoss(k=kernel)),
-                reg.ICPConvergenceCriteria(
-                    relative_fitness=1e-7, relative_rmse=1e-7, max_iteration=30
-                ),
-            )
-            T = result.transformation
-        score = reg.evaluate_registration(source, target, inlier, T)
-        T = np.asarray(T)
-        return T, float(score.fitness), float(score.inlier_rmse), violation(T)
-
-    model_pts = np.asarray(target.points)
-    model_normals = np.asarray(target.normals)
-
+    partial = model.source != "mesh"
     scene_cloud = None
 
-    def both_ways(T: np.ndarray, rounds: int = 3) -> np.ndarray:
-        """Alternate the frame → model ICP with one of the model's predicted-visible points
-        onto the frame's: a partial view leaves a part free to slide along what it shows,
-        and the model surface it slides out where the camera saw nothing pulls it back."""
+    def scene_with_normals():
         nonlocal scene_cloud
         if scene_cloud is None:
             scene_cloud = to_open3d(scene_pts)
             scene_cloud.estimate_normals(
                 o3d.geometry.KDTreeSearchParamHybrid(radius=3 * voxel, max_nn=30)
             )
+        return scene_cloud
+
+    def icp(T0: np.ndarray) -> tuple[np.ndarray, float, float, float]:
+        """Coarse to fine ICP from ``T0`` (frame → model): a wide radius pulls a rough (global,
+        or a knocked part's) guess in, the tight, robust pass refines. A complete model (a
+        mesh) is the target of the frame's points. A partial one (fused views) is the source:
+        its points look for the frame's, so surfaces the frame shows and the model never saw
+        (a side a knock turned into view) find nothing to pull, while model points the camera
+        no longer sees find far or no partners and the robust kernel drops them."""
+        if partial:
+            src, tgt, T = target, scene_with_normals(), np.linalg.inv(T0)
+        else:
+            src, tgt, T = source, target, T0
+        for distance, kernel in ((2.0 * max_distance, 3.0 * voxel), (0.5 * max_distance, voxel)):
+            T = reg.registration_icp(
+                src,
+                tgt,
+                distance,
+                T,
+                reg.TransformationEstimationPointToPlane(reg.TukeyLoss(k=kernel)),
+                reg.ICPConvergenceCriteria(
+                    relative_fitness=1e-7, relative_rmse=1e-7, max_iteration=30
+                ),
+            ).transformation
+        T = np.linalg.inv(np.asarray(T)) if partial else np.asarray(T)
+        score = reg.evaluate_registration(source, target, inlier, T)
+        return T, float(score.fitness), float(score.inlier_rmse), violation(T)
+
+    model_pts = np.asarray(target.points)
+    model_normals = np.asarray(target.normals)
+
+    def both_ways(T: np.ndarray, rounds: int = 3) -> np.ndarray:
+        """Alternate the frame → model ICP with one of the model's predicted-visible points
+        onto the frame's: a partial view leaves a part free to slide along what it shows,
+        and the model surface it slides out where the camera saw nothing pulls it back."""
+        scene_cloud = scene_with_normals()
         for _ in range(rounds):
             X_WM = np.linalg.inv(T)
             seen = visible_points(model_pts, model_normals, X_WM, view, free_space_margin)
