@@ -462,6 +462,16 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--distractors", type=int, default=0, help="perception: random objects around the object"
     )
+    p.add_argument(
+        "--object",
+        action="append",
+        default=None,
+        help="perception: a category or a PartNet-Mobility folder (repeatable; default: all "
+        "13 categories), scene i the (i mod n)-th",
+    )
+    p.add_argument(
+        "--instruction", default=None, help="perception: the task of a PartNet-Mobility --object"
+    )
     return parser
 
 

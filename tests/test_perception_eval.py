@@ -14,6 +14,7 @@ from relafford_drake.bench.perception import (
     iou,
     summarize,
 )
+from relafford_drake.bench.registration import format_registration_table, summarize_registration
 from relafford_drake.cli import main
 from relafford_drake.perception.geometric_segmentation import (
     GeometricSegmenter,
@@ -185,9 +186,43 @@ def test_a_support_is_found_by_what_it_carries():
     assert (obj & slab).sum() > 0.5 * slab.sum()  # the slab's top (its rim is boundary)
 
 
+@pytest.fixture(scope="module")
+def registration_rows():
+    return evaluate_scene("microwave", 0, "label", ("clean", "model_based", "model_free"))
+
+
+def test_a_known_mesh_is_registered_without_a_guess_and_no_wrong_pose_is_accepted(
+    registration_rows,
+):
+    row = registration_rows[1]
+    assert row["condition"] == "model_based"
+    assert row["primary_mb_ok"] and row["primary_mb_correct"]
+    assert row["primary_mb_translation_cm"] < 1.0 and row["primary_mb_rotation_deg"] < 5.0
+    for part in ("primary", "anchor"):
+        ok, correct = row[f"{part}_mb_ok"], row[f"{part}_mb_correct"]
+        assert row[f"{part}_mb_false_accept"] == (ok and not correct)
+        assert ok or row[f"{part}_mb_failure"]
+
+
+def test_fused_models_follow_a_moved_and_knocked_object(registration_rows):
+    row = registration_rows[2]
+    assert row["condition"] == "model_free" and row["knocked"] and row["wrist_views"] >= 1
+    # The handle moved ~11 cm (the door's step and the knock): beyond the ICP's reach from
+    # its last pose, the global estimate finds it again; the first-frame template does not.
+    assert row["primary_true_motion_cm"] > 5.0
+    for model in ("static", "wrist"):
+        assert row[f"primary_{model}_ok"] and row[f"primary_{model}_translation_cm"] < 1.0
+        assert row[f"anchor_{model}_ok"] and row[f"anchor_{model}_translation_cm"] < 1.5
+    assert row["primary_template_translation_cm"] > 5.0
+    table = format_registration_table(summarize_registration(registration_rows))
+    assert "model_based" in table and "wrist" in table and "template" in table
+
+
 def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):
     assert main(["eval", "perception", "--scenes", "0"]) == 2
     assert main(["eval", "perception", "--corruption", "fog"]) == 2
     assert main(["eval", "perception", "--distractors", "-1"]) == 2
+    assert main(["eval", "perception", "--object", "/no/such/folder"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and "fog" in err[1] and "distractors" in err[2]
+    assert len(err) == 4 and "fog" in err[1] and "distractors" in err[2]
+    assert "/no/such/folder" in err[3]

@@ -192,4 +192,3 @@ def test_free_space_tells_a_part_from_one_the_camera_would_have_seen():
     assert len(seen) > 500
     end_face = (seen[:, 0] > 0.149) & (seen[:, 2] < 0.095)
     assert not end_face.any()
-

@@ -222,11 +222,18 @@ def distractor_labels(station) -> list[int]:
 
 
 def evaluate_scene(
-    category: str, seed: int, segmenter_name: str, conditions=CONDITIONS, distractors: int = 0
+    category: str,
+    seed: int,
+    segmenter_name: str,
+    conditions=CONDITIONS,
+    distractors: int = 0,
+    instruction: str | None = None,
 ) -> list[dict]:
     """One scene's rows, one per condition (see the module's docstring), with ``distractors``
     random objects scattered on the table around the object. The ``occlusion`` and ``clutter``
-    conditions render a station of their own, built only when asked for."""
+    conditions render a station of their own, built only when asked for. ``category`` is a
+    procedural category or a PartNet-Mobility folder (then ``instruction`` names its task;
+    a category's default is its benchmark instruction)."""
     import dataclasses
 
     from relafford_drake.knowledge.grounding import ground_topology
@@ -243,7 +250,10 @@ def evaluate_scene(
     from relafford_drake.scenes.scenario import load_scenario
     from relafford_drake.systems.topology_source import TopologySource
 
-    instruction = CATEGORY_INSTRUCTIONS[category]
+    if instruction is None:
+        if category not in CATEGORY_INSTRUCTIONS:
+            raise ScenarioError(f"{category!r} needs an instruction (--instruction)")
+        instruction = CATEGORY_INSTRUCTIONS[category]
     scenario = load_scenario(
         "microwave", seed=seed, object=category, instruction=instruction, distractors=distractors
     )
@@ -499,7 +509,15 @@ def run(args: argparse.Namespace) -> int:
     conditions = CONDITIONS if args.corruption in (None, "all") else ("clean", args.corruption)
     if any(c not in CONDITIONS for c in conditions):
         raise ScenarioError(f"unknown corruption {args.corruption!r}; use {', '.join(CONDITIONS)}")
-    cats = [c for c in categories() if c in CATEGORY_INSTRUCTIONS]
+    cats = list(getattr(args, "object", None) or [])
+    instruction = getattr(args, "instruction", None)
+    if not cats:
+        cats = [c for c in categories() if c in CATEGORY_INSTRUCTIONS]
+    for c in cats:
+        if c not in CATEGORY_INSTRUCTIONS and not Path(c).is_dir():
+            raise ScenarioError(f"--object {c!r} is neither a category nor a folder")
+        if c not in CATEGORY_INSTRUCTIONS and not instruction:
+            raise ScenarioError(f"--object {c!r} needs --instruction")
     scenes = [(cats[i % len(cats)], args.seed_base + i) for i in range(args.scenes)]
     out = Path(args.out) if args.out else None
     done: dict = {}
@@ -516,7 +534,14 @@ def run(args: argparse.Namespace) -> int:
         if all(k in done for k in keys):
             rows += [done[k] for k in keys]
             continue
-        new = evaluate_scene(category, seed, args.segmenter, conditions, distractors)
+        new = evaluate_scene(
+            category,
+            seed,
+            args.segmenter,
+            conditions,
+            distractors,
+            None if category in CATEGORY_INSTRUCTIONS else instruction,
+        )
         rows += new
         if out is not None:
             out.parent.mkdir(parents=True, exist_ok=True)

@@ -11,9 +11,9 @@ frame with the depth camera's noise and dropouts, and the masks of the run's seg
   and rotation (deg, modulo the mesh's own symmetries). ``ok`` is the registration's own
   verdict; a pose it accepts more than 2 cm or 5° off is counted as a false acceptance;
 - ``model_free``: each part's model fused (TSDF) from reference views: the static camera's
-  frame alone, or with two wrist views from the pre-grasp (the hand 10 and 25 cm back from
-  the perceived grasp, by the robot's own IK; the wrist masks are the label image's, an
-  oracle). The model's frame is where perception put the part. Then the scene changes: the
+  frame alone, or with the wrist views from the pre-grasp (the hand 10 and 25 cm back from
+  the perceived grasp, where the arm reaches, by its own IK; the wrist masks are the label
+  image's, an oracle). The model's frame is where perception put the part. Then the scene changes: the
   task joint moves (0.25 rad, or 6 cm for a slide) and, for an object standing free, the
   object is knocked (3 cm, 2 cm and 8° about the vertical); a new static frame is rendered
   and each model registered onto its part's points from the previous pose, as the tracker
@@ -108,8 +108,9 @@ def model_based_row(station, context, topology, seg, frame, rgb, label) -> dict:
 
 
 def _wrist_views(station, scenario, graph, topology, depth_noise, rng):
-    """Two wrist views of the scene from the pre-grasp (the robot's own IK on the perceived
-    grasp; the robot is put there in a copy of the context): [(depth, label, K, X_WC)]."""
+    """Wrist views of the scene from the pre-grasp, one per reachable stand-off (the robot's
+    own IK on the perceived grasp; the robot is put there in a copy of the context):
+    [(depth, label, K, X_WC)]."""
     from relafford_drake.errors import UnreachablePoseError
     from relafford_drake.planning.grasp_ik import rolled_to, solve_pose_ik
     from relafford_drake.scenes.depth_sensor import corrupt_depth
@@ -142,9 +143,17 @@ def _wrist_views(station, scenario, graph, topology, depth_noise, rng):
     calib = station.calibrations[WRIST_CAMERA]
     views = []
     for standoff in WRIST_STANDOFFS:
-        q = solve_pose_ik(
-            robot, ee, X_WG @ RigidTransform([0.0, 0.0, -standoff]), q_grasp, what="pre-grasp"
-        )
+        q = None
+        for seed in [q_grasp, *seeds]:
+            try:
+                q = solve_pose_ik(
+                    robot, ee, X_WG @ RigidTransform([0.0, 0.0, -standoff]), seed, what="view"
+                )
+                break
+            except UnreachablePoseError:
+                continue
+        if q is None:  # out of the arm's reach: one view fewer
+            continue
         context = station.diagram.CreateDefaultContext()
         plant_context = station.plant.GetMyContextFromRoot(context)
         station.plant.SetPositions(plant_context, station.robot.instance, q)
