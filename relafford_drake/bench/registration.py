@@ -13,10 +13,10 @@ frame with the depth camera's noise and dropouts, and the masks of the run's seg
 - ``model_free``: each part's model fused (TSDF) from reference views: the static camera's
   frame alone, or with the wrist views from the pre-grasp (the hand 10 and 25 cm back from
   the perceived grasp, where the arm reaches, by its own IK; the wrist masks are the label
-  image's, an oracle). The model's frame is where perception put the part. Then the scene changes: the
-  task joint moves (0.25 rad, or 6 cm for a slide) and, for an object standing free, the
-  object is knocked (3 cm, 2 cm and 8° about the vertical); a new static frame is rendered
-  and each model registered onto its part's points from the previous pose, as the tracker
+  image's, an oracle). The model's frame is where perception put the part. Then the scene
+  changes: the task joint moves (0.25 rad, or 6 cm for a slide) and, for an object standing
+  free, the object is knocked (3 cm, 2 cm and 8° about the vertical); a new static frame is
+  rendered and each model registered onto its part's points from the previous pose, as the tracker
   does (ICP, then the global estimate if ICP fails). Scored: the motion the registration
   found against the simulator's motion of the part's link (translation of the model's
   centroid, cm; rotation, deg), and the same for the tracker's template (the first frame's

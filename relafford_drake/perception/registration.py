@@ -111,10 +111,11 @@ def fuse_views(
         block_count=40000,
         device=device,
     )
+    integrated = 0
     for view in views:
         depth = np.asarray(view.depth, np.float32).reshape(view.mask.shape)
-        depth = np.where(np.asarray(view.mask, bool) & np.isfinite(depth), depth, 0.0)
-        depth = np.ascontiguousarray(depth.astype(np.float32))
+        keep = np.asarray(view.mask, bool) & np.isfinite(depth) & (depth < depth_max)
+        depth = np.ascontiguousarray(np.where(keep, depth, 0.0).astype(np.float32))
         if not (depth > 0).any():
             continue
         d = o3d.t.geometry.Image(core.Tensor(depth))
@@ -123,10 +124,16 @@ def fuse_views(
         c = o3d.t.geometry.Image(core.Tensor(np.zeros(depth.shape + (3,), np.float32)))
         K = core.Tensor(np.asarray(view.K, np.float64))
         extrinsic = core.Tensor(view.X_WC.inverse().GetAsMatrix4())
-        blocks = grid.compute_unique_block_coordinates(
-            d, K, extrinsic, 1.0, depth_max, trunc_voxel_multiplier=trunc_voxels
-        )
-        grid.integrate(blocks, d, c, K, K, extrinsic, 1.0, depth_max, trunc_voxels)
+        try:
+            blocks = grid.compute_unique_block_coordinates(
+                d, K, extrinsic, 1.0, depth_max, trunc_voxel_multiplier=trunc_voxels
+            )
+            grid.integrate(blocks, d, c, K, K, extrinsic, 1.0, depth_max, trunc_voxels)
+        except RuntimeError:  # Open3D: the view's few pixels touch no voxel block
+            continue
+        integrated += 1
+    if not integrated:
+        raise PerceptionError("the reference views hold no depth of the part")
     cloud = grid.extract_point_cloud(weight_threshold=0.5)
     points_W = cloud.point.positions.numpy().astype(float)
     if len(points_W) < min_points:
@@ -142,7 +149,7 @@ def fuse_views(
         points=points_W @ R_MW.T + X_MW.translation(),
         normals=normals_W @ R_MW.T,
         source="tsdf",
-        views=len(views),
+        views=integrated,
     )
 
 
