@@ -44,6 +44,12 @@ class TrackerConfig:
     max_rmse: float = 0.01
     # The anchor is declared lost after this long (s) without a registration.
     lost_after: float = 1.0
+    # A registration that moves a part's centre further than this (m) or turns it more than
+    # this (deg) in one update is implausible (ICP slid off, or latched onto something
+    # else): it is not taken, and the part counts as unseen in that frame. The coarse ICP
+    # pass reaches 9 cm; a 0.25 s shove moves the microwave about 6 cm a frame at 10 Hz.
+    max_jump: float = 0.12
+    max_jump_deg: float = 30.0
 
 
 @dataclass

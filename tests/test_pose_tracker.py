@@ -146,6 +146,39 @@ def test_anchor_without_points_is_lost_after_lost_after(calib, segmenter, percep
     assert back.poses.anchor_visible and not back.lost and back.anchor_lost_since is None
 
 
+def test_an_implausible_jump_is_not_taken_as_a_pose(calib, segmenter, perception):
+    # The 3 cm knock is followed with the default gate (the first test); with the gate at
+    # 2 cm a frame the same registration counts as a jump: not taken, the anchor unseen and
+    # held where it was, lost only after ``lost_after``.
+    tracker = make_tracker(calib, segmenter, max_jump=0.02, lost_after=0.5)
+    context = new_context(tracker, perception)
+    s0 = step(tracker, context, calib, 0.0, microwave_scene())
+    assert s0.poses.anchor_visible
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT))
+    assert not s1.poses.anchor_visible and not s1.lost
+    assert s1.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)
+    assert step(tracker, context, calib, 0.7, microwave_scene(offset=SHIFT)).lost
+
+
+def test_plausible_step_bounds_the_centre_s_motion_and_the_turn():
+    from pydrake.math import RollPitchYaw
+
+    from relafford_drake.perception.tracking import plausible_step
+
+    c = np.array([0.7, 0.0, 0.2])
+    still = RigidTransform()
+    assert plausible_step(still, RigidTransform([0.05, 0, 0]), c, 0.12, 30.0)
+    assert not plausible_step(still, RigidTransform([0.15, 0, 0]), c, 0.12, 30.0)
+    # A turn about the centre moves it nowhere, but is bounded by the angle.
+    about = lambda yaw: (  # noqa: E731
+        RigidTransform(c) @ RigidTransform(RollPitchYaw(0, 0, yaw), [0, 0, 0]) @ RigidTransform(-c)
+    )
+    assert plausible_step(still, about(np.radians(20)), c, 0.12, 30.0)
+    assert not plausible_step(still, about(np.radians(40)), c, 0.12, 30.0)
+    # Relative to the last pose, not the first.
+    assert plausible_step(RigidTransform([0.2, 0, 0]), RigidTransform([0.25, 0, 0]), c, 0.12, 30)
+
+
 def test_held_primary_follows_the_hand_by_the_grasp_offset(calib, segmenter, perception):
     tracker = make_tracker(calib, segmenter)
     context = new_context(tracker, perception)

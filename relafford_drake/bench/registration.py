@@ -325,9 +325,9 @@ def format_registration_table(summary: list[dict]) -> str:
         "registration (noisy depth): model_based = the part's mesh, no initial guess, against",
         "the simulator's pose (errors of the accepted, median / p90; correct: accepted within",
         f"{CORRECT[0]:g} cm and {CORRECT[1]:g}°); model_free = a model fused from the static",
-        "view (static) or with two wrist views (wrist), tracked from its last pose through a",
-        "joint step and a knock, against the true motion (template: the tracker's first-frame",
-        "points)",
+        "view (static) or with wrist views from the pre-grasp (wrist), tracked from its last",
+        "pose through a joint step and a knock, against the true motion (template: the",
+        "tracker's first-frame points)",
         f"{'segmenter':9s} {'condition':11s} {'part':7s} {'model':8s} {'n':>3s} {'ok':>5s} "
         f"{'correct':>7s} {'false':>6s} {'cm':>11s} {'°':>11s} {'ms':>7s}",
     ]

@@ -70,6 +70,11 @@ class TemplateTracker(SharedWhenCopied):
         """The template (downsampled), in world, at the first frame's pose."""
         return self._points
 
+    @property
+    def centre(self) -> np.ndarray:
+        """The template's centroid, in world, at the first frame's pose."""
+        return self._points.mean(axis=0)
+
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
 
@@ -108,6 +113,21 @@ class TemplateTracker(SharedWhenCopied):
             rmse=float(result.inlier_rmse),
             fitness=float(result.fitness),
         )
+
+
+def plausible_step(
+    T_prev: RigidTransform,
+    T_new: RigidTransform,
+    centre_W: np.ndarray,
+    max_translation: float,
+    max_rotation_deg: float,
+) -> bool:
+    """Whether the motion from ``T_prev`` to ``T_new`` (both template → now) moves the
+    template's ``centre_W`` by at most ``max_translation`` (m) and turns it by at most
+    ``max_rotation_deg``: a real part does not jump between two frames."""
+    step = np.linalg.norm((T_new @ centre_W) - (T_prev @ centre_W))
+    turn = (T_new.rotation() @ T_prev.rotation().inverse()).ToAngleAxis().angle()
+    return bool(step <= max_translation and np.degrees(turn) <= max_rotation_deg)
 
 
 def predicted_part_points(

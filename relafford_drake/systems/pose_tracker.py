@@ -15,6 +15,7 @@ from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.perception.tracking import (
     TemplateTracker,
     hand_exclusion,
+    plausible_step,
     predicted_part_points,
 )
 from relafford_drake.sensors import CameraCalibration
@@ -26,9 +27,11 @@ class PoseTracker(LeafSystem):
 
     While the suction cup holds the primary (``vacuum``), the primary follows the hand by the
     grasp offset X_EP taken at sealing time, as the hand hides most of it from the camera;
-    otherwise it is registered like the anchor. The anchor is declared lost after
-    ``lost_after`` seconds without a registration. The ICP templates (the first frame's points
-    of each part) are built at the first update after perception and kept in the context.
+    otherwise it is registered like the anchor. A registration is taken only when it fits
+    (RMSE, fitness) and its step from the last pose is plausible (``max_jump``,
+    ``max_jump_deg``): a diverged ICP is an unseen frame, never a pose. The anchor is
+    declared lost after ``lost_after`` seconds without a registration. The ICP templates (the
+    first frame's points of each part) are built at the first update after perception and kept in the context.
     With ``track_anchor`` false (the anchor-free ablation) the anchor is never registered: it
     is assumed to stay where perception saw it. A segmenter that segments the first frame
     only (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's
@@ -67,6 +70,8 @@ class PoseTracker(LeafSystem):
         self._min_primary = config.min_primary_points
         self._max_rmse = config.max_rmse
         self._lost_after = config.lost_after
+        self._max_jump = config.max_jump
+        self._max_jump_deg = config.max_jump_deg
         self._latency = latency or LatencyLog()
         self._depth = self.DeclareAbstractInputPort(
             "depth_image_32f", AbstractValue.Make(ImageDepth32F())
@@ -110,6 +115,15 @@ class PoseTracker(LeafSystem):
             new = self._track(context, graph, *templates)
         state.get_mutable_abstract_state(self._state).set_value(new)
 
+    def _accepted(self, reg, T_prev: RigidTransform, tracker: TemplateTracker) -> bool:
+        """A registration is taken when it fits (RMSE, fitness) and its step from the last
+        pose is plausible; otherwise the part counts as unseen in this frame."""
+        return (
+            reg.rmse <= self._max_rmse
+            and reg.fitness > 0.3
+            and plausible_step(T_prev, reg.T, tracker.centre, self._max_jump, self._max_jump_deg)
+        )
+
     def _track(
         self,
         context,
@@ -150,7 +164,7 @@ class PoseTracker(LeafSystem):
             )
         if len(pts) >= self._min_anchor:
             reg = anchor_tracker.register(pts, T_A_prev)
-            if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
+            if self._accepted(reg, T_A_prev, anchor_tracker):
                 T_A, rmse, anchor_visible = reg.T, reg.rmse, True
         X_WA = T_A @ graph.X_WA
 
@@ -179,7 +193,7 @@ class PoseTracker(LeafSystem):
                 )
             if len(pts_p) >= self._min_primary:
                 reg = primary_tracker.register(pts_p, T_P_prev)
-                if reg.rmse <= self._max_rmse and reg.fitness > 0.3:
+                if self._accepted(reg, T_P_prev, primary_tracker):
                     T_P, primary_visible = reg.T, True
             X_WP = T_P @ graph.X_WP
 
