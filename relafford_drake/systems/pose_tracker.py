@@ -27,16 +27,16 @@ class PoseTracker(LeafSystem):
 
     While the suction cup holds the primary (``vacuum``), the primary follows the hand by the
     grasp offset X_EP taken at sealing time, as the hand hides most of it from the camera;
-    otherwise it is registered like the anchor. A registration is taken only when it fits
-    (RMSE, fitness) and its step from the last pose is plausible (``max_jump``,
-    ``max_jump_deg``): a diverged ICP is an unseen frame, never a pose. The anchor is
-    declared lost after ``lost_after`` seconds without a registration. The ICP templates (the
-    first frame's points of each part) are built at the first update after perception and
-    kept in the context. With ``track_anchor`` false (the anchor-free ablation) the anchor is
-    never registered: it is assumed to stay where perception saw it. A segmenter that segments the first frame
-    only (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's
-    points are the frame's points near its predicted place, less the robot's hand, and the
-    primary, until the robot holds it, moves with the anchor (nothing else has moved it).
+    otherwise it is registered like the anchor. A registration is taken only when it fits (RMSE,
+    fitness) and its step from the last pose is plausible (``max_jump``, ``max_jump_deg``): a
+    diverged ICP is an unseen frame, never a pose. The anchor is declared lost after
+    ``lost_after`` seconds without a registration. The ICP templates (the first frame's points
+    of each part) are built at the first update after perception and kept in the context. With
+    ``track_anchor`` false (the anchor-free ablation) the anchor is never registered: it is
+    assumed to stay where perception saw it. A segmenter that segments the first frame only
+    (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's points
+    are the frame's points near its predicted place, less the robot's hand, and the primary,
+    until the robot holds it, moves with the anchor (nothing else has moved it).
 
     .. pydrake_system::
 
