@@ -459,15 +459,14 @@ def register_model(
     return PoseEstimate(X_WM, fit, rmse, failure is None, failure, method, viol)
 
 
-def visible_points(
+def _seen_depths(
     points_M: np.ndarray,
     normals_M: np.ndarray,
     X_WM: RigidTransform | np.ndarray,
     view: MaskedView,
-    margin: float = 0.015,
-) -> np.ndarray:
-    """The model's points (in world, at ``X_WM``) the camera should see: facing it, in its
-    image, and not behind what it measured there by more than ``margin``."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The model's points at ``X_WM`` that face the camera and project into its image where
+    it measured a depth: their world positions, their depths and the measured ones."""
     T = X_WM if isinstance(X_WM, np.ndarray) else X_WM.GetAsMatrix4()
     p_W = points_M @ T[:3, :3].T + T[:3, 3]
     T_CW = view.X_WC.inverse().GetAsMatrix4()
@@ -484,8 +483,20 @@ def visible_points(
     d = np.zeros(len(p))
     d[keep] = depth[v[keep], u[keep]]
     keep &= np.isfinite(d) & (d > 0)
-    keep &= p[:, 2] <= d + margin
-    return p_W[keep]
+    return p_W[keep], p[keep, 2], d[keep]
+
+
+def visible_points(
+    points_M: np.ndarray,
+    normals_M: np.ndarray,
+    X_WM: RigidTransform | np.ndarray,
+    view: MaskedView,
+    margin: float = 0.015,
+) -> np.ndarray:
+    """The model's points (in world, at ``X_WM``) the camera should see: facing it, in its
+    image, and not behind what it measured there by more than ``margin``."""
+    p_W, z, d = _seen_depths(points_M, normals_M, X_WM, view)
+    return p_W[z <= d + margin]
 
 
 def free_space_violation(
@@ -498,29 +509,8 @@ def free_space_violation(
     """The share of the model's points that face the camera and project into its image with
     a measured depth, that lie more than ``margin`` in front of that depth: surface the camera
     would have seen, had the part been at ``X_WM``."""
-    T = X_WM if isinstance(X_WM, np.ndarray) else X_WM.GetAsMatrix4()
-    T_CW = view.X_WC.inverse().GetAsMatrix4()
-    T_CM = T_CW @ T
-    p = points_M @ T_CM[:3, :3].T + T_CM[:3, 3]
-    n = normals_M @ T_CM[:3, :3].T
-    depth = np.asarray(view.depth, float).reshape(np.shape(view.depth)[:2])
-    h, w = depth.shape
-    facing = (np.einsum("ij,ij->i", n, -p) > 0) & (p[:, 2] > 0.05)
-    p = p[facing]
-    if len(p) == 0:
-        return 0.0
-    K = view.K
-    u = np.round(K[0, 0] * p[:, 0] / p[:, 2] + K[0, 2]).astype(int)
-    v = np.round(K[1, 1] * p[:, 1] / p[:, 2] + K[1, 2]).astype(int)
-    inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
-    if not inside.any():
-        return 0.0
-    d = depth[v[inside], u[inside]]
-    z = p[inside, 2]
-    seen = np.isfinite(d) & (d > 0)
-    if not seen.any():
-        return 0.0
-    return float(np.mean(z[seen] < d[seen] - margin))
+    _, z, d = _seen_depths(points_M, normals_M, X_WM, view)
+    return float(np.mean(z < d - margin)) if len(z) else 0.0
 
 
 def model_symmetries(
