@@ -330,3 +330,31 @@ def test_a_mask_network_plugs_into_a_whole_episode():
     assert calls and calls[0][:2] == ((480, 640, 3), np.uint8)
     assert {"door handle", "microwave body"} <= set(calls[0][2])
     assert not result.success and result.failure_reason.startswith("perception_failed")
+
+
+def _turn_deg(R_a: np.ndarray, R_b: np.ndarray) -> float:
+    """The smallest turn about z between two boxes' footprints (their 90° relabellings)."""
+    a = np.arctan2(R_a[1, 0], R_a[0, 0]) - np.arctan2(R_b[1, 0], R_b[0, 0])
+    return float(np.degrees(abs((a + np.pi / 4) % (np.pi / 2) - np.pi / 4)))
+
+
+def test_a_small_part_takes_its_turn_from_what_it_is_mounted_on():
+    from relafford_drake.perception.parts import observe_part
+
+    rng = np.random.default_rng(3)
+    yaw = np.radians(20.0)
+    R = RotationMatrix.MakeZRotation(yaw).matrix()
+    # An upright 2 × 3 × 16 cm bar, seen from the front with 2 mm of noise, and the door face
+    # it is mounted on (50 × 40 cm), both turned 20° about the vertical.
+    bar = rng.uniform([-0.01, -0.015, 0.0], [-0.01, 0.015, 0.16], (400, 3))
+    bar = np.vstack([bar, rng.uniform([-0.01, -0.015, 0.0], [0.01, -0.015, 0.16], (150, 3))])
+    door = rng.uniform([0.02, -0.25, -0.1], [0.02, 0.25, 0.3], (3000, 3))
+    bar, door = (p @ R.T + rng.normal(0.0, 0.002, p.shape) for p in (bar, door))
+    alone = observe_part("door handle", bar)
+    mounted = observe_part("door handle", bar, mounted_on_W=np.vstack([door, bar]))
+    truth = RotationMatrix.MakeZRotation(yaw).matrix()
+    assert _turn_deg(mounted.X_WB.rotation().matrix(), truth) < 1.0
+    assert _turn_deg(alone.X_WB.rotation().matrix(), truth) > 3.0
+    # A large part keeps its own footprint's turn.
+    door_part = observe_part("door", door, mounted_on_W=bar)
+    assert _turn_deg(door_part.X_WB.rotation().matrix(), truth) < 1.0

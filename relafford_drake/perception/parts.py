@@ -100,16 +100,33 @@ def principal_axis(points_W: np.ndarray) -> np.ndarray:
     return a if a[k] >= 0 else -a
 
 
+# A footprint no longer than this (m) has no turn of its own that noise cannot swing: an
+# upright bar handle's 2 × 5 cm turned by 4–13° on noisy depth.
+SMALL_FOOTPRINT = 0.06
+
+
 def observe_part(
-    name: str, points_W: np.ndarray, min_points: int = 20, up_W: np.ndarray | None = None
+    name: str,
+    points_W: np.ndarray,
+    min_points: int = 20,
+    up_W: np.ndarray | None = None,
+    mounted_on_W: np.ndarray | None = None,
 ) -> PartObservation:
     """A part's pose (centroid, axes of its box about ``up_W``), box and long axis from its
-    points."""
+    points. A part whose footprint is small (``SMALL_FOOTPRINT``: a bar handle standing
+    upright, a knob) takes its turn about up from the footprint of ``mounted_on_W`` when given
+    (the points of what it is mounted on), as a handle is set square to its door."""
     if len(points_W) < min_points:
         raise PerceptionError(
             f"part {name!r} not found in the image ({len(points_W)} points; need {min_points})"
         )
     box = support_aligned_box(points_W, up_W)
+    if (
+        mounted_on_W is not None
+        and len(mounted_on_W) >= min_points
+        and max(box.extents[:2]) <= SMALL_FOOTPRINT
+    ):
+        box = support_aligned_box(points_W, up_W, yaw_points_W=mounted_on_W)
     X_WB = RigidTransform(box.X_WB.rotation(), points_W.mean(axis=0))
     return PartObservation(
         name=name, X_WB=X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)

@@ -185,7 +185,12 @@ def observe_parts(
             up_W, floor = plane.normal_W, -plane.offset
         else:
             floor = plane.height
-    primary = observe_part(topology.primary, primary_pts, up_W=up_W)
+    primary = observe_part(
+        topology.primary,
+        primary_pts,
+        up_W=up_W,
+        mounted_on_W=np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None,
+    )
     # The anchor's turn from the whole object's footprint (anchor and primary): a body under
     # a lid is seen only as slivers of its walls, whose own footprint can be 45° off.
     anchor = observe_anchor(
