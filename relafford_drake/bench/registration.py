@@ -253,16 +253,20 @@ def model_free_row(
                     f"{role}_{name}_rotation_deg": dr,
                 }
             )
-        # The tracker's own template (the first frame's points), for comparison.
+        row[f"{role}_true_motion_cm"] = round(
+            100 * float(np.linalg.norm((T_true @ centre) - centre)), 3
+        )
+        # The tracker's own template (the first frame's points), for comparison, given as
+        # many points as the tracker needs (its ``min_primary_points``).
+        if len(points1) < 30:
+            row[f"{role}_template_failure"] = f"{len(points1)} points of the part in the frame"
+            continue
         tracker = TemplateTracker(obs.points_W)
         reg = tracker.register(points1, RigidTransform())
         dt, dr = _motion_error(reg.T, T_true, centre)
         row[f"{role}_template_translation_cm"] = dt
         row[f"{role}_template_rotation_deg"] = dr
         row[f"{role}_template_fitness"] = round(reg.fitness, 3)
-        row[f"{role}_true_motion_cm"] = round(
-            100 * float(np.linalg.norm((T_true @ centre) - centre)), 3
-        )
     row["model_registered"] = all(row.get(f"{r}_static_ok") for r in ("primary", "anchor"))
     return row
 
