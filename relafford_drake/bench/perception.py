@@ -56,6 +56,7 @@ import os
 import statistics
 import time
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -340,11 +341,12 @@ def evaluate_scene(
         if condition in REGISTRATION_CONDITIONS:
             context = frame.station.diagram.CreateDefaultContext()
             if condition == "model_based":
-                extra = model_based_row(
-                    frame.station, context, topology, seg, frame_args, rgb, label
+                measure = partial(
+                    model_based_row, frame.station, context, topology, seg, frame_args, rgb, label
                 )
             else:
-                extra = model_free_row(
+                measure = partial(
+                    model_free_row,
                     scenario,
                     frame.station,
                     context,
@@ -357,7 +359,10 @@ def evaluate_scene(
                     oracle,
                     rng,
                 )
-            row.update(extra)
+            try:
+                row.update(measure())
+            except (RelaffordError, RuntimeError) as e:  # RuntimeError: Open3D's, recorded
+                row.update(model_registered=False, registration_failure=f"{type(e).__name__}: {e}")
         if condition == "depth_noise":
             # One tracker frame per part: segment, back-project, ICP from a 1 cm-off guess.
             from pydrake.math import RigidTransform
