@@ -107,7 +107,7 @@ def model_based_row(station, context, topology, seg, frame, rgb, label) -> dict:
     return row
 
 
-def _wrist_views(station, scenario, graph, topology, depth_noise, rng):
+def _wrist_views(station, graph, depth_noise, rng):
     """Wrist views of the scene from the pre-grasp, one per reachable stand-off (the robot's
     own IK on the perceived grasp; the robot is put there in a copy of the context):
     [(depth, label, K, X_WC)]."""
@@ -186,7 +186,7 @@ def model_free_row(
     plant = station.plant
     row = {}
     try:
-        wrist = _wrist_views(station, scenario, graph, topology, noise, rng)
+        wrist = _wrist_views(station, graph, noise, rng)
     except RelaffordError as e:
         wrist = []
         row["wrist_failure"] = f"{type(e).__name__}: {e}"
