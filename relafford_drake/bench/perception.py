@@ -1,10 +1,11 @@
 """`relafford eval perception`: the first frame's perception, per segmenter and corruption.
 
     relafford eval perception [--scenes N] [--seed-base S] [--segmenter label|geometric]
-                              [--corruption NAME] [--distractors N] [--json] [--out FILE.jsonl]
+                              [--corruption NAME] [--distractors N] [--object X ...]
+                              [--instruction TEXT] [--json] [--out FILE.jsonl]
 
 For N scenes drawn across the procedural categories (scene i is category i mod 13 on seed
-S + i), the station renders the perception camera's first frame once. Then, for each
+S + i; or across the ``--object`` categories and PartNet-Mobility folders), the station renders the perception camera's first frame once. Then, for each
 condition, the relational graph is built from that frame exactly as the PerceptionSystem
 builds it, with the sensor corruption applied in between:
 
@@ -23,7 +24,10 @@ builds it, with the sensor corruption applied in between:
   (``Scenario.distractors``; ``scenes/distractors.py`` stands them in the perception camera's
   view), again a station of its own. The row records how many were placed
   (``distractors_placed``) and how many distractor bodies the label image shows
-  (``distractors_visible``).
+  (``distractors_visible``);
+- ``model_based`` and ``model_free``: part registration on noisy depth, a known mesh with no
+  guess and fused models tracked through a joint step and a knock (``bench/registration.py``
+  says what each measures); they add their own fields and table.
 
 The occluder is welded and the distractors draw from a random stream of their own, so the
 object stands exactly where it stands in the ``clean`` scene (checked per scene: the rows of
