@@ -4,10 +4,11 @@
                               [--corruption NAME] [--distractors N] [--object X ...]
                               [--instruction TEXT] [--json] [--out FILE.jsonl]
 
-For N scenes drawn across the procedural categories (scene i is category i mod 13 on seed
-S + i; or across the ``--object`` categories and PartNet-Mobility folders), the station
-renders the perception camera's first frame once. Then, for each condition, the relational graph is built from that frame exactly as the PerceptionSystem
-builds it, with the sensor corruption applied in between:
+For N scenes drawn across the procedural categories (scene i is category i mod 13 on seed S +
+i; or across the ``--object`` categories and PartNet-Mobility folders), the station renders the
+perception camera's first frame once. Then, for each condition, the relational graph is built
+from that frame exactly as the PerceptionSystem builds it, with the sensor corruption applied
+in between:
 
 - ``clean``: noise-free depth, exact calibration, the oracle (label-image) masks: the reference;
 - ``depth_noise``: the depth camera's noise and dropouts (``scenes/depth_sensor.py``);
