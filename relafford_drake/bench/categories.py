@@ -26,6 +26,7 @@ import yaml
 from relafford_drake.bench import episodes
 from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
 from relafford_drake.bench.episodes import parse_seeds
+from relafford_drake.bench.stats import median
 
 # RelAfford6D's Table 1 averages (success on SAPIEN PartNet-Mobility).
 PAPER_AVERAGES = {
@@ -76,11 +77,6 @@ def read_done(out: Path) -> dict:
     return episodes.read_done(out, _key)
 
 
-def _median(values) -> float | None:
-    values = [v for v in values if v is not None]
-    return statistics.median(values) if values else None
-
-
 def _fmt(v, unit: str, digits: int = 2) -> str:
     return "–" if v is None else f"{v:.{digits}f}{unit}"
 
@@ -93,8 +89,8 @@ def _axis_cell(rows: list[dict], refined: bool) -> str:
         v = r.get(refined_key) if refined else None
         return r.get(key) if v is None else v
 
-    angle = _median(pick(r, "axis_error_deg", "axis_error_refined_deg") for r in rows)
-    dist = _median(pick(r, "axis_distance_cm", "axis_distance_refined_cm") for r in rows)
+    angle = median(pick(r, "axis_error_deg", "axis_error_refined_deg") for r in rows)
+    dist = median(pick(r, "axis_distance_cm", "axis_distance_refined_cm") for r in rows)
     return _fmt(angle, "°") + " / " + _fmt(dist, " cm")
 
 
@@ -119,7 +115,7 @@ def table(rows: list[dict]) -> str:
         # After refinement: the refined axis where a refinement replanned, else the perceived.
         after = _axis_cell(rs, refined=True)
         refined = sum(bool(r.get("refinements") or r.get("axis_switches")) for r in rs)
-        wall = _fmt(_median(r.get("wall_time_s") for r in rs), " s", 0)
+        wall = _fmt(median(r.get("wall_time_s") for r in rs), " s", 0)
         lines.append(
             f"| {category} | {ok}/{n} | {reached}/{n} | {before} | {after} | {refined}/{n} "
             f"| {wall} |"

@@ -58,7 +58,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import time
 from dataclasses import dataclass
 from functools import partial
@@ -72,8 +71,10 @@ from relafford_drake.bench.registration import (
     format_registration_table,
     model_based_row,
     model_free_row,
+    render_frame,
     summarize_registration,
 )
+from relafford_drake.bench.stats import median, p90
 from relafford_drake.config import SEGMENTERS
 from relafford_drake.errors import RelaffordError, ScenarioError
 
@@ -99,18 +100,9 @@ MASK_PIXELS = 3
 def box_rotation_error_deg(R_a: np.ndarray, R_b: np.ndarray) -> float:
     """Angle (deg) between two box orientations, minimised over the 24 rotations that map
     a box's axes onto each other (which axis is x is a labelling, not an orientation)."""
-    best = 180.0
-    R = np.asarray(R_a).T @ np.asarray(R_b)
-    for perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1), (1, 0, 2), (0, 2, 1), (2, 1, 0)):
-        for signs in np.ndindex(2, 2, 2):
-            G = np.zeros((3, 3))
-            for i, (j, s) in enumerate(zip(perm, signs, strict=True)):
-                G[i, j] = -1.0 if s else 1.0
-            if np.linalg.det(G) < 0:
-                continue
-            c = (np.trace(R @ G) - 1.0) / 2.0
-            best = min(best, float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))))
-    return best
+    from relafford_drake.perception.registration import AXIS_ROTATIONS, least_turn_deg
+
+    return least_turn_deg(R_a, R_b, AXIS_ROTATIONS)
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float | None:
@@ -205,15 +197,12 @@ def _first_frame(scenario) -> _Frame:
     station = make_station(scenario)
     camera = scenario.perception.camera
     context = station.diagram.CreateDefaultContext()
-
-    def image(kind):
-        return np.array(station.diagram.GetOutputPort(f"{camera}.{kind}").Eval(context).data)
-
+    rgb, depth, label = render_frame(station, context, camera)
     return _Frame(
         station=station,
-        rgb=image("color_image"),
-        depth=image("depth_image_32f")[..., 0],
-        label=image("label_image")[..., 0],
+        rgb=rgb,
+        depth=depth,
+        label=label,
         calib=station.calibrations[camera],
         X_WO=station.ground_truth.root_pose(context),
     )
@@ -393,16 +382,6 @@ def evaluate_scene(
     return rows
 
 
-def _median(values):
-    values = [v for v in values if v is not None]
-    return statistics.median(values) if values else None
-
-
-def _p90(values):
-    values = sorted(v for v in values if v is not None)
-    return values[min(len(values) - 1, int(np.ceil(0.9 * len(values))) - 1)] if values else None
-
-
 def summarize(rows: list[dict]) -> list[dict]:
     """Per segmenter and condition: medians and p90s of the figures, and the success rate."""
     out = []
@@ -428,8 +407,8 @@ def summarize(rows: list[dict]) -> list[dict]:
             "axis_distance_cm",
             "grasp_cm",
         ):
-            s[f"{f}_median"] = _r(_median([r.get(f) for r in ok]))
-            s[f"{f}_p90"] = _r(_p90([r.get(f) for r in ok]))
+            s[f"{f}_median"] = _r(median([r.get(f) for r in ok]))
+            s[f"{f}_p90"] = _r(p90([r.get(f) for r in ok]))
         for f in (
             "primary_iou",
             "anchor_iou",
@@ -442,7 +421,7 @@ def summarize(rows: list[dict]) -> list[dict]:
             "distractors_placed",
             "distractors_visible",
         ):
-            s[f"{f}_median"] = _r(_median([r.get(f) for r in rs]))
+            s[f"{f}_median"] = _r(median([r.get(f) for r in rs]))
         # Scenes where the condition's own station put the object elsewhere than the clean one.
         s["placement_moved"] = sum(r.get("placement_identical") is False for r in rs)
         out.append(s)

@@ -33,6 +33,7 @@ import time
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
+from relafford_drake.bench.stats import median, p90
 from relafford_drake.errors import RelaffordError
 
 REGISTRATION_CONDITIONS = ("model_based", "model_free")
@@ -42,7 +43,9 @@ KNOCK = RigidTransform(RollPitchYaw(0.0, 0.0, np.radians(8.0)), [0.03, 0.02, 0.0
 WRIST_STANDOFFS = (0.10, 0.25)  # m back from the grasp along the approach
 
 
-def _render(station, context, camera: str):
+def render_frame(station, context, camera: str):
+    """``camera``'s colour, depth (H×W, m) and label images in ``context``."""
+
     def image(kind):
         return np.array(station.diagram.GetOutputPort(f"{camera}.{kind}").Eval(context).data)
 
@@ -112,7 +115,7 @@ def _wrist_views(station, graph, depth_noise, rng):
     own IK on the perceived grasp; the robot is put there in a copy of the context):
     [(depth, label, K, X_WC)]."""
     from relafford_drake.errors import UnreachablePoseError
-    from relafford_drake.planning.grasp_ik import rolled_to, solve_pose_ik
+    from relafford_drake.planning.grasp_ik import ik_starts, rolled_to, solve_pose_ik
     from relafford_drake.scenes.depth_sensor import corrupt_depth
     from relafford_drake.scenes.robots import home_positions, make_robot_plant
     from relafford_drake.scenes.scenario import WRIST_CAMERA
@@ -121,10 +124,8 @@ def _wrist_views(station, graph, depth_noise, rng):
     robot, handles = make_robot_plant(spec)
     ee = handles.ee_frame(robot)
     hand = robot.GetFrameByName(spec.hand_link)
-    # Multi-start, as the pipeline's grasp search does: home, then seeded random starts.
-    starts = np.random.default_rng(1)
-    lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
-    seeds = [home_positions(spec)] + [starts.uniform(lower, upper) for _ in range(12)]
+    # Multi-start, with the pipeline's grasp search's starts: home, then seeded random ones.
+    seeds = ik_starts(robot, home_positions(spec))
     q_grasp = None
     for seed in seeds:
         try:
@@ -159,7 +160,7 @@ def _wrist_views(station, graph, depth_noise, rng):
         station.plant.SetPositions(plant_context, station.robot.instance, q)
         robot.SetPositions(robot_context, q)
         X_WC = hand.CalcPoseInWorld(robot_context) @ calib.X_PC
-        rgb, depth, label = _render(station, context, WRIST_CAMERA)
+        rgb, depth, label = render_frame(station, context, WRIST_CAMERA)
         views.append((corrupt_depth(depth, rgb, depth_noise, rng), label, calib.intrinsics(), X_WC))
     return views
 
@@ -176,6 +177,7 @@ def model_free_row(
     scenario, station, context, topology, graph, seg, frame, rgb, label, oracle, rng
 ) -> dict:
     """The ``model_free`` figures of one frame (see the module's docstring)."""
+    from relafford_drake.config import TrackerConfig
     from relafford_drake.perception.pointcloud import depth_to_points
     from relafford_drake.perception.registration import MaskedView, fuse_views, register_model
     from relafford_drake.perception.tracking import TemplateTracker
@@ -206,12 +208,12 @@ def model_free_row(
     knocked = root.is_floating_base_body()
     if knocked:
         X_WO = plant.EvalBodyPoseInWorld(plant_before, root)
-        X_new = RigidTransform(KNOCK.translation() + X_WO.translation()) @ RigidTransform(
-            KNOCK.rotation() @ X_WO.rotation()
+        X_new = RigidTransform(  # turned in place, then shifted
+            KNOCK.rotation() @ X_WO.rotation(), KNOCK.translation() + X_WO.translation()
         )
         plant.SetFreeBodyPose(plant_moved, root, X_new)
     row["knocked"] = bool(knocked)
-    rgb1, depth1, label1 = _render(station, moved, scenario.perception.camera)
+    rgb1, depth1, label1 = render_frame(station, moved, scenario.perception.camera)
     depth1 = corrupt_depth(depth1, rgb1, noise, rng)
     frame1 = {**frame, "depth": depth1}
     for role in ("primary", "anchor"):
@@ -258,7 +260,7 @@ def model_free_row(
         )
         # The tracker's own template (the first frame's points), for comparison, given as
         # many points as the tracker needs (its ``min_primary_points``).
-        if len(points1) < 30:
+        if len(points1) < TrackerConfig().min_primary_points:
             row[f"{role}_template_failure"] = f"{len(points1)} points of the part in the frame"
             continue
         tracker = TemplateTracker(obs.points_W)
@@ -272,11 +274,9 @@ def model_free_row(
 
 
 def _stats(values) -> tuple[float | None, float | None]:
-    values = sorted(v for v in values if v is not None)
-    if not values:
-        return None, None
-    p90 = values[min(len(values) - 1, int(np.ceil(0.9 * len(values))) - 1)]
-    return round(float(np.median(values)), 3), round(float(p90), 3)
+    """Median and p90 (``bench/stats.py``), rounded."""
+    m, q = median(values), p90(values)
+    return (None if m is None else round(float(m), 3), None if q is None else round(float(q), 3))
 
 
 def _share(rows, field) -> float | None:

@@ -37,6 +37,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from relafford_drake.bench.stats import median
 from relafford_drake.errors import RelaffordError
 from relafford_drake.knowledge.rigid_tasks import RIGID_TASKS
 
@@ -418,11 +419,6 @@ def _rate(rows, field="success") -> float | None:
     return sum(bool(r["result"].get(field)) for r in rows) / len(rows) if rows else None
 
 
-def _median(values):
-    values = [v for v in values if v is not None]
-    return statistics.median(values) if values else None
-
-
 def _backend(row: dict) -> str:
     """A row's ``perception`` (rows written before it: read from its scenario)."""
     if "perception" in row:
@@ -458,8 +454,8 @@ def _cell(rows) -> dict:
         "trials": len(rows),
         "success": _rate(rows),
         "reached": _rate(rows, "reached_target"),
-        "axis_error_deg": _median(r["result"].get("axis_error_deg") for r in rows),
-        "axis_distance_cm": _median(r["result"].get("axis_distance_cm") for r in rows),
+        "axis_error_deg": median(r["result"].get("axis_error_deg") for r in rows),
+        "axis_distance_cm": median(r["result"].get("axis_distance_cm") for r in rows),
         "segmenter": sorted({_segmenter(r) for r in rows}),
         "depth": sorted({_depth(r) for r in rows}),
         "seeds": sorted({r["seed"] for r in rows}),
@@ -480,7 +476,7 @@ def _latency(rows) -> dict:
             ((r["result"].get("latency_ms") or {}).get("detail") or {}).get(name, {}).get("p95")
             for r in rows
         ]
-        m = _median(means)
+        m = median(means)
         stages[name] = {
             "median_ms": m,
             "max_p95_ms": max([v for v in p95 if v is not None], default=None),
@@ -491,12 +487,12 @@ def _latency(rows) -> dict:
         if r["result"].get("sim_time_s") and r["result"].get("wall_time_s")
     ]
     tracking = stages["tracking"]["median_ms"]
-    wall = _median(r["result"].get("wall_time_s") for r in rows)
+    wall = median(r["result"].get("wall_time_s") for r in rows)
     rss = [r.get("worker_max_rss_mb") for r in rows if r.get("worker_max_rss_mb") is not None]
     return {
         "stages": stages,
         "tracker_hz": None if not tracking else 1000.0 / tracking,
-        "real_time_factor": _median(rtf),
+        "real_time_factor": median(rtf),
         "wall_time_s": wall,
         # Trials an hour per worker at the median wall time (the run's workers share the
         # machine, so its wall times already include their contention).
@@ -602,8 +598,8 @@ def _rigid_cell(rows) -> dict:
     return {
         "trials": len(rows),
         "success": _rate(rows),
-        "median_final_error_m": _median(errors),
-        "median_wall_time_s": _median(r["result"].get("wall_time_s") for r in rows),
+        "median_final_error_m": median(errors),
+        "median_wall_time_s": median(r["result"].get("wall_time_s") for r in rows),
         "failures": [
             {"seed": r["seed"], "reason": r["result"].get("failure_reason")}
             for r in rows

@@ -16,15 +16,19 @@ A part's *model* is a surface point cloud with normals in its own frame M:
 
 1. a global estimate when there is no initial guess (or the guess fails): FPFH features and
    RANSAC on them (Open3D, seeded), and the model's principal axes aligned with the points'
-   (the four proper sign choices, which a box-like part needs since FPFH sees little on a
-   flat face);
-2. then point-to-plane ICP, coarse to fine with a Tukey robust kernel. The frame's points are
-   the ICP source and the model, with its normals, the target: every observed point must lie
-   on the model's surface, while model surfaces the camera does not see (a part's back) cost
-   nothing;
+   in all 24 ways (FPFH sees little on a flat face), each centred on the side of the model
+   that faces the camera, pulled in by a coarse ICP and ranked; the best are also tried
+   turned by the model's near-symmetries;
+2. then point-to-plane ICP, coarse to fine with a Tukey robust kernel. A mesh is the target
+   of the frame's points (every observed point must lie on its surface, while surfaces the
+   camera does not see cost nothing); a fused, partial model is the source (surfaces the
+   frame shows and the model never saw pull nothing). With the frame's depth, a both-ways
+   pass also pulls the model's predicted-visible points onto the frame's;
 3. the result: pose, fitness (the share of the frame's points within the inlier distance of
-   the model), inlier RMSE and a failure flag with its reason (too few points, fitness or
-   RMSE out of bounds). A failed registration never hands a pose on as good.
+   the model), inlier RMSE, free-space violation (the model surface that would stand in
+   front of what the camera measured) and a failure flag with its reason (too few points,
+   fitness, RMSE or violation out of bounds). A failed registration never hands a pose on as
+   good.
 
 :func:`model_symmetries` lists the rotations that map a model onto itself (a bar's 180° turns,
 a cylinder's), so pose errors can be scored modulo what no sensor can tell apart.
@@ -185,7 +189,7 @@ def _principal_frame(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return centre, R
 
 
-def _axis_rotations() -> list[np.ndarray]:
+def _axis_rotations() -> tuple[np.ndarray, ...]:
     """The 24 proper rotations that permute and flip three axes."""
     out = []
     for perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1), (1, 0, 2), (0, 2, 1), (2, 1, 0)):
@@ -195,10 +199,23 @@ def _axis_rotations() -> list[np.ndarray]:
                 P[i, j] = -1.0 if s else 1.0
             if np.linalg.det(P) > 0:
                 out.append(P)
-    return out
+    return tuple(out)
 
 
-_AXIS_ROTATIONS = _axis_rotations()
+# The 24 rotations that map a box's axes onto each other (identity first).
+AXIS_ROTATIONS = _axis_rotations()
+
+
+def least_turn_deg(R_a: np.ndarray, R_b: np.ndarray, rotations: Sequence[np.ndarray]) -> float:
+    """The angle (deg) of the turn from ``R_a`` to ``R_b``, the least over ``R_b`` composed
+    with each of ``rotations`` (a part's symmetries, or a box's axis relabellings; none: the
+    plain angle)."""
+    R = np.asarray(R_a).T @ np.asarray(R_b)
+    best = 180.0
+    for G in list(rotations) or [np.eye(3)]:
+        c = (np.trace(R @ G) - 1.0) / 2.0
+        best = min(best, float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0)))))
+    return best
 
 
 def _pca_candidates(model_points: np.ndarray, scene: np.ndarray) -> list[np.ndarray]:
@@ -208,7 +225,7 @@ def _pca_candidates(model_points: np.ndarray, scene: np.ndarray) -> list[np.ndar
     c_m, R_m = _principal_frame(model_points)
     c_s, R_s = _principal_frame(scene)
     out = []
-    for F in _AXIS_ROTATIONS:
+    for F in AXIS_ROTATIONS:
         R = R_m @ F @ R_s.T  # scene axes onto model axes
         T = np.eye(4)
         T[:3, :3] = R
@@ -526,7 +543,7 @@ def model_symmetries(
     centre, R = _principal_frame(pts)
     tree = cKDTree(pts)
     out = [np.eye(3)]
-    for P in _AXIS_ROTATIONS:
+    for P in AXIS_ROTATIONS:
         if np.allclose(P, np.eye(3)):
             continue
         G = R @ P @ R.T
@@ -562,11 +579,5 @@ def pose_error(
     rotation's the least over the model's ``symmetries`` (from :func:`model_symmetries`)."""
     c = model.points.mean(axis=0)
     dt = float(np.linalg.norm((X_WM @ c) - (X_WM_true @ c)))
-    R_est = X_WM.rotation().matrix()
-    R_true = X_WM_true.rotation().matrix()
-    best = 180.0
-    for G in list(symmetries) or [np.eye(3)]:
-        R = R_true.T @ R_est @ G
-        cos = (np.trace(R) - 1.0) / 2.0
-        best = min(best, float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))))
-    return dt, best
+    turn = least_turn_deg(X_WM_true.rotation().matrix(), X_WM.rotation().matrix(), symmetries)
+    return dt, turn

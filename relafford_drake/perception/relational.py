@@ -185,21 +185,13 @@ def observe_parts(
             up_W, floor = plane.normal_W, -plane.offset
         else:
             floor = plane.height
-    primary = observe_part(
-        topology.primary,
-        primary_pts,
-        up_W=up_W,
-        mounted_on_W=np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None,
-    )
-    # The anchor's turn from the whole object's footprint (anchor and primary): a body under
-    # a lid is seen only as slivers of its walls, whose own footprint can be 45° off.
+    # The whole object (anchor and primary) gives the turn of what cannot give its own: a
+    # small primary (a bar handle), and an anchor under a lid, seen only as slivers of its
+    # walls, whose own footprint can be 45° off.
+    whole = np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None
+    primary = observe_part(topology.primary, primary_pts, up_W=up_W, mounted_on_W=whole)
     anchor = observe_anchor(
-        topology.anchor,
-        anchor_pts,
-        primary,
-        floor_z=floor,
-        up_W=up_W,
-        yaw_points_W=np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None,
+        topology.anchor, anchor_pts, primary, floor_z=floor, up_W=up_W, yaw_points_W=whole
     )
     panel = None
     if AxisRule(topology.axis_rule) == AxisRule.FAR_EDGE_OF_FRONT:

@@ -73,6 +73,14 @@ def rolled_to(X_WG: RigidTransform, X_WE: RigidTransform) -> RigidTransform:
     return X_WG @ RigidTransform(RotationMatrix.MakeZRotation(float(np.arctan2(x[1], x[0]))))
 
 
+def ik_starts(robot: MultibodyPlant, q_first: np.ndarray, candidates: int = 12) -> list:
+    """Multi-start IK seeds: ``q_first``, then ``candidates`` configurations drawn uniformly
+    within the joint limits from a fixed seed (the same starts every time)."""
+    rng = np.random.default_rng(1)
+    lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
+    return [np.asarray(q_first, float)] + [rng.uniform(lower, upper) for _ in range(candidates)]
+
+
 def search_grasp_configurations(
     robot: MultibodyPlant,
     ee_frame,
@@ -101,9 +109,7 @@ def search_grasp_configurations(
     grasp pose then takes the tilt). Of equal candidates a square one wins.
     Raises UnreachablePoseError when the grasp or its pre-grasp has no solution.
     """
-    rng = np.random.default_rng(1)
-    lower, upper = robot.GetPositionLowerLimits(), robot.GetPositionUpperLimits()
-    seeds = [np.asarray(q_current, float)] + [rng.uniform(lower, upper) for _ in range(candidates)]
+    seeds = ik_starts(robot, q_current, candidates)
     context = robot.CreateDefaultContext()
     best = None  # (waypoints followed, q_pre, q_grasp, rolled grasp pose)
     # Square approaches first; turned ones only when no square one follows the whole path.
