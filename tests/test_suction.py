@@ -44,62 +44,84 @@ def test_the_cup_seals_pressed_into_a_face_near_its_edge():
     assert not seals([0.0, 0.0, -0.0189])  # inside, pressed in from the far (bottom) face
 
 
-def test_the_cup_seals_on_the_rest_of_the_moving_part_and_pulls_that_body():
-    """A grasp on a door's panel, not its handle (the knowledge-free ablation's): the cup
-    seals on the panel, one of its ``other_parts``, and its wrench acts on the panel."""
+def _slab(body: int):
+    from relafford_drake.scenes.hardware import SealableBody
+    from relafford_drake.scenes.scenario import SuctionConfig
+
+    return SealableBody(
+        body, tuple(FACES), np.zeros(3), float(np.linalg.norm(CORNERS[0])), SuctionConfig()
+    )
+
+
+def _cup_over(sealable, poses):
+    """The cup system with its tip at body 1's pose, commanded on, stepped once."""
     from pydrake.multibody.math import SpatialVelocity
     from pydrake.multibody.tree import BodyIndex
 
     from relafford_drake.scenes.hardware import SuctionCup
 
-    def cup(other_parts):
-        system = SuctionCup(
-            BodyIndex(1),
-            RigidTransform(),
-            BodyIndex(2),  # the handle, far from the tip
-            RigidTransform(),
-            period=0.01,
-            part_faces=FACES,
-            other_parts=other_parts,
-        )
-        context = system.CreateDefaultContext()
-        tip = RigidTransform(DOWN, [0.5, 0.0, 0.223])  # 3 mm above the panel's top face
-        poses = [
-            RigidTransform(),
-            tip,
-            RigidTransform([0.9, 0, 0.2]),
-            RigidTransform([0.5, 0, 0.2]),
-        ]
-        system.GetInputPort("body_poses").FixValue(context, poses)
-        system.GetInputPort("body_spatial_velocities").FixValue(
-            context, [SpatialVelocity.Zero()] * 4
-        )
-        system.GetInputPort("command").FixValue(context, [1.0])
-        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
-        return system, context, poses
+    system = SuctionCup(BodyIndex(1), RigidTransform(), sealable, period=0.01)
+    context = system.CreateDefaultContext()
+    system.GetInputPort("body_poses").FixValue(context, poses)
+    system.GetInputPort("body_spatial_velocities").FixValue(
+        context, [SpatialVelocity.Zero()] * len(poses)
+    )
+    system.GetInputPort("command").FixValue(context, [1.0])
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    return system, context
 
-    system, context, _ = cup([])
-    assert system.GetOutputPort("vacuum").Eval(context)[0] == 0.0  # the handle alone: no seal
-    system, context, poses = cup([(BodyIndex(3), FACES)])
+
+def test_the_cup_seals_on_whatever_body_it_touches_and_pulls_that_body():
+    """No list of the right bodies: pressed on body 3 (the door's frame, the body the part
+    hinges on, a distractor: the cup cannot tell), it seals on body 3 and pulls it; pressed
+    between nothing, it does not seal."""
+    tip = RigidTransform(DOWN, [0.5, 0.0, 0.223])  # 3 mm above body 3's top face
+    poses = [RigidTransform(), tip, RigidTransform([0.9, 0, 0.2]), RigidTransform([0.5, 0, 0.2])]
+    system, context = _cup_over([_slab(2)], poses)
+    assert system.GetOutputPort("vacuum").Eval(context)[0] == 0.0  # body 3 not sealable
+    system, context = _cup_over([_slab(2), _slab(3)], poses)
     assert system.GetOutputPort("vacuum").Eval(context)[0] == 1.0
     assert system.state(context).body == 3
-    poses[3] = RigidTransform([0.51, 0, 0.2])  # the panel pulled 1 cm off the cup
+    poses[3] = RigidTransform([0.51, 0, 0.2])  # body 3 pulled 1 cm off the cup
     system.GetInputPort("body_poses").FixValue(context, poses)
-    on_panel, on_cup = system.GetOutputPort("spatial_forces").Eval(context)
-    assert int(on_panel.body_index) == 3 and int(on_cup.body_index) == 1
-    assert on_panel.F_Bq_W.translational()[0] < 0 < on_cup.F_Bq_W.translational()[0]
+    on_body, on_cup = system.GetOutputPort("spatial_forces").Eval(context)
+    assert int(on_body.body_index) == 3 and int(on_cup.body_index) == 1
+    assert on_body.F_Bq_W.translational()[0] < 0 < on_cup.F_Bq_W.translational()[0]
 
 
-def test_the_station_cup_seals_on_every_body_the_task_joint_moves():
+def test_the_cup_seals_on_the_nearest_of_two_bodies_it_touches():
+    # Body 3's top at z = 0.222, body 2's at 0.220: the lip 1 mm above 3, 3 mm above 2.
+    tip = RigidTransform(DOWN, [0.5, 0.0, 0.223])
+    poses = [RigidTransform(), tip, RigidTransform([0.5, 0, 0.2]), RigidTransform([0.5, 0, 0.202])]
+    system, context = _cup_over([_slab(2), _slab(3)], poses)
+    assert system.state(context).body == 3
+    poses[2], poses[3] = RigidTransform([0.5, 0, 0.202]), RigidTransform([0.5, 0, 0.2])
+    system, context = _cup_over([_slab(2), _slab(3)], poses)
+    assert system.state(context).body == 2
+
+
+def _station(text=""):
     from relafford_drake.scenes.scenario import load_scenario
     from relafford_drake.scenes.station import make_station
 
-    station = make_station(load_scenario("microwave", seed=0))
-    plant, obj = station.plant, station.ground_truth.object
-    instance = station.ground_truth.object_instance
+    return make_station(load_scenario("microwave", seed=0, scenario_text=text or "{}"))
+
+
+def test_the_station_cup_seals_on_every_body_but_the_robot():
+    """The microwave's handle, door, body, the table and a distractor can all be sealed on;
+    the robot's own links cannot. Each body has gains stable for it."""
     from pydrake.multibody.tree import BodyIndex
 
-    names = [plant.get_body(BodyIndex(i)).name() for i in station.suction.sealable_bodies]
-    assert names[0] == obj.grasp_link == "handle"
-    assert sorted(names) == ["door", "handle"]  # not the body the door hinges on
-    assert int(plant.GetBodyByName("door", instance).index()) in station.suction.sealable_bodies
+    station = _station("{distractors: 1}")
+    plant, robot = station.plant, station.robot
+    bodies = [plant.get_body(BodyIndex(i)) for i in station.suction.sealable_bodies]
+    names = {b.name() for b in bodies}
+    assert {"handle", "door", "body", "table"} <= names, names
+    assert not any(b.model_instance() in robot.instances for b in bodies)
+    instance = station.ground_truth.object_instance
+    others = [b for b in bodies if b.model_instance() != instance and b.name() != "table"]
+    assert others, "the distractor is sealable"
+    handle = plant.GetBodyByName("handle", instance)
+    table = plant.GetBodyByName("table")
+    # The light handle's gains are capped for stability; the welded table keeps the configured.
+    assert station.suction.gains(handle.index()).d <= station.suction.gains(table.index()).d

@@ -29,7 +29,7 @@ from relafford_drake.graph import (
 from relafford_drake.scenes.hardware import (
     GravityCompensation,
     SuctionCup,
-    can_seal,
+    can_seal_on_faces,
     suction_wrench,
 )
 from relafford_drake.scenes.robots import PANDA, make_robot_plant
@@ -98,15 +98,16 @@ def test_gravity_compensation_cancels_gravity(robot):
     assert np.abs(tau[1]) > 1.0  # the shoulder carries the arm
 
 
-def test_suction_seals_within_reach_at_any_roll():
-    target = RigidTransform([0.5, 0.0, 0.2])
-    assert can_seal(target @ RigidTransform([0, 0, -0.01]), target, 0.02, 0.3)
-    rolled = target @ RigidTransform(RotationMatrix.MakeZRotation(2.0))
-    assert can_seal(rolled, target, 0.02, 0.3)  # a cup is axisymmetric
-    assert not can_seal(target @ RigidTransform([0.05, 0, 0]), target, 0.02, 0.3)
-    assert not can_seal(
-        target @ RigidTransform(RotationMatrix.MakeXRotation(0.5)), target, 0.02, 0.3
-    )
+def test_suction_seals_on_a_face_at_any_roll():
+    (faces,) = [_cube(2).faces]
+    cube = RigidTransform([0.5, 0.0, 0.211])  # its bottom face 1 mm above the tip
+    tip = RigidTransform([0.5, 0.0, 0.2])
+    assert can_seal_on_faces(tip, cube, faces, 0.005, 0.3)
+    rolled = tip @ RigidTransform(RotationMatrix.MakeZRotation(2.0))
+    assert can_seal_on_faces(rolled, cube, faces, 0.005, 0.3)  # a cup is axisymmetric
+    assert not can_seal_on_faces(tip @ RigidTransform([0.05, 0, 0]), cube, faces, 0.005, 0.3)
+    tilted = tip @ RigidTransform(RotationMatrix.MakeXRotation(0.5))
+    assert not can_seal_on_faces(tilted, cube, faces, 0.005, 0.3)
 
 
 def test_suction_wrench_pulls_back_and_is_zero_at_seal():
@@ -123,15 +124,25 @@ def test_suction_wrench_pulls_back_and_is_zero_at_seal():
     assert np.allclose(p, [0.51, 0.0, 0.2])
 
 
+def _cube(body: int, half: float = 0.01):
+    """A sealable cube of half-size ``half`` centred on body ``body``'s origin."""
+    from scipy.spatial import ConvexHull
+
+    from relafford_drake.scenes.hardware import SealableBody
+
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * half
+    hull = ConvexHull(corners)
+    faces = ((hull.equations[:, :3], hull.equations[:, 3]),)
+    return SealableBody(body, faces, np.zeros(3), float(np.sqrt(3) * half), SuctionConfig())
+
+
 def test_suction_cup_system_seals_holds_and_releases():
     from pydrake.multibody.math import SpatialVelocity
-
-    X_LG = RigidTransform()
     from pydrake.multibody.tree import BodyIndex
 
-    cup = SuctionCup(BodyIndex(1), RigidTransform(), BodyIndex(2), X_LG, period=0.01)
+    cup = SuctionCup(BodyIndex(1), RigidTransform(), [_cube(2)], period=0.01)
     context = cup.CreateDefaultContext()
-    poses = [RigidTransform(), RigidTransform([0.5, 0, 0.2]), RigidTransform([0.6, 0, 0.2])]
+    poses = [RigidTransform(), RigidTransform([0.5, 0, 0.2]), RigidTransform([0.5, 0, 0.3])]
     cup.GetInputPort("body_poses").FixValue(context, poses)
     cup.GetInputPort("body_spatial_velocities").FixValue(context, [SpatialVelocity.Zero()] * 3)
     cup.GetInputPort("command").FixValue(context, [1.0])
@@ -141,21 +152,21 @@ def test_suction_cup_system_seals_holds_and_releases():
         return cup.GetOutputPort("vacuum").Eval(context)[0]
 
     assert step() == 0.0  # 10 cm away: no seal
-    poses[2] = RigidTransform([0.51, 0, 0.2])
+    poses[2] = RigidTransform([0.5, 0, 0.211])
     cup.GetInputPort("body_poses").FixValue(context, poses)
     assert step() == 1.0
     assert all(
         np.allclose(f.F_Bq_W.get_coeffs(), 0)
         for f in cup.GetOutputPort("spatial_forces").Eval(context)
     )
-    poses[2] = RigidTransform([0.52, 0, 0.2])  # pulled 1 cm: a restoring pair of forces
+    poses[2] = RigidTransform([0.5, 0, 0.221])  # pulled 1 cm: a restoring pair of forces
     cup.GetInputPort("body_poses").FixValue(context, poses)
     on_part, on_cup = cup.GetOutputPort("spatial_forces").Eval(context)
-    assert on_part.F_Bq_W.translational()[0] < 0 < on_cup.F_Bq_W.translational()[0]
-    poses[2] = RigidTransform([0.6, 0, 0.2])  # pulled 9 cm: the seal tears
+    assert on_part.F_Bq_W.translational()[2] < 0 < on_cup.F_Bq_W.translational()[2]
+    poses[2] = RigidTransform([0.5, 0, 0.301])  # pulled 9 cm: the seal tears
     cup.GetInputPort("body_poses").FixValue(context, poses)
     assert step() == 0.0
-    poses[2] = RigidTransform([0.51, 0, 0.2])
+    poses[2] = RigidTransform([0.5, 0, 0.211])
     cup.GetInputPort("body_poses").FixValue(context, poses)
     assert step() == 0.0  # stays off until the command is released
     cup.GetInputPort("command").FixValue(context, [0.0])
@@ -169,9 +180,9 @@ def test_suction_cup_passes_other_forces_on_to_the_plant():
     from pydrake.multibody.plant import ExternallyAppliedSpatialForce
     from pydrake.multibody.tree import BodyIndex
 
-    cup = SuctionCup(BodyIndex(1), RigidTransform(), BodyIndex(2), RigidTransform(), period=0.01)
+    cup = SuctionCup(BodyIndex(1), RigidTransform(), [_cube(2)], period=0.01)
     context = cup.CreateDefaultContext()
-    poses = [RigidTransform(), RigidTransform([0.5, 0, 0.2]), RigidTransform([0.51, 0, 0.2])]
+    poses = [RigidTransform(), RigidTransform([0.5, 0, 0.2]), RigidTransform([0.5, 0, 0.211])]
     cup.GetInputPort("body_poses").FixValue(context, poses)
     cup.GetInputPort("body_spatial_velocities").FixValue(context, [SpatialVelocity.Zero()] * 3)
     cup.GetInputPort("command").FixValue(context, [1.0])

@@ -46,16 +46,53 @@ class SuctionState(SharedWhenCopied):
     detached: bool = False
 
 
-def can_seal(
-    X_WT: RigidTransform, X_WG: RigidTransform, max_distance: float, max_tilt: float
-) -> bool:
-    """Whether the cup tip T is within reach of the grasp frame G (position and axis; the roll
-    about the cup axis is free, as a cup is axisymmetric)."""
-    if np.linalg.norm(X_WT.translation() - X_WG.translation()) > max_distance:
-        return False
-    z_T = X_WT.rotation().matrix()[:, 2]
-    z_G = X_WG.rotation().matrix()[:, 2]
-    return bool(np.arccos(np.clip(z_T @ z_G, -1.0, 1.0)) <= max_tilt)
+@dataclass(frozen=True)
+class SealableBody:
+    """A body the cup can seal on: its convex hulls' facet planes in its frame (outward unit
+    normals N (m, 3), offsets d (m,), N·p + d ≤ 0 inside), a sphere around them (centre in
+    the body frame, radius) that bounds where it can be touched, and the bellows' gains that
+    stay stable on it (scenes/station.py: ``stable_suction_config``)."""
+
+    body: int
+    faces: tuple
+    centre: np.ndarray
+    radius: float
+    params: SuctionConfig
+
+
+def seal_gap(
+    X_WT: RigidTransform,
+    X_WP: RigidTransform,
+    faces,
+    max_distance: float,
+    max_tilt: float,
+    inside_tolerance: float = 0.002,
+) -> float | None:
+    """How far (m) the cup tip T is from the face of the part P it would seal on, or None
+    where it touches no face square enough to seal.
+
+    ``faces``: per convex hull of the part, its facets in P (outward unit normals N (m, 3),
+    offsets d (m,) with N·p + d ≤ 0 inside). The tip touches a hull when it is within
+    ``max_distance`` of a facet plane, the foot of the tip on that plane lies on the hull
+    (within ``inside_tolerance``), and the cup axis is within ``max_tilt`` of that facet's
+    inward normal.
+
+    Any facet qualifies, not only the nearest plane: a compliant lip pressed a millimetre into
+    a face near its edge is closer to the side face's plane than to the face it presses on
+    (both within a millimetre), and it is still square on, and touching, the face it pressed.
+    The foot test keeps it honest: a tip beyond an edge has its foot off the hull."""
+    X_PT = X_WP.inverse() @ X_WT
+    p = X_PT.translation()
+    z = X_PT.rotation().matrix()[:, 2]
+    cos_tilt = np.cos(max_tilt)
+    best = None
+    for N, d in faces:
+        s = N @ p + d
+        for k in np.flatnonzero((np.abs(s) <= max_distance) & (-(N @ z) >= cos_tilt)):
+            foot = p - s[k] * N[k]
+            if np.max(N @ foot + d) <= inside_tolerance and (best is None or abs(s[k]) < best):
+                best = float(abs(s[k]))
+    return best
 
 
 def can_seal_on_faces(
@@ -66,29 +103,8 @@ def can_seal_on_faces(
     max_tilt: float,
     inside_tolerance: float = 0.002,
 ) -> bool:
-    """Whether the cup tip T touches the part P, square to the surface there.
-
-    ``faces``: per convex hull of the part, its facets in P (outward unit normals N (m, 3),
-    offsets d (m,) with N·p + d ≤ 0 inside). The tip
-    touches a hull when it is within ``max_distance`` of a facet plane, the foot of the tip
-    on that plane lies on the hull (within ``inside_tolerance``), and the cup axis is within
-    ``max_tilt`` of that facet's inward normal.
-
-    Any facet qualifies, not only the nearest plane: a compliant lip pressed a millimetre into
-    a face near its edge is closer to the side face's plane than to the face it presses on
-    (both within a millimetre), and it is still square on, and touching, the face it pressed.
-    The foot test keeps it honest: a tip beyond an edge has its foot off the hull."""
-    X_PT = X_WP.inverse() @ X_WT
-    p = X_PT.translation()
-    z = X_PT.rotation().matrix()[:, 2]
-    cos_tilt = np.cos(max_tilt)
-    for N, d in faces:
-        s = N @ p + d
-        for k in np.flatnonzero((np.abs(s) <= max_distance) & (-(N @ z) >= cos_tilt)):
-            foot = p - s[k] * N[k]
-            if np.max(N @ foot + d) <= inside_tolerance:
-                return True
-    return False
+    """Whether the cup tip T touches the part P, square to the surface there (:func:`seal_gap`)."""
+    return seal_gap(X_WT, X_WP, faces, max_distance, max_tilt, inside_tolerance) is not None
 
 
 def suction_wrench(
@@ -122,19 +138,19 @@ def suction_wrench(
 class SuctionCup(LeafSystem):
     """The simulated suction cup and its vacuum switch.
 
-    Seals when commanded on with its lip on the part: within ``contact_distance`` of a facet of
-    the part's convex hulls (``part_faces``), square within ``max_tilt_deg`` to the facet
-    it touches, anywhere on the part and at any roll (a part without faces:
-    within ``max_distance`` of its nominal grasp frame). It captures the part's pose in the tip
-    frame at that instant, the contact pose; then a stiff spring-damper (the cup's bellows)
-    holds the part there, with equal and opposite wrenches on cup and part, until the command
-    goes off or the pull exceeds ``max_force`` (the seal tears: vacuum drops). Modelling the
-    seal as a compliant wrench rather than a weld constraint means no snap when the cup seals a
-    few millimetres off the nominal grasp point.
-
-    ``other_parts`` are further bodies it seals on the same way, ``(body_index, faces)``: the
-    rest of the part the task moves (a door's panel besides its handle), so a grasp on the
-    panel holds as a real cup on a flat panel would. The grasp link is tried first.
+    Seals when commanded on with its lip on a surface: within ``contact_distance`` of a facet
+    of a body's convex hulls, square within ``max_tilt_deg`` to the facet it touches, anywhere
+    on the body and at any roll. Like a real cup it seals on whatever it touches: the part the
+    pipeline meant, the body that part hinges on, another door, a distractor, the table
+    (``sealable``: every body of the world but the robot's own, scenes/station.py). Where
+    several are touched, on the nearest. It captures that body's pose in the tip frame at that
+    instant, the contact pose; then a stiff spring-damper (the cup's bellows), with the gains
+    that are stable for that body, holds it there, with equal and opposite wrenches on cup and
+    body, until the command goes off or the pull exceeds ``max_force`` (the seal tears: vacuum
+    drops). Modelling the seal as a compliant wrench rather than a weld constraint means no
+    snap when the cup seals a few millimetres off where the planner aimed. Nothing tells the
+    pipeline which body it sealed on: a grasp on the wrong part is found, as on a robot, from
+    what the camera sees move (systems/pose_tracker.py).
 
     This is hardware simulation: it reads the bodies' true poses and velocities. The pipeline
     sees only ``vacuum``.
@@ -161,24 +177,17 @@ class SuctionCup(LeafSystem):
         self,
         cup_body_index,
         X_CupTip: RigidTransform,
-        part_body_index,
-        X_PartG: RigidTransform,
+        sealable,
         period: float,
         params: SuctionConfig | None = None,
-        part_faces=None,
-        other_parts=(),
     ):
         super().__init__()
-        # The bodies it seals on, in the order tried, each with the facet planes of its convex
-        # hulls (see can_seal_on_faces): the grasp link first (its faces may be empty: then
-        # its nominal grasp frame), then the other parts that have faces.
-        self._sealable = [(int(part_body_index), list(part_faces or []))] + [
-            (int(b), list(f)) for b, f in other_parts if len(f)
-        ]
+        # The bodies it may seal on (SealableBody), each with its facets and its own gains.
+        self._sealable = [b for b in sealable if len(b.faces)]
         self._cup = cup_body_index
         self._X_CupTip = X_CupTip
-        self._X_PartG = X_PartG
         self._params = params or SuctionConfig()
+        self._gains = {b.body: b.params for b in self._sealable}
         self._max_tilt = np.radians(self._params.max_tilt_deg)
         self._command = self.DeclareVectorInputPort("command", 1)
         self._poses = self.DeclareAbstractInputPort(
@@ -205,8 +214,12 @@ class SuctionCup(LeafSystem):
 
     @property
     def sealable_bodies(self) -> list[int]:
-        """The bodies the cup seals on (their indices), in the order they are tried."""
-        return [body for body, _ in self._sealable]
+        """The bodies the cup can seal on (their indices)."""
+        return [b.body for b in self._sealable]
+
+    def gains(self, body: int) -> SuctionConfig:
+        """The bellows' gains while sealed on ``body``."""
+        return self._gains.get(int(body), self._params)
 
     def state(self, context) -> SuctionState:
         return context.get_abstract_state(self._state).get_value()
@@ -236,26 +249,27 @@ class SuctionCup(LeafSystem):
             new = SuctionState()
         elif current.sealed:
             f, _, _ = suction_wrench(
-                *self._tip_and_part(context, current.body), current.X_TP, self._params
+                *self._tip_and_part(context, current.body),
+                current.X_TP,
+                self.gains(current.body),
             )
             if np.linalg.norm(f) > self._params.max_force:
                 new = SuctionState(detached=True)
         elif not current.detached:
             poses = self._poses.Eval(context)
             X_WT = poses[int(self._cup)] @ self._X_CupTip
-            for body, faces in self._sealable:
-                X_WB = poses[body]
-                if faces:
-                    sealed = can_seal_on_faces(
-                        X_WT, X_WB, faces, self._params.contact_distance, self._max_tilt
-                    )
-                else:
-                    sealed = can_seal(
-                        X_WT, X_WB @ self._X_PartG, self._params.max_distance, self._max_tilt
-                    )
-                if sealed:
-                    new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ X_WB, body=body)
-                    break
+            p_WT = X_WT.translation()
+            reach = self._params.contact_distance
+            best, nearest = None, np.inf
+            for b in self._sealable:
+                X_WB = poses[b.body]
+                if np.linalg.norm(X_WB @ b.centre - p_WT) > b.radius + reach:
+                    continue  # nowhere near this body
+                gap = seal_gap(X_WT, X_WB, b.faces, reach, self._max_tilt)
+                if gap is not None and gap < nearest:
+                    best, nearest = b.body, gap
+            if best is not None:
+                new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ poses[best], body=best)
         if new is not current:
             state.get_mutable_abstract_state(self._state).set_value(new)
 
@@ -269,7 +283,7 @@ class SuctionCup(LeafSystem):
             output.set_value(list(others))
             return
         X_WT, V_T, X_WP, V_P = self._tip_and_part(context, s.body)
-        f, tau, p_WQ = suction_wrench(X_WT, V_T, X_WP, V_P, s.X_TP, self._params)
+        f, tau, p_WQ = suction_wrench(X_WT, V_T, X_WP, V_P, s.X_TP, self.gains(s.body))
         poses = self._poses.Eval(context)
         on_part = ExternallyAppliedSpatialForce()
         on_part.body_index = BodyIndex(s.body)

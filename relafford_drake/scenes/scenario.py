@@ -131,13 +131,12 @@ class Disturbance:
 class SuctionConfig:
     """The simulated compliant suction cup (hardware model, see scenes/hardware.py)."""
 
-    # Seal when the cup's lip touches a face of the part: within this distance (m) of the
-    # face and this well aligned with it (deg), anywhere on it (scenes/hardware.py).
+    # Seal when the cup's lip touches a face of any body (the part, its body, the table):
+    # within this distance (m) of the face and this well aligned with it (deg), anywhere on it
+    # (scenes/hardware.py).
     contact_distance: float = 0.005
     # A bellows cup seals on surfaces up to this far from square (deg).
     max_tilt_deg: float = 30.0
-    # For a part without hull faces only: within this distance (m) of its nominal grasp frame.
-    max_distance: float = 0.02
     # Translational (N/m, N·s/m) and rotational (N·m/rad, N·m·s/rad) bellows stiffness, damping.
     k: float = 15000.0
     d: float = 150.0

@@ -29,7 +29,7 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.multibody.tree import BodyIndex, JacobianWrtVariable
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.sensors import ApplyCameraConfig
@@ -40,6 +40,7 @@ from relafford_drake.scenes.depth_sensor import DepthSensorModel, perturb_calibr
 from relafford_drake.scenes.distractors import add_distractors
 from relafford_drake.scenes.hardware import (
     GravityCompensation,
+    SealableBody,
     SuctionCup,
 )
 from relafford_drake.scenes.objects import GeneratedObject, load_object
@@ -244,6 +245,7 @@ def make_simulated_station(
 
     cup_body = plant.GetBodyByName("cup", robot.cup_instance)
     X_CupTip = robot.ee_frame(plant).GetFixedPoseInBodyFrame()
+    # Ground truth, for scene set-up and evaluation only (the occluder, the graders).
     part_body = plant.GetBodyByName(obj.grasp_link, obj_instance)
     plant.Finalize()
     # The robot starts at its home configuration.
@@ -262,22 +264,14 @@ def make_simulated_station(
         still.set_name("object_joint_friction")
         builder.Connect(still.get_output_port(), plant.get_desired_state_input_port(obj_instance))
 
+    # The cup seals on whatever it touches: every body but the robot's own.
     suction = builder.AddSystem(
         SuctionCup(
             cup_body.index(),
             X_CupTip,
-            part_body.index(),
-            obj.X_LG,
+            sealable_bodies(plant, scene_graph, scenario.suction, exclude=robot.instances),
             period=scenario.control_period,
-            params=stable_suction_config(
-                scenario.suction, plant, obj_instance, part_body, obj.X_LG
-            ),
-            part_faces=hull_faces(scene_graph.model_inspector(), plant, part_body),
-            other_parts=[
-                (body.index(), hull_faces(scene_graph.model_inspector(), plant, body))
-                for body in moving_bodies(plant, joint)
-                if body.index() != part_body.index()
-            ],
+            params=scenario.suction,
         )
     )
     suction.set_name("suction_cup")
@@ -407,10 +401,43 @@ def perception_view(scenario: Scenario):
     return camera_config(scenario.perception.camera, mount, scenario.renderer)[1]
 
 
-def moving_bodies(plant: MultibodyPlant, joint) -> list:
-    """The bodies the task's ``joint`` moves: its child and everything welded or jointed
-    outboard of it (a door's panel and its handle)."""
-    return [plant.get_body(i) for i in plant.GetBodiesKinematicallyAffectedBy([joint.index()])]
+def sealable_bodies(plant: MultibodyPlant, scene_graph: SceneGraph, config, exclude=()) -> list:
+    """Every body of ``plant`` with collision hulls, less those of the model instances in
+    ``exclude`` (the robot's), as :class:`SealableBody`: its facets, a bounding sphere and the
+    bellows' gains that stay stable on it (``stable_suction_config``, at the most mobile of
+    its hull's corners). What a real cup seals on is whatever its lip meets."""
+    inspector = scene_graph.model_inspector()
+    context = plant.CreateDefaultContext()
+    skip = set(exclude)
+    out = []
+    for i in range(plant.num_bodies()):
+        body = plant.get_body(BodyIndex(i))
+        if body.model_instance() in skip or i == 0:
+            continue
+        faces, corners = hull_faces(inspector, plant, body, with_vertices=True)
+        if not faces:
+            continue
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
+        centre = 0.5 * (lo + hi)
+        points = [centre] + [
+            np.array([x, y, z])
+            for x in (lo[0], hi[0])
+            for y in (lo[1], hi[1])
+            for z in (lo[2], hi[2])
+        ]
+        params = stable_suction_config(
+            config, plant, body.model_instance(), body, points, context=context
+        )
+        out.append(
+            SealableBody(
+                body=i,
+                faces=tuple(faces),
+                centre=centre,
+                radius=float(0.5 * np.linalg.norm(hi - lo)),
+                params=params,
+            )
+        )
+    return out
 
 
 def part_effective_inertia(
@@ -446,20 +473,24 @@ def part_effective_inertia(
     return least(W[3:, 3:]), least(W[:3, :3])
 
 
-def stable_suction_config(config, plant, instance, body, X_BG):
+def stable_suction_config(config, plant, instance, body, points_B, context=None):
     """``config`` with the bellows' gains capped so that the explicit spring-damper stays
-    stable on the part it holds. The cup's wrench is an externally applied force, evaluated
-    from the state at the start of each plant step (explicit), so a part whose effective mass
-    m (or inertia I) at the grasp is below ~d·h/2 (d_rot·h/2) makes the seal's force grow
-    step after step until it tears the seal: a faucet lever or a box lid of a few tens of
-    grams (PartNet objects) against d = 150 N·s/m at h = 2 ms. Heavier parts keep the
+    stable on ``body``, wherever on it (``points_B``, in its frame) the cup seals. The cup's
+    wrench is an externally applied force, evaluated from the state at the start of each plant
+    step (explicit), so a body whose effective mass m (or inertia I) at the seal is below
+    ~d·h/2 (d_rot·h/2) makes the seal's force grow step after step until it tears the seal: a
+    faucet lever or a box lid of a few tens of grams (PartNet objects) against
+    d = 150 N·s/m at h = 2 ms. Heavier bodies, and those welded to the world, keep the
     configured gains."""
     import dataclasses
 
     h = plant.time_step()
     if h <= 0.0:
         return config
-    m, inertia = part_effective_inertia(plant, instance, body, X_BG)
+    m = inertia = float("inf")
+    for p in points_B:
+        mi, ii = part_effective_inertia(plant, instance, body, RigidTransform(p), context)
+        m, inertia = min(m, mi), min(inertia, ii)
     return dataclasses.replace(
         config,
         k=min(config.k, SUCTION_STIFFNESS_FRACTION * 4.0 * m / h**2),
@@ -469,14 +500,15 @@ def stable_suction_config(config, plant, instance, body, X_BG):
     )
 
 
-def hull_faces(inspector, plant: MultibodyPlant, body) -> list[tuple[np.ndarray, np.ndarray]]:
+def hull_faces(inspector, plant: MultibodyPlant, body, with_vertices: bool = False):
     """Per convex hull of ``body``'s collision geometries (meshes, convex meshes and boxes;
     other shapes are skipped), in the body frame: its facets' outward unit normals N and
-    offsets d (N·p + d ≤ 0 inside): where the suction cup can seal."""
+    offsets d (N·p + d ≤ 0 inside): where the suction cup can seal. With ``with_vertices``,
+    also the hulls' vertices stacked (k, 3) in the body frame."""
     from pydrake.geometry import Box
     from scipy.spatial import ConvexHull, QhullError
 
-    out = []
+    out, vertices = [], [np.zeros((0, 3))]
     for gid in plant.GetCollisionGeometriesForBody(body):
         shape = inspector.GetShape(gid)
         if isinstance(shape, Box):
@@ -493,7 +525,8 @@ def hull_faces(inspector, plant: MultibodyPlant, body) -> list[tuple[np.ndarray,
         except QhullError:  # a flat or degenerate mesh: no face to press on
             continue
         out.append((hull.equations[:, :3].copy(), hull.equations[:, 3].copy()))
-    return out
+        vertices.append(verts)
+    return (out, np.vstack(vertices)) if with_vertices else out
 
 
 def hand_frame_name(spec: RobotSpec) -> str:
