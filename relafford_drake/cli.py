@@ -184,12 +184,19 @@ def _add_run_parser(sub) -> None:
         "--segmenter",
         choices=SEGMENTERS,
         default=None,
-        help="part masks from the label image (an oracle; the default) or from geometry alone",
+        help="part masks from RGB-D geometry alone (geometric, the default) or from the "
+        "simulator's label image (label: an oracle, for evaluation)",
     )
-    p.add_argument(
+    depth = p.add_mutually_exclusive_group()
+    depth.add_argument(
         "--depth-noise",
         action="store_true",
-        help="the depth cameras' noise and dropouts (a structured-light sensor's)",
+        help="the depth cameras' noise and dropouts (a structured-light sensor's; the default)",
+    )
+    depth.add_argument(
+        "--exact-depth",
+        action="store_true",
+        help="evaluation only: the renderer's exact depth, without the sensor's noise",
     )
     output = p.add_mutually_exclusive_group()
     output.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -251,6 +258,8 @@ def _variant_overrides(args) -> dict:
         out["perception"] = {"segmenter": args.segmenter}
     if getattr(args, "depth_noise", False):
         out["depth_noise"] = {"enabled": True}
+    if getattr(args, "exact_depth", False):
+        out["depth_noise"] = {"enabled": False}
     if getattr(args, "occlusion", None) is not None:
         out["occlusion"] = float(args.occlusion)
     return out

@@ -22,10 +22,10 @@ class PerceptionConfig:
     period: float = 0.05
     # Give up (``perception_failed``) after this many attempts.
     max_attempts: int = 5
-    # Part masks from: "label" (the simulator's label image, an oracle standing in for a
-    # text-prompted segmentation model) or "geometric" (RGB-D geometry and priors, no ground
-    # truth; perception/geometric_segmentation.py).
-    segmenter: str = "label"
+    # Part masks from: "geometric" (RGB-D geometry and priors, no ground truth; the default,
+    # perception/geometric_segmentation.py) or "label" (the simulator's label image: an
+    # oracle standing in for a text-prompted segmentation model, a named benchmark condition).
+    segmenter: str = "geometric"
 
 
 @dataclass

@@ -8,8 +8,10 @@ The pipeline's input ports carry the station's output names and its output ports
 station's input names, so :func:`relafford_drake.episode.make_episode_diagram` connects it
 to the simulated station or to the hardware station by name, unchanged. It reads only what a
 real robot has: the perception camera's images, the joint states and the vacuum switch. The
-label image is the stand-in for a text-prompted segmentation model (``LabelImageSegmenter``,
-the default); ``perception.segmenter: geometric`` reads no label image at all.
+topology comes from the instruction and K alone, never from the scene's part names. The
+default segmenter (``perception.segmenter: geometric``) reads no label image at all; the
+label image is an oracle, the named condition ``label`` (``LabelImageSegmenter``, a stand-in
+for a text-prompted segmentation model that knows the scene's vocabulary).
 """
 
 from __future__ import annotations
@@ -23,8 +25,8 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import PortSwitch, StateInterpolatorWithDiscreteDerivative
 
 from relafford_drake.graph import Topology
-from relafford_drake.knowledge.grounding import ground_topology
-from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
+from relafford_drake.knowledge.grounding import topology_hypotheses
+from relafford_drake.perception.segmentation import make_segmenter
 from relafford_drake.systems.compliance import JointCompliance, stiff_deadband
 from relafford_drake.systems.differential_ik import (
     GuidedDifferentialIK,
@@ -84,8 +86,9 @@ def make_pipeline(
     stages: dict | None = None,
     segmenter=None,
 ) -> Pipeline:
-    """The pipeline for ``scenario``, for a station that provides ``robot_spec``,
-    ``calibrations`` and ``part_labels`` (simulated or hardware).
+    """The pipeline for ``scenario``, for a station that provides ``robot_spec`` and
+    ``calibrations`` (simulated or hardware), and ``part_labels`` only for the label-image
+    oracle.
 
     ``topology`` skips the reasoner (it is resolved from ``scenario.instruction`` otherwise,
     raising the knowledge base's named errors for a bad instruction). ``segmenter`` replaces
@@ -109,15 +112,14 @@ def make_pipeline(
     if topology is None:
         with latency.time("topology"):
             topology = TopologySource(scenario.instruction, scenario.reasoner or None).topology
-    # The label image stands in for a text-prompted segmentation model (see segmentation.py);
-    # the geometric segmenter uses no simulator ground truth. Either way the parts are
-    # grounded in the scene's vocabulary (the names a trained model would know).
-    vocabulary = LabelImageSegmenter(station.part_labels)
     # ``segmenter``: a user's PartSegmenter (a network behind PromptedModelSegmenter), else
-    # the scenario's.
-    segmenter = segmenter or make_segmenter(scenario.perception.segmenter, station.part_labels)
-    # Parts the segmenter cannot find: choose the relation again from those it can.
-    topology = ground_topology(topology, scenario.instruction, vocabulary.resolve)
+    # the scenario's. Only the label-image oracle reads the scene's part names.
+    if segmenter is None:
+        labels = getattr(station, "part_labels", None) or {}
+        segmenter = make_segmenter(scenario.perception.segmenter, labels)
+    # What K also allows for the instruction: perception tries these when the topology's own
+    # parts are not seen.
+    hypotheses = topology_hypotheses(topology, scenario.instruction)
     topology_source = TopologySource(scenario.instruction, topology=topology)
     spec = station.robot_spec
     robot, handles = make_robot_plant(spec)
@@ -130,11 +132,14 @@ def make_pipeline(
     builder = DiagramBuilder()
     add = builder.AddNamedSystem
     add("topology_source", topology_source)
-    make_perception = stages.get("perception", PerceptionSystem)
     make_tracker = stages.get("pose_tracker", PoseTracker)
-    perception = add(
-        "perception", make_perception(calibration, segmenter, scenario.perception, latency)
-    )
+    if "perception" in stages:
+        perception = stages["perception"](calibration, segmenter, scenario.perception, latency)
+    else:
+        perception = PerceptionSystem(
+            calibration, segmenter, scenario.perception, latency, hypotheses=hypotheses
+        )
+    perception = add("perception", perception)
     tracker = add("pose_tracker", make_tracker(calibration, segmenter, scenario.tracker, latency))
     ee_pose = add("end_effector_pose", EndEffectorPose(robot, ee))
     replanner = add(

@@ -161,6 +161,10 @@ def observe_parts(
     prompts = tuple(p for p in (topology.primary, topology.anchor, panel_name) if p)
     frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": prompts}
     primary_mask = segmenter.mask(topology.primary, color, label, **frame)
+    if panel_name and not np.asarray(primary_mask, bool).any():
+        # No handle stands off the panel (many real doors and drawer fronts have none): the
+        # cup holds the panel itself, as a person pulls a handleless door by its edge.
+        primary_mask = segmenter.mask(panel_name, color, label, **frame)
     anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
     # The primary's mask may spill over its edge onto the surface behind (the door around a
     # handle): its points are the largest cluster of what the mask covers.

@@ -39,8 +39,9 @@ from relafford_drake.sensors import CameraCalibration
 class DepthNoise:
     """A structured-light depth camera's noise and dropouts (see the module's docstring)."""
 
-    # Off by default in library use; the benchmark scenarios turn it on.
-    enabled: bool = False
+    # On by default: the robot's depth camera as it is. Off (the renderer's exact depth) is
+    # an evaluation condition.
+    enabled: bool = True
     # Axial standard deviation (m) at ``reference_distance`` (m); it grows as distance².
     sigma_at_reference: float = 0.001
     reference_distance: float = 0.5

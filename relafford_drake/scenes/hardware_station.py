@@ -22,8 +22,9 @@ What travels on the LCM network (channel names from ``scenario.hardware_config``
 
 The vacuum gripper has no standard Drake message; ``lcmt_drake_signal`` (a named vector of
 doubles, ``coord = ["vacuum"]``, ``timestamp`` in ms) carries one value each way, which any
-small bridge to a vacuum controller's digital I/O can speak. The label image is the stand-in for
-a text-prompted segmentation model, as in simulation: ``hardware_config.part_labels`` names the
+small bridge to a vacuum controller's digital I/O can speak. The default segmenter reads colour
+and depth only. The label image is the stand-in for a text-prompted segmentation model, as in
+simulation (``perception.segmenter: label``): then ``hardware_config.part_labels`` names the
 label values that each part gets, and whatever runs the cameras must publish the label image.
 Camera drivers must zlib-compress the depth and label images: Drake 1.51's
 ``LcmImageArrayToImages`` copies an uncompressed image's pixel count in bytes, so an uncompressed
@@ -690,8 +691,9 @@ def make_simulated_robot_episode(
     """The episode of ``scenario`` on the hardware station, and the simulated robot behind it:
     two diagrams, as two processes on a robot's network, over one in-process ``memq://`` LCM
     (whatever ``hardware_config.lcm_url`` says). The pipeline is built by the one builder
-    (``make_episode_diagram``) on the hardware station; the segmentation model's vocabulary
-    (``hardware_config.part_labels``) is the label values the driver's cameras render. With
+    (``make_episode_diagram``) on the hardware station; with the label-image oracle, the
+    segmentation model's vocabulary (``hardware_config.part_labels``) is the label values the
+    driver's cameras render, and with the default segmenter the station has no part names. With
     ``meshcat``, the driver draws the simulated scene and the episode what the pipeline
     thought (the hardware station's own robot drawing would draw the arm twice)."""
     from relafford_drake.episode import make_episode_diagram
@@ -699,9 +701,10 @@ def make_simulated_robot_episode(
     scenario = in_process(scenario)
     lcm = DrakeLcm("memq://")
     driver = make_simulated_driver(scenario, lcm, meshcat)
-    labels = {part: list(v) for part, v in driver.station.part_labels.items()}
-    hc = dataclasses.replace(scenario.hardware_config, part_labels=labels)
-    scenario = dataclasses.replace(scenario, hardware_config=hc)
+    if scenario.perception.segmenter == "label":  # the oracle's vocabulary; else none at all
+        labels = {part: list(v) for part, v in driver.station.part_labels.items()}
+        hc = dataclasses.replace(scenario.hardware_config, part_labels=labels)
+        scenario = dataclasses.replace(scenario, hardware_config=hc)
     station = make_hardware_station(scenario, lcm=lcm)
     return make_episode_diagram(scenario, meshcat, station=station), driver
 
@@ -771,15 +774,18 @@ def run_on_robot(
     * for each scenario camera, a driver publishing ``lcmt_image_array`` (RGBA8U colour, 32F
       depth in metres, 16I labels from a segmentation model) on
       ``{camera_channel_prefix}{camera}``, calibrated as the scenario's camera mounts say;
-    * ``hardware_config.part_labels``: the label values of each part the instruction names.
+    * with the label-image segmenter only (``perception.segmenter: label``),
+      ``hardware_config.part_labels``: the label values of each part the instruction names.
+      The default, geometric segmenter reads colour and depth alone and needs no part names.
 
     The simulator runs in real time; the result has no ground truth (``ground_truth: false``).
     """
     hc = scenario.hardware_config
-    if not hc.part_labels:
+    if scenario.perception.segmenter == "label" and not hc.part_labels:
         raise ScenarioError(
-            "hardware_config.part_labels is empty: name the label values of each part "
-            "(the segmentation model's vocabulary), e.g. {'door handle': [3]}"
+            "hardware_config.part_labels is empty: the label segmenter needs the label values "
+            "of each part (the segmentation model's vocabulary), e.g. {'door handle': [3]}; "
+            "or use perception.segmenter: geometric, which needs none"
         )
     wait_for_robot(scenario, timeout=status_timeout)
     simulator_config = copy.deepcopy(scenario.simulator_config)

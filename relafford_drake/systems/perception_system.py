@@ -19,7 +19,11 @@ from relafford_drake.systems.latency import LatencyLog
 class PerceptionSystem(LeafSystem):
     """Builds Ψ from the static camera; retries each period until found or out of attempts.
 
-    Reads only camera images and the camera's calibration; never the plant.
+    Reads only camera images and the camera's calibration; never the plant, and never the
+    scene's part names. When the topology's parts are not seen, the ``hypotheses`` K also
+    allows for the instruction (knowledge/grounding.py: ``topology_hypotheses``) are tried on
+    the same frame, in order; the graph says which one was seen (``graph.topology``), and the
+    first one's error is reported when none is.
 
     .. pydrake_system::
 
@@ -39,9 +43,11 @@ class PerceptionSystem(LeafSystem):
         segmenter: PartSegmenter,
         config: PerceptionConfig | None = None,
         latency: LatencyLog | None = None,
+        hypotheses: tuple[Topology, ...] = (),
     ):
         super().__init__()
         config = config or PerceptionConfig()
+        self._hypotheses = tuple(hypotheses)
         self._calibration = calibration
         self._K = calibration.intrinsics()
         self._segmenter = segmenter
@@ -82,10 +88,18 @@ class PerceptionSystem(LeafSystem):
         )
 
     def build_graph(self, context, topology: Topology) -> RelationalGraph:
-        """Ψ from this frame's images (raises PerceptionError when a part is not seen)."""
-        return build_relational_graph(
-            topology, self._segmenter, *self.frame(context), time=context.get_time()
-        )
+        """Ψ from this frame's images for ``topology``, else for the first of the hypotheses
+        whose parts are seen (raises the topology's PerceptionError when none is)."""
+        frame = self.frame(context)
+        first = None
+        for candidate in (topology, *self._hypotheses):
+            try:
+                return build_relational_graph(
+                    candidate, self._segmenter, *frame, time=context.get_time()
+                )
+            except PerceptionError as e:
+                first = first or e
+        raise first
 
 
 def declare_image_inputs(system: LeafSystem) -> tuple:
