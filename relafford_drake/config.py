@@ -50,6 +50,11 @@ class TrackerConfig:
     # pass reaches 9 cm; a 0.25 s shove moves the microwave about 6 cm a frame at 10 Hz.
     max_jump: float = 0.12
     max_jump_deg: float = 30.0
+    # While held, whether the primary moves with the hand is asked of the frame once the hand
+    # has carried the part's centre this far (m) from where the cup sealed, and the cup is
+    # judged on something else after this many frames in a row show the part where it was.
+    held_test_motion: float = 0.04
+    held_doubts: int = 2
 
 
 @dataclass
@@ -235,6 +240,12 @@ class SequencerConfig:
     # Back off this far (m) along the approach axis, in this long (s), after releasing.
     release_distance: float = 0.08
     release_time: float = 1.0
+    # A grasp that did not take the part (the camera saw it stay where it was while the hand
+    # moved; or the hand stalled, or the seal tore, before the part had moved this far, deg /
+    # m): the cup sealed on something else. Let go, back off, and try the next perceived
+    # grasp candidate; with none left, fail (``wrong_part``).
+    retry_below_deg: float = 3.0
+    retry_below: float = 0.015
     # The transit's collision-free planner.
     planner: ReachPlannerConfig = field(default_factory=ReachPlannerConfig)
 

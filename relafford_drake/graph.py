@@ -378,6 +378,12 @@ class TrackerState(SharedWhenCopied):
     lost: bool = False
     # The cup has held the primary at some point (it may have moved it since).
     held_once: bool = False
+    # While held: the primary where the cup sealed, whether the frames show it moving with
+    # the hand (None: cannot tell yet; False: it stayed, the cup holds something else), and
+    # how many frames in a row have shown it stay.
+    X_WP_sealed: RigidTransform | None = None
+    held_follows: bool | None = None
+    held_doubts: int = 0
 
 
 @dataclass(frozen=True)

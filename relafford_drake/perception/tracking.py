@@ -190,3 +190,82 @@ def hand_exclusion(X_WE: RigidTransform, radius: float = 0.09, reach: float = 0.
         return np.linalg.norm(rel - t[:, None] * axis, axis=1) < radius
 
     return inside
+
+
+def motion_evidence(
+    depth: np.ndarray,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    points_W: np.ndarray,
+    T: RigidTransform,
+    tolerance: float = 0.01,
+    exclude=None,
+) -> tuple[float, int]:
+    """How well this depth frame supports the hypothesis that ``points_W`` (a part's points
+    in an earlier frame) moved rigidly by ``T``: the fraction of the testable points it
+    supports, and how many were testable. Segmentation by motion as a per-point test
+    (DESIGN.md, probing): each moved point is projected into the frame; the frame supports
+    it where it measures the point's depth (within ``tolerance``), contradicts it where it
+    sees further (the place the point should occupy is free space); a point with something
+    in front of it (the hand, another part), off the image, without a depth return or
+    inside ``exclude`` (points → bool, e.g. the robot's hand from its forward kinematics)
+    is unknown and not counted."""
+    depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+    if len(points_W) == 0:
+        return 0.0, 0
+    moved = np.asarray(points_W) @ T.rotation().matrix().T + T.translation()
+    if exclude is not None:
+        moved = moved[~exclude(moved)]
+    X_CW = X_WC.inverse()
+    p_C = moved @ X_CW.rotation().matrix().T + X_CW.translation()
+    p_C = p_C[p_C[:, 2] > 0.05]
+    if len(p_C) == 0:
+        return 0.0, 0
+    u = np.round(K[0, 0] * p_C[:, 0] / p_C[:, 2] + K[0, 2]).astype(int)
+    v = np.round(K[1, 1] * p_C[:, 1] / p_C[:, 2] + K[1, 2]).astype(int)
+    h, w = depth.shape
+    inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    z = p_C[inside, 2]
+    d = depth[v[inside], u[inside]]
+    valid = np.isfinite(d) & (d > 0.0)
+    z, d = z[valid], d[valid]
+    agree = np.abs(d - z) <= tolerance
+    free = d > z + tolerance
+    n = int(agree.sum() + free.sum())
+    return (float(agree.sum()) / n if n else 0.0), n
+
+
+def held_part_follows(
+    depth: np.ndarray,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    points_W: np.ndarray,
+    T_hand: RigidTransform,
+    min_points: int = 30,
+    stayed_above: float = 0.6,
+    left_below: float = 0.3,
+    tolerance: float = 0.01,
+    exclude=None,
+) -> bool | None:
+    """Whether the part the robot believes it holds moved with its hand: ``points_W`` are
+    the part's points when the cup sealed, ``T_hand`` the hand's motion since (X_WE(now) ·
+    X_WE(seal)⁻¹, from the robot's own joints; the caller waits until it is large enough
+    to tell the two places apart). The test is on where the part was, which the hand has
+    left (where the hand took it, the hand itself hides most of it): False when the frame
+    still sees the part there (more than ``stayed_above`` of its testable points: the cup
+    holds something else, the body, another door, the table), True when it sees it gone
+    (under ``left_below``) and, where the hand's place is testable, there rather than
+    nowhere; None when the frame cannot tell (too few testable points, or in between)."""
+    stayed, n_stayed = motion_evidence(
+        depth, K, X_WC, points_W, RigidTransform(), tolerance, exclude
+    )
+    if n_stayed < min_points:
+        return None
+    if stayed > stayed_above:
+        return False
+    if stayed >= left_below:
+        return None
+    moved, n_moved = motion_evidence(depth, K, X_WC, points_W, T_hand, tolerance, exclude)
+    if n_moved >= min_points and moved < stayed:
+        return None  # gone from its place, but not where the hand is either
+    return True

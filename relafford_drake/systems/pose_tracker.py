@@ -15,6 +15,7 @@ from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.perception.tracking import (
     TemplateTracker,
     hand_exclusion,
+    held_part_follows,
     plausible_step,
     predicted_part_points,
 )
@@ -27,7 +28,11 @@ class PoseTracker(LeafSystem):
 
     While the suction cup holds the primary (``vacuum``), the primary follows the hand by the
     grasp offset X_EP taken at sealing time, as the hand hides most of it from the camera;
-    otherwise it is registered like the anchor. A registration is taken only when it fits (RMSE,
+    otherwise it is registered like the anchor. A vacuum reading says only that the cup sealed
+    on something: once the hand has moved, each frame is asked whether the part is still
+    where it was (segmentation by motion, ``held_part_follows``); when it is, in
+    ``held_doubts`` frames in a row, the cup holds something else (``held_follows`` false),
+    and the primary is reported where it stayed. A registration is taken only when it fits (RMSE,
     fitness) and its step from the last pose is plausible (``max_jump``, ``max_jump_deg``): a
     diverged ICP is an unseen frame, never a pose. The anchor is declared lost after
     ``lost_after`` seconds without a registration. The ICP templates (the first frame's points
@@ -72,6 +77,8 @@ class PoseTracker(LeafSystem):
         self._lost_after = config.lost_after
         self._max_jump = config.max_jump
         self._max_jump_deg = config.max_jump_deg
+        self._held_test_motion = config.held_test_motion
+        self._doubts_needed = config.held_doubts
         self._latency = latency or LatencyLog()
         self._depth = self.DeclareAbstractInputPort(
             "depth_image_32f", AbstractValue.Make(ImageDepth32F())
@@ -168,16 +175,27 @@ class PoseTracker(LeafSystem):
                 T_A, rmse, anchor_visible = reg.T, reg.rmse, True
         X_WA = T_A @ graph.X_WA
 
-        # Primary: rigidly in the hand while held, else registered to its template.
+        # Primary: rigidly in the hand while held (unless the frame shows it stayed where
+        # it was: the cup holds something else), else registered to its template.
         X_EP = prev.X_EP
+        X_WP_sealed, follows, doubts = prev.X_WP_sealed, prev.held_follows, prev.held_doubts
         primary_visible = False
         if held:
             if X_EP is None:
-                X_WP_last = prev.poses.X_WP if prev.poses else graph.X_WP
-                X_EP = X_WE.inverse() @ X_WP_last
+                X_WP_sealed = prev.poses.X_WP if prev.poses else graph.X_WP
+                X_EP = X_WE.inverse() @ X_WP_sealed
+                follows, doubts = None, 0
             X_WP = X_WE @ X_EP
+            if follows is not False:
+                verdict = self._held_verdict(depth, graph, X_WE, X_EP, X_WP_sealed)
+                if verdict is not None:
+                    doubts = doubts + 1 if verdict is False else 0
+                    if verdict or doubts >= self._doubts_needed:
+                        follows = verdict
+            if follows is False:
+                X_WP = X_WP_sealed  # the part stayed; the hand took something else
         else:
-            X_EP = None
+            X_EP, X_WP_sealed, doubts = None, None, 0
             T_P_prev = prev.poses.X_WP @ graph.X_WP.inverse() if prev.poses else RigidTransform()
             T_P = T_P_prev
             if by_prediction:
@@ -216,4 +234,22 @@ class PoseTracker(LeafSystem):
             anchor_lost_since=lost_since,
             lost=lost,
             held_once=prev.held_once or held,
+            X_WP_sealed=X_WP_sealed,
+            held_follows=follows if held else None,
+            held_doubts=doubts,
+        )
+
+    def _held_verdict(self, depth, graph, X_WE, X_EP, X_WP_sealed) -> bool | None:
+        """Whether the held primary moved with the hand (perception/tracking.py:
+        ``held_part_follows``), once the hand has carried its centre ``held_test_motion``
+        from where it sealed; None before, or when the frame cannot tell."""
+        X_WE_sealed = X_WP_sealed @ X_EP.inverse()
+        T_hand = X_WE @ X_WE_sealed.inverse()
+        T_sealed = X_WP_sealed @ graph.X_WP.inverse()
+        centre = T_sealed @ graph.primary.points_W.mean(axis=0)
+        if np.linalg.norm(T_hand @ centre - centre) < self._held_test_motion:
+            return None
+        points = graph.primary.points_W @ T_sealed.rotation().matrix().T + T_sealed.translation()
+        return held_part_follows(
+            depth, self._K, self._calibration.X_PC, points, T_hand, exclude=hand_exclusion(X_WE)
         )

@@ -177,7 +177,17 @@ class Replanner(LeafSystem):
     def _update(self, context, state) -> None:
         status: SequencerStatus = self._status.Eval(context)
         current: ReplannerState = context.get_abstract_state(self._state).get_value()
-        if status.phase != Phase.EXECUTE or current.failure is not None:
+        if status.phase != Phase.EXECUTE:
+            return
+        if (
+            current.t_execute is not None
+            and status.t_phase != current.t_execute
+            and not current.regrasp
+        ):
+            # A new execution that is no regrasp: the sequencer let go of a grasp that held
+            # something else and holds another candidate now. Plan afresh from it.
+            current = ReplannerState()
+        if current.failure is not None:
             return
         graph = self._perception.Eval(context).graph
         tracked: TrackerState = self._tracked.Eval(context)

@@ -86,6 +86,9 @@ class ExecuteData:
     q_grasp: np.ndarray
     # When the manifold traversal first reported completion (None: not yet).
     t_done: float | None = None
+    # The grasp candidate held, and how many there are.
+    candidate: int = 0
+    candidates: int = 1
 
 
 @dataclass(frozen=True)
@@ -96,6 +99,9 @@ class ReleaseData:
     failure: str | None = None
     # Grasp the part again once the arm has backed off (the replanner asked for a regrasp).
     regrasp: bool = False
+    # Reach for this grasp candidate once the arm has backed off (the last one held
+    # something other than the part).
+    retry: int | None = None
 
 
 @dataclass(frozen=True)
@@ -287,7 +293,11 @@ class Sequencer(LeafSystem):
                         and i.t - m.data.t_sealed >= c.grasp_hold_time
                     ),
                     Phase.EXECUTE,
-                    lambda i, m: ExecuteData(q_grasp=m.data.q_sealed),
+                    lambda i, m: ExecuteData(
+                        q_grasp=m.data.q_sealed,
+                        candidate=m.data.candidate,
+                        candidates=m.data.candidates,
+                    ),
                 ),
                 # No seal: reach for the next grasp candidate, if there is one.
                 Transition(
@@ -311,6 +321,18 @@ class Sequencer(LeafSystem):
                 ),
             ),
             Phase.EXECUTE: (
+                # The cup holds something other than the part (the camera sees the part stay
+                # where it was as the hand moves; or the hand stalled, or the seal tore,
+                # before the part moved): let go and try the next candidate, or fail.
+                Transition(
+                    self._wrong_part,
+                    Phase.RELEASE,
+                    lambda i, m: self._release(
+                        i,
+                        failure=self._wrong_part_failure(i, m),
+                        retry=self._next_candidate(m),
+                    ),
+                ),
                 Transition(
                     lambda i, m: not i.vacuum and "grasp_lost: vacuum dropped during execution",
                     Phase.FAILED,
@@ -352,6 +374,11 @@ class Sequencer(LeafSystem):
                     lambda i, m: i.tau >= c.release_time and m.data.regrasp,
                     Phase.REACH,
                     self._reach,
+                ),
+                Transition(
+                    lambda i, m: i.tau >= c.release_time and m.data.retry is not None,
+                    Phase.REACH,
+                    lambda i, m: self._reach(i, m, first=m.data.retry),
                 ),
                 Transition(lambda i, m: i.tau >= c.release_time, Phase.DONE),
             ),
@@ -615,9 +642,52 @@ class Sequencer(LeafSystem):
             suction_on=True,
         )
 
-    def _release(self, i: Inputs, failure: str | None = None, regrasp: bool = False) -> ReleaseData:
+    def _release(
+        self,
+        i: Inputs,
+        failure: str | None = None,
+        regrasp: bool = False,
+        retry: int | None = None,
+    ) -> ReleaseData:
         path = plan_release(self._robot, self._frame, i.q, self._config.release_distance)
-        return ReleaseData(path=path, failure=failure, regrasp=regrasp)
+        return ReleaseData(
+            path=path, failure=None if retry is not None else failure, regrasp=regrasp, retry=retry
+        )
+
+    def _part_unmoved(self, i: Inputs) -> bool:
+        """Whether the part has moved less than ``retry_below`` (deg / m) since the grasp, by
+        the replanner's estimate (none yet: unmoved)."""
+        q = abs(i.planner.q_achieved or 0.0)
+        graph = i.perception.graph
+        prismatic = graph is not None and graph.topology.joint == JointType.PRISMATIC
+        c = self._config
+        return bool(q < (c.retry_below if prismatic else np.radians(c.retry_below_deg)))
+
+    def _wrong_part(self, i: Inputs, m: SequencerMemory) -> bool:
+        """The grasp holds something other than the part: the camera saw the part stay while
+        the hand moved (the tracker's ``held_follows`` false), or, before the part moved, the
+        seal tore or execution could not go on (the hand stalled: the cup is on something
+        that does not move that way)."""
+        if i.tracked.held_follows is False:
+            return True
+        stuck = not i.vacuum or (
+            i.planner.failure is not None and i.planner.failure.startswith("stalled")
+        )
+        return bool(stuck and self._part_unmoved(i))
+
+    @staticmethod
+    def _next_candidate(m: SequencerMemory) -> int | None:
+        d = m.data
+        return d.candidate + 1 if d.candidate + 1 < d.candidates else None
+
+    @staticmethod
+    def _wrong_part_failure(i: Inputs, m: SequencerMemory) -> str:
+        tried = f"({m.data.candidates} grasp candidates tried)"
+        if i.tracked.held_follows is False:
+            return f"wrong_part: the part stayed where it was as the hand moved {tried}"
+        if not i.vacuum:
+            return f"grasp_lost: vacuum dropped before the part moved {tried}"
+        return f"{i.planner.failure} {tried}"
 
 
 def _log(status: SequencerStatus, t: float, phase: Phase | None = None) -> tuple:
