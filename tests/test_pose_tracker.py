@@ -315,3 +315,39 @@ def test_depth_to_points_in_a_window_is_the_masked_whole_image():
     whole = depth_to_points(depth, K, X_WC, mask & box)
     assert len(whole) > 100
     assert np.array_equal(whole, depth_to_points(depth, K, X_WC, mask, window=(5, 30, 10, 40)))
+
+
+def _held_run(calib, segmenter, perception, handle_goes_with_hand: bool):
+    """Seal at the handle, then pull the hand 6 cm towards the robot over three frames; the
+    handle goes with it, or stays (the cup holds something else)."""
+    tracker = make_tracker(calib, segmenter)
+    context = new_context(tracker, perception)
+    graph = perception.graph
+    X_WE0 = RigidTransform(graph.X_WG.rotation(), graph.X_WG.translation())
+    step(tracker, context, calib, 0.0, microwave_scene(), vacuum=0.0, X_WE=X_WE0)
+    states = []
+    for k, dx in enumerate((0.0, 0.03, 0.06, 0.06)):
+        floor, body, handle = microwave_scene()
+        if handle_goes_with_hand:
+            handle = handle.moved([-dx, 0.0, 0.0])
+        X_WE = RigidTransform([-dx, 0.0, 0.0]) @ X_WE0
+        states.append(
+            step(tracker, context, calib, 0.1 * (k + 1), [floor, body, handle], 1.0, X_WE)
+        )
+    return graph, states
+
+
+def test_a_held_part_that_moves_with_the_hand_is_believed(calib, segmenter, perception):
+    graph, states = _held_run(calib, segmenter, perception, handle_goes_with_hand=True)
+    assert states[0].held_follows is None  # the hand has not moved yet
+    assert states[-1].held_follows is True
+    d, _ = motion(states[-1].poses.X_WP, graph.X_WP)
+    assert np.allclose(d, [-0.06, 0.0, 0.0], atol=1e-6)
+
+
+def test_a_held_part_that_stays_where_it_was_is_seen_to_stay(calib, segmenter, perception):
+    """A vacuum reading says the cup sealed on something; the frame says on what."""
+    graph, states = _held_run(calib, segmenter, perception, handle_goes_with_hand=False)
+    assert states[-1].held_follows is False
+    d, _ = motion(states[-1].poses.X_WP, graph.X_WP)
+    assert np.linalg.norm(d) < 1e-6  # reported where it stayed, not in the hand

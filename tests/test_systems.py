@@ -1003,3 +1003,84 @@ def test_sequencer_reach_path_is_the_reach_it_commands_and_none_after(robot):
         SequencerMemory(status=SequencerStatus(phase=Phase.GRASP), data=grasp, q_command=q0)
     )
     assert system.GetOutputPort("reach_path").Eval(context) is None
+
+
+def _two_candidate_graph():
+    """A perceived door panel in front of the arm with two reachable grasp candidates."""
+    from relafford_drake.graph import OrientedBox, PartObservation, RelationalGraph
+
+    R = RotationMatrix(np.column_stack([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]))
+    X_WG, X_alt = RigidTransform(R, [0.62, -0.1, 0.5]), RigidTransform(R, [0.62, -0.1, 0.56])
+    box = OrientedBox(RigidTransform([0.62, 0, 0.5]), np.array([0.02, 0.3, 0.3]))
+    part = PartObservation("p", RigidTransform([0.62, 0, 0.5]), box, np.zeros((0, 3)))
+    anchor = PartObservation("a", RigidTransform([0.9, 0, 0.4]), box, np.zeros((0, 3)))
+    axis = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, 1.0]), np.array([-0.26, -0.35, 0.1]))
+    graph = RelationalGraph(TOPOLOGY, part, anchor, axis, X_WG, grasp_alternatives=(X_alt,))
+    return PerceptionState(graph=graph)
+
+
+@pytest.mark.parametrize("why", ["stayed", "tore", "stalled"])
+def test_sequencer_lets_go_of_a_grasp_on_something_else_and_tries_the_next_candidate(robot, why):
+    """The cup sealed, but not on the part: the camera saw the part stay as the hand moved,
+    or the seal tore or the hand stalled before the part moved. Let go, back off and reach
+    for the next candidate; with none left, fail with the reason named."""
+    from relafford_drake.systems.sequencer import ExecuteData, Inputs, ReleaseData, SequencerMemory
+
+    plant, handles = robot
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
+    q = np.r_[PANDA.q_home]
+    poses = TrackedPoses(3.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
+    tracked = TrackerState(poses=poses, held_follows=False if why == "stayed" else None)
+    planner = ReplannerState(
+        t_execute=2.0,
+        q_achieved=0.01,
+        failure="stalled: the hand lags its command" if why == "stalled" else None,
+    )
+    vacuum = why != "tore"
+    graph = _two_candidate_graph()
+
+    def run(candidate, candidates):
+        memory = SequencerMemory(
+            status=SequencerStatus(Phase.EXECUTE, t_phase=2.0),
+            data=ExecuteData(q_grasp=q, candidate=candidate, candidates=candidates),
+            q_command=q,
+        )
+        inputs = Inputs(3.0, 1.0, graph, tracked, q, vacuum, planner, ManifoldProgress())
+        released = system._step(inputs, memory)
+        assert released.status.phase == Phase.RELEASE and not released.suction_on
+        assert isinstance(released.data, ReleaseData)
+        later = Inputs(4.1, 1.1, graph, tracked, q, False, planner, ManifoldProgress())
+        return released, system._step(later, released)
+
+    released, after = run(0, 2)
+    assert released.data.retry == 1 and released.data.failure is None
+    assert after.status.phase == Phase.REACH and after.data.plan.candidate == 1
+    released, after = run(1, 2)
+    assert released.data.retry is None
+    assert after.status.phase == Phase.FAILED
+    expected = {"stayed": "wrong_part", "tore": "grasp_lost", "stalled": "stalled"}[why]
+    assert after.status.failure.startswith(expected), after.status.failure
+    assert "(2 grasp candidates tried)" in after.status.failure
+
+
+def test_sequencer_keeps_a_grasp_whose_part_has_moved(robot):
+    """A stall after the part moved is the replanner's business (regrasp, stall replan), not
+    a wrong part."""
+    from relafford_drake.systems.sequencer import ExecuteData, Inputs, SequencerMemory
+
+    plant, handles = robot
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
+    q = np.r_[PANDA.q_home]
+    poses = TrackedPoses(3.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
+    planner = ReplannerState(t_execute=2.0, q_achieved=0.4, failure="stalled: twice")
+    memory = SequencerMemory(
+        status=SequencerStatus(Phase.EXECUTE, t_phase=2.0),
+        data=ExecuteData(q_grasp=q, candidate=0, candidates=3),
+        q_command=q,
+    )
+    inputs = Inputs(
+        3.0, 1.0, _graph_state(), TrackerState(poses=poses), q, True, planner, ManifoldProgress()
+    )
+    released = system._step(inputs, memory)
+    assert released.status.phase == Phase.RELEASE and released.data.retry is None
+    assert released.data.failure == "stalled: twice"
