@@ -62,8 +62,9 @@ def topology_hypotheses(
     topology: Topology, instruction: str, kb=None, limit: int = 8
 ) -> tuple[Topology, ...]:
     """The other relations K allows for ``instruction`` besides ``topology``, most likely
-    first (see the module docstring): the same category's relations of the same action (then
-    of the same joint type), then, unless the instruction names its category, other
+    first (see the module docstring): the same category's relations (those of the same
+    action, then of the same joint type, first), then, unless the instruction names its
+    category, other
     categories' relations with the same primary part and action. Pressing a button is never a
     stand-in for opening something. At most ``limit``."""
     if kb is None:
@@ -90,10 +91,7 @@ def topology_hypotheses(
 
     same = [e.relation for e in own.entries]
     add(
-        sorted(
-            (r for r in same if r.action is topology.action or r.joint is topology.joint),
-            key=lambda r: (r.action is not topology.action, r.joint is not topology.joint),
-        )
+        sorted(same, key=lambda r: (r.action is not topology.action, r.joint is not topology.joint))
     )
     if not _names_category(instruction, own):
         primary_words = _words(topology.primary)
