@@ -93,6 +93,20 @@ def test_lookup_by_category_and_synonyms(kb):
         kb.category("spaceship")
 
 
+def test_each_category_has_an_instruction_that_means_its_default_relation(kb):
+    """``relafford bench --suite partnet`` asks each object for its category's instruction."""
+    assert kb.category("Microwave").instruction == "open the microwave"
+    assert kb.category("KitchenPot").instruction == "open the kitchen pot"
+    assert kb.category("StorageFurniture").instruction == "open the cabinet"
+    for category in kb.categories.values():
+        (topology,) = resolve_topology(category.instruction, "rules")
+        assert (topology.category, topology.primary) == (
+            category.name,
+            category.default.relation.primary,
+        ), category.instruction
+        assert topology.direction is Direction.OPEN, category.instruction
+
+
 def _write_kb(tmp_path: Path, mutate) -> Path:
     doc = yaml.safe_load(DEFAULT_KB_PATH.read_text())
     mutate(doc)

@@ -69,6 +69,15 @@ class Category:
     def default(self) -> RelationEntry:
         return self.entries[0]
 
+    @property
+    def instruction(self) -> str:
+        """The category's instruction, "open the microwave": what K's default relation
+        means (the first relation of a category is what "open the X" asks for). It names
+        the object only, so which part (a door or a drawer, a casement or a sliding window)
+        is left to what the robot perceives. The rules reasoner maps it to the default
+        relation for every category (tests/test_knowledge.py)."""
+        return f"open the {self.name}"
+
 
 class KnowledgeBase:
     """The loaded knowledge base: ``relations`` (flat, file order) and lookup by category."""
