@@ -12,6 +12,7 @@ measures the result with ``evaluation.py``, the only reader of ground truth outs
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass, field
 
@@ -214,6 +215,31 @@ def check_task(scenario: Scenario, topology: Topology) -> None:
     )
 
 
+# Segmenters that read the simulator's ground truth (the label image): oracles, never the
+# product's figure.
+ORACLE_SEGMENTERS = ("label",)
+
+
+def perception_of(scenario: Scenario) -> dict:
+    """What an episode of ``scenario`` perceives with, as its result and every bench row
+    name it: ``segmenter``, ``depth_noise`` (the depth sensor's noise and dropouts on),
+    ``oracle`` (any simulator ground truth stands in for perception) and ``oracles`` (which:
+    "label image" for the label segmenter, "ground-truth poses and axis" for the
+    evaluation-only ``oracle`` mode). Read from the scenario itself, never from defaults."""
+    segmenter = scenario.perception.segmenter
+    oracles = []
+    if segmenter in ORACLE_SEGMENTERS:
+        oracles.append("label image")
+    if scenario.oracle:
+        oracles.append("ground-truth poses and axis")
+    return {
+        "segmenter": segmenter,
+        "depth_noise": bool(scenario.depth_noise.enabled),
+        "oracle": bool(oracles),
+        "oracles": oracles,
+    }
+
+
 def simulate(
     episode: EpisodeDiagram,
     record: str | None = None,
@@ -296,19 +322,21 @@ def simulate(
     if scenario.task:
         from relafford_drake.evaluation_cubes import measure_cube_task
 
-        return measure_cube_task(
+        result = measure_cube_task(
             episode, root, ended["timed_out"], time.perf_counter() - episode.started
         )
-    return measure(
-        episode,
-        root,
-        initial,
-        ended["timed_out"],
-        time.perf_counter() - episode.started,
-        held,
-        contacts,
-        refined,
-    )
+    else:
+        result = measure(
+            episode,
+            root,
+            initial,
+            ended["timed_out"],
+            time.perf_counter() - episode.started,
+            held,
+            contacts,
+            refined,
+        )
+    return dataclasses.replace(result, perception=perception_of(scenario))
 
 
 def run_episode(

@@ -321,6 +321,9 @@ class EpisodeResult:
     # The executor was handed the simulator's part poses and joint axis instead of
     # perception's (scenario ``oracle``, bench/oracle.py; evaluation only).
     oracle: bool = False
+    # What perception ran on, read from the scenario run (episode.perception_of): the
+    # segmenter, whether the depth had the sensor's noise, and whether any oracle was used.
+    perception: dict | None = None
 
     def to_dict(self) -> dict:
         """Plain JSON-ready values; a rigid task's record has its own measures instead of

@@ -30,6 +30,35 @@ def test_open_the_microwave_door_end_to_end():
     assert lat["init"] + lat["perception"] <= lat["first_motion"] < 1e3 * result.wall_time_s
 
 
+def test_a_run_result_names_the_perception_its_scenario_ran_with(capsys):
+    """``relafford run --json`` prints the result: its ``perception`` is the scenario's, set
+    here both ways against whatever the defaults are."""
+    from relafford_drake.cli import main
+    from relafford_drake.episode import perception_of
+
+    text = "{max_sim_time: 0.2, perception: {segmenter: geometric}, depth_noise: {enabled: true}}"
+    argv = ["run", "open the microwave door", "--seed", "0", "--scenario_text", text, "--json"]
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["perception"] == {
+        "segmenter": "geometric",
+        "depth_noise": True,
+        "oracle": False,
+        "oracles": [],
+    }
+    oracle = load_scenario(
+        "microwave",
+        scenario_text="{perception: {segmenter: label}, depth_noise: {enabled: "
+        "false}, oracle: true}",
+    )
+    assert perception_of(oracle) == {
+        "segmenter": "label",
+        "depth_noise": False,
+        "oracle": True,
+        "oracles": ["label image", "ground-truth poses and axis"],
+    }
+
+
 @pytest.mark.parametrize("track_anchor", [True, False], ids=["tracked", "anchor_free"])
 def test_knocked_microwave_reaches_its_target_only_with_the_anchor_tracked(track_anchor):
     """Closed loop: the microwave is shoved 14 cm sideways mid-motion. Tracking the anchor,
