@@ -4,7 +4,7 @@ spawned worker processes). They run no episode; the rows are shaped as ``run_tri
 import json
 import time
 
-from relafford_drake.bench.suite import Trial, trial_row
+from relafford_drake.bench.suite import Trial, run_trial, trial_row
 
 
 def fake_result(trial: Trial) -> dict:
@@ -37,12 +37,39 @@ def fake_oracle_result(trial: Trial) -> dict:
 
 
 def fake_runner(trial: Trial) -> dict:
+    """A made-up row whose scenario, and so its perception, is the label segmenter's."""
     scenario = "perception:\n  segmenter: label\n"
-    if json.loads(trial.overrides).get("depth_noise", {}).get("enabled"):
+    noisy = bool(json.loads(trial.overrides).get("depth_noise", {}).get("enabled"))
+    if noisy:
         scenario += "depth_noise:\n  enabled: true\n"
+    perception = {"segmenter": "label", "depth_noise": noisy, "oracle": True,
+                  "oracles": ["label image"]}  # fmt: skip
     if json.loads(trial.overrides).get("oracle"):
-        return trial_row(trial, fake_oracle_result(trial), scenario + "oracle: true\n")
-    return trial_row(trial, fake_result(trial), scenario)
+        perception["oracles"].append("ground-truth poses and axis")
+        return trial_row(trial, fake_oracle_result(trial), scenario + "oracle: true\n", None,
+                         perception)  # fmt: skip
+    return trial_row(trial, fake_result(trial), scenario, None, perception)
+
+
+def fake_partnet_episode(scenario) -> dict:
+    """A made-up PartNet episode result: seed 0 opens and reaches the target, seed 1 opens
+    short of it, seed 2 barely moves (success, but under 0.1), seed 3 fails its grasp."""
+    outcomes = {
+        0: (True, True, 1.0, None),
+        1: (True, False, 0.4, None),
+        2: (True, False, 0.05, None),
+        3: (False, False, 0.0, "grasp_failed: made up"),
+    }
+    ok, reached, delta, reason = outcomes[scenario.random_seed % 4]
+    return {"success": ok, "reached_target": reached, "joint_delta": delta,
+            "failure_reason": reason, "instruction": scenario.instruction,
+            "axis_error_deg": 1.0, "axis_distance_cm": 0.5}  # fmt: skip
+
+
+def fake_partnet_runner(trial: Trial) -> dict:
+    """``run_trial`` itself (resolution, a category K lacks, the row and its perception),
+    with a made-up episode instead of a simulation."""
+    return run_trial(trial, episode=fake_partnet_episode)
 
 
 def slow_fake_runner(trial: Trial) -> dict:

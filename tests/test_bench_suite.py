@@ -174,8 +174,10 @@ def test_the_oracle_suite_runs_every_category_with_the_oracle_beside_the_full_sy
     summary = run_bench(["oracle"], out, trials=2, seed_base=60, runner=fake_runner,
                         progress=False)  # fmt: skip
     rows = _rows(out / "results.jsonl")
-    assert {r["perception"] for r in rows if r["suite"] == "oracle"} == {"oracle"}
-    assert {r["perception"] for r in rows if r["suite"] == "articulated"} == {"label"}
+    oracles = {tuple(r["perception"]["oracles"]) for r in rows if r["suite"] == "oracle"}
+    assert oracles == {("label image", "ground-truth poses and axis")}
+    segmenters = {r["perception"]["segmenter"] for r in rows if r["suite"] == "articulated"}
+    assert segmenters == {"label"}
     table = summary["suites"]["oracle"]
     cell = table["categories"]["microwave"]
     assert cell["oracle"]["segmenter"] == ["ground-truth poses and axis (oracle)"]
@@ -194,7 +196,9 @@ def test_the_latency_table_leaves_out_the_oracle_trials(tmp_path):
     summary = run_bench(["oracle", "latency"], out, trials=1, seed_base=60,
                         runner=fake_runner, progress=False)  # fmt: skip
     rows = _rows(out / "results.jsonl")
-    not_oracle = [r for r in rows if r["perception"] != "oracle"]
+    not_oracle = [
+        r for r in rows if "ground-truth poses and axis" not in r["perception"]["oracles"]
+    ]
     assert summary["suites"]["latency"]["ours"]["trials"] == len(not_oracle) < len(rows)
 
 
@@ -250,3 +254,165 @@ def test_the_clean_depth_switch_reaches_the_run(tmp_path, monkeypatch):
     assert seen["depth_noise"] is True
     assert main(["bench", "--suite", "latency", "--clean-depth", "--out", str(tmp_path)]) == 0
     assert seen["depth_noise"] is False
+
+
+# --- the partnet suite: real PartNet-Mobility folders, instructions from K ----------------
+
+FIXTURES = Path(__file__).parent / "fixtures" / "partnet"
+
+
+def _partnet_tree(root: Path) -> Path:
+    """A tiny folder of PartNet-Mobility objects (the harness never loads their models):
+    two K knows, one nested deeper, one K lacks, one without meta.json, and a non-object."""
+    for rel, meta in [
+        ("7119", {"model_cat": "Microwave"}),
+        ("tables/19179", {"model_cat": "Table"}),
+        ("555", {"model_cat": "Spaceship"}),
+        ("666", None),
+    ]:
+        folder = root / rel
+        folder.mkdir(parents=True)
+        (folder / "mobility.urdf").write_text("<robot name='x'/>")
+        if meta is not None:
+            (folder / "meta.json").write_text(json.dumps(meta))
+    (root / "notes").mkdir()
+    (root / "notes" / "meta.json").write_text('{"model_cat": "Microwave"}')
+    return root
+
+
+def test_the_partnet_suite_finds_every_folder_and_takes_its_instruction_from_k(
+    tmp_path, monkeypatch
+):
+    from relafford_drake.bench.suite import PARTNET, UnknownCategoryError, partnet_objects
+
+    root = _partnet_tree(tmp_path / "objects")
+    found = [(f.relative_to(root.resolve()).as_posix(), c, i) for f, c, i in partnet_objects(root)]
+    assert found == [
+        ("555", "Spaceship", ""),
+        ("666", "", ""),
+        ("7119", "Microwave", "open the microwave"),
+        ("tables/19179", "Table", "open the table"),
+    ]
+    # The repository's own fixtures: cabinets (StorageFurniture), K's name for them.
+    assert {(f.name, i) for f, _, i in partnet_objects(FIXTURES)} == {
+        ("cabinet_door", "open the cabinet"),
+        ("cabinet_drawer", "open the cabinet"),
+    }
+    trials = suite_trials(PARTNET, 1, 0, seeds=[0, 2], objects=root, only=["7119", "555"])
+    assert [(Path(t.object).name, t.seed) for t in trials] == [
+        ("555", 0), ("555", 2), ("7119", 0), ("7119", 2)
+    ]  # fmt: skip
+    scenario = trials[2].resolve()
+    assert scenario.instruction == "open the microwave" and scenario.object == trials[2].object
+    assert scenario.random_seed == 0 and scenario.depth_noise.enabled
+    with pytest.raises(UnknownCategoryError, match="'Spaceship'.*knowledge base K"):
+        trials[0].resolve()
+    assert len({t.key() for t in trials}) == 4  # an unresolvable trial has a key too
+    for bad, match in [
+        (dict(objects=tmp_path / "nowhere"), "is not a folder"),
+        (dict(objects=root / "notes"), "holds no PartNet-Mobility folder"),
+        (dict(objects=root, only=["7119", "999"]), "no PartNet-Mobility folder named 999"),
+        (dict(), "needs --objects"),
+    ]:
+        with pytest.raises(BenchError, match=match):
+            suite_trials(PARTNET, 1, 0, **bad)
+    # The command line: --objects, --only, --seeds and --segmenter reach the run; --objects
+    # without the partnet suite is an error of one line.
+    assert main(["bench", "--suite", "rigid", "--objects", str(root)]) == 2
+    seen = {}
+
+    def fake_run_bench(suites, out, **kwargs):
+        seen.update(kwargs, suites=suites)
+        (Path(out) / "summary.md").write_text("")
+        return {}
+
+    monkeypatch.setattr(bench_suite, "run_bench", fake_run_bench)
+    argv = ["bench", "--suite", "partnet", "--objects", str(root), "--only", "7119,555",
+            "--seeds", "0-2", "--segmenter", "geometric", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    assert seen["suites"] == [PARTNET] and seen["objects"] == str(root)
+    assert seen["only"] == ["7119", "555"] and seen["seeds"] == [0, 1, 2]
+    assert seen["segmenter"] == "geometric"
+    assert main(["bench", "--suite", "all", "--objects", str(root), "--out", str(tmp_path)]) == 0
+    assert seen["suites"] == [*SUITES, PARTNET]
+
+
+def test_partnet_rows_name_their_perception_and_the_summary_keeps_oracles_apart(tmp_path):
+    from bench_fakes import fake_partnet_runner
+
+    from relafford_drake.bench.suite import PARTNET
+    from relafford_drake.episode import perception_of
+    from relafford_drake.scenes.scenario import load_scenario
+
+    root = _partnet_tree(tmp_path / "objects")
+    out = tmp_path / "bench"
+    kwargs = dict(seeds=[0, 1, 2, 3], objects=root, runner=fake_partnet_runner, workers=1,
+                  progress=False)  # fmt: skip
+    summary = run_bench([PARTNET], out, segmenter="geometric", **kwargs)
+    rows = _rows(out / "results.jsonl")
+    assert len(rows) == 4 * 4
+    for row in rows:
+        trial = Trial(**row["trial"])
+        try:  # the perception of the scenario the trial ran (or would have run)
+            expected = perception_of(trial.resolve())
+        except BenchError:
+            expected = perception_of(load_scenario("microwave", None, trial.overrides))
+        assert row["perception"] == expected
+        assert row["perception"] == {"segmenter": "geometric", "depth_noise": True,
+                                     "oracle": False, "oracles": []}  # fmt: skip
+    unknown = [r for r in rows if Path(r["object"]).name in ("555", "666")]
+    assert len(unknown) == 8 and all(
+        r["result"]["failure_reason"].startswith("unknown_category: ") for r in unknown
+    )
+    (label,) = summary["suites"][PARTNET]["perceptions"]
+    table = summary["suites"][PARTNET]["perceptions"][label]
+    assert label == "geometric, noisy depth" and table["oracle"] is False
+    microwave = table["objects"]["7119"]
+    assert (microwave["category"], microwave["instruction"]) == ("Microwave", "open the microwave")
+    # Seed 0 opens and reaches, seed 1 opens short, seed 2 moves < 0.1, seed 3 fails.
+    assert (microwave["trials"], microwave["opened"], microwave["reached"]) == (4, 2, 1)
+    assert table["overall"] == {
+        "objects": 4, "trials": 16, "opened": 4, "reached": 2, "opened_rate": 0.25,
+        "reached_rate": 0.125,
+        "failure_reasons": {"unknown_category": 8, "grasp_failed": 2, "joint moved < 0.1": 2},
+    }  # fmt: skip
+    md = (out / "summary.md").read_text()
+    assert "### perception: geometric, noisy depth (no oracle)" in md
+    assert "| 7119 | Microwave | open the microwave | 4 | 2/4 | 1/4 |" in md
+    assert "**4/16 (25 %)**" in md and "unknown_category 8" in md and "Seeds 0, 1, 2, 3" in md
+    # The same objects with the label-image oracle, in the same file: a table of its own,
+    # marked as an oracle's, after the product's.
+    summary = run_bench([PARTNET], out, segmenter="label", resume=True, **kwargs)
+    assert len(_rows(out / "results.jsonl")) == 2 * 16
+    tables = summary["suites"][PARTNET]["perceptions"]
+    assert list(tables) == ["geometric, noisy depth", "label image (oracle), noisy depth"]
+    assert tables["label image (oracle), noisy depth"]["oracle"] is True
+    assert tables["geometric, noisy depth"]["overall"]["trials"] == 16
+    md = (out / "summary.md").read_text()
+    assert "label image (oracle), noisy depth (ORACLE: not the product's figure)" in md
+
+
+def test_a_partnet_run_resumes_where_it_stopped_and_repeats_no_row(tmp_path):
+    from bench_fakes import fake_partnet_runner
+
+    from relafford_drake.bench.suite import PARTNET
+
+    root = _partnet_tree(tmp_path / "objects")
+    out = tmp_path / "bench"
+    kwargs = dict(seeds=[0, 1], objects=root, runner=fake_partnet_runner, workers=1,
+                  progress=False)  # fmt: skip
+    run_bench([PARTNET], out, **kwargs)
+    results = out / "results.jsonl"
+    full = _rows(results)
+    assert len(full) == 8
+    # As a kill leaves it: three rows, and the fourth cut off in the middle of its line.
+    lines = results.read_text().splitlines(keepends=True)
+    results.write_text("".join(lines[:3]) + lines[3][:40])
+    run_bench([PARTNET], out, resume=True, **kwargs)
+    after = _rows(results)
+    assert after[:3] == full[:3] and len(after) == 8
+    assert sorted(r["trial_key"] for r in after) == sorted(r["trial_key"] for r in full)
+    # Everything recorded: a rerun runs nothing (the file is unchanged).
+    text = results.read_text()
+    run_bench([PARTNET], out, resume=True, **kwargs)
+    assert results.read_text() == text

@@ -166,7 +166,9 @@ def test_an_oracle_trial_opens_the_microwave_on_the_true_axis_and_says_it_was_an
     trial = Trial("oracle", "oracle", "microwave", 0, "microwave", '{"oracle": true}')
     row = run_trial(trial)
     result = row["result"]
-    assert row["perception"] == "oracle" and result["oracle"] is True
+    assert row["perception"]["oracle"] and result["oracle"] is True
+    assert "ground-truth poses and axis" in row["perception"]["oracles"]
+    assert row["perception"] == result["perception"]
     assert result["success"] and result["reached_target"], result["failure_reason"]
     assert result["axis_error_deg"] < 1e-3 and result["axis_distance_cm"] < 1e-3
     assert "oracle: true" in row["scenario_yaml"]

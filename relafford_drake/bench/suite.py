@@ -1,8 +1,21 @@
 """``relafford bench``: the paper's tables on our Drake tasks, in one resumable command.
 
-    relafford bench --suite {articulated,rigid,ablation,robustness,disturbance,oracle,latency,all}
-                    [--trials N] [--seed-base S] [--workers W] [--executor local|ray]
-                    [--out DIR] [--resume] [--clean-depth] [--json]
+    relafford bench --suite {articulated,rigid,ablation,robustness,disturbance,oracle,latency,
+                             partnet,all}
+                    [--trials N] [--seed-base S | --seeds LIST] [--workers W]
+                    [--executor local|ray] [--out DIR] [--resume] [--clean-depth]
+                    [--segmenter label|geometric] [--objects DIR [--only ID,ID]] [--json]
+
+``--suite partnet --objects DIR`` runs every PartNet-Mobility folder under DIR (one holding
+``mobility.urdf``) with the instruction K gives its category (``meta.json`` ``model_cat``;
+a category K lacks is a recorded ``unknown_category`` failure), and tables, per object and
+overall, how many opened (success and the joint moved ≥ 0.1 rad or m), how many of those
+reached the target, and every failure reason counted.
+
+Every row names its perception (``perception``: ``segmenter``, ``depth_noise``, ``oracle``
+and which ``oracles``), read from the scenario the trial ran; every table says which
+perception each figure used, and the partnet table keeps each perception's figures apart,
+an oracle's marked as such.
 
 A suite is a list of independent trials (:class:`Trial`: suite, variant, object, seed, the
 named scenario and the YAML laid over it). Every trial's depth camera has the sensor model's
@@ -42,6 +55,12 @@ from relafford_drake.errors import RelaffordError
 from relafford_drake.knowledge.rigid_tasks import RIGID_TASKS
 
 SUITES = ("articulated", "rigid", "ablation", "robustness", "disturbance", "oracle", "latency")
+# Real PartNet-Mobility objects from a folder the user has (--objects DIR): not one of the
+# procedural SUITES, so ``--suite all`` runs it only when given --objects.
+PARTNET = "partnet"
+# An object counts as opened when its episode succeeded and the joint moved this much (rad
+# or m), the paper's threshold.
+OPENED_THRESHOLD = 0.1
 # Suites whose capability the project does not have yet: what each would need (none now).
 NOT_AVAILABLE: dict[str, str] = {}
 # Seeds used while developing the methods (not for reported figures; see summary.md).
@@ -119,9 +138,21 @@ ORACLE_NOTE = (
 )
 
 
+PARTNET_NOTE = (
+    f"opened: the episode succeeded and the joint moved at least {OPENED_THRESHOLD} (rad or "
+    "m); reached: opened and within 5° / 5 cm of the target; each object's instruction is "
+    "K's for its category (meta.json model_cat)"
+)
+
+
 class BenchError(RelaffordError):
     """A benchmark run that cannot start (an unknown suite, a results file in the way, no
-    Ray)."""
+    Ray, no PartNet-Mobility folder)."""
+
+
+class UnknownCategoryError(BenchError):
+    """A PartNet-Mobility folder whose category K has no relation for (or that names none):
+    its trial is a recorded failure, not a crash."""
 
 
 @dataclass(frozen=True)
@@ -134,76 +165,173 @@ class Trial:
     seed: int
     scenario: str = "microwave"  # the named scenario
     overrides: str = "{}"  # JSON laid over it
+    # A PartNet-Mobility trial's instruction, from K by the folder's category ("": none, the
+    # category is not in K), and that category (meta.json ``model_cat``).
+    instruction: str = ""
+    category: str = ""
 
     def resolve(self):
-        """The Scenario this trial runs (a rigid trial's object is its task)."""
+        """The Scenario this trial runs (a rigid trial's object is its task). Raises
+        UnknownCategoryError for a PartNet-Mobility folder without an instruction from K."""
         from relafford_drake.bench.axes import CATEGORY_INSTRUCTIONS
         from relafford_drake.scenes.scenario import load_scenario
 
         if self.object in RIGID_TASKS:  # the task's own scenario and instruction
             return load_scenario(self.object, None, self.overrides, seed=self.seed)
+        if self.suite == PARTNET and not self.instruction:
+            raise UnknownCategoryError(_unknown_category(self.object, self.category))
         return load_scenario(
             self.scenario,
             None,
             self.overrides,
             seed=self.seed,
             object=self.object,
-            instruction=CATEGORY_INSTRUCTIONS.get(self.object, "open the door"),
+            instruction=self.instruction or CATEGORY_INSTRUCTIONS.get(self.object, "open the door"),
         )
 
     def key(self, scenario_yaml: str | None = None) -> str:
         """The trial's identity: its suite and variant and the resolved scenario's YAML
-        (``scenario_yaml`` when the caller has it already, else resolved here)."""
+        (``scenario_yaml`` when the caller has it already, else resolved here). A trial that
+        does not resolve (a category K lacks, a scenario setting refused) is keyed by its
+        own fields: it is recorded as a failure, once."""
         from relafford_drake.scenes.scenario import dump_scenario
 
         if scenario_yaml is None:
-            scenario_yaml = dump_scenario(self.resolve())
+            try:
+                scenario_yaml = dump_scenario(self.resolve())
+            except RelaffordError:
+                scenario_yaml = "unresolved: " + json.dumps(dataclasses.asdict(self))
         text = f"{self.suite}\n{self.variant}\n{scenario_yaml}"
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _overrides(over: dict, depth_noise: bool) -> str:
-    """A trial's overrides: the variant's, over the depth noise when the run has it."""
-    return json.dumps({**NOISY_DEPTH, **over} if depth_noise else over)
+def _unknown_category(folder: str, category: str) -> str:
+    if not category:
+        return (
+            f"unknown_category: {folder} names no category (meta.json 'model_cat'), so K "
+            "gives it no instruction"
+        )
+    return (
+        f"unknown_category: {folder} is a {category!r}, a category the knowledge base K does "
+        "not have, so K gives it no instruction"
+    )
 
 
-def _trials(suite, variants: dict, objects, seeds, depth_noise: bool = True) -> list[Trial]:
+def _model_cat(folder: Path) -> str:
+    """A PartNet-Mobility folder's category (meta.json ``model_cat``; "" when it has none)."""
+    try:
+        meta = json.loads((folder / "meta.json").read_text())
+    except (OSError, ValueError):
+        return ""
+    category = meta.get("model_cat") if isinstance(meta, dict) else None
+    return category.strip() if isinstance(category, str) else ""
+
+
+def partnet_objects(root, only: list[str] | None = None) -> list[tuple[Path, str, str]]:
+    """Every PartNet-Mobility folder (one holding ``mobility.urdf``) under ``root``, sorted,
+    as (folder, category, instruction): the category from its ``meta.json`` ``model_cat``,
+    the instruction K's for that category (:attr:`Category.instruction`; "" when K lacks the
+    category). ``only``: the folders of those names (ids) alone. Raises BenchError for a
+    ``root`` that is no folder, one that holds no object, and an ``only`` name not found."""
+    from relafford_drake.knowledge import load_knowledge_base
+
+    root = Path(root).expanduser()
+    if not root.is_dir():
+        raise BenchError(f"--objects {str(root)!r} is not a folder")
+    root = root.resolve()
+    folders = sorted({p.parent for p in root.rglob("mobility.urdf")})
+    if not folders:
+        raise BenchError(
+            f"--objects {str(root)!r} holds no PartNet-Mobility folder (one with mobility.urdf)"
+        )
+    if only:
+        missing = sorted(set(only) - {f.name for f in folders})
+        if missing:
+            raise BenchError(f"--only: no PartNet-Mobility folder named {', '.join(missing)} "
+                             f"under {root}")  # fmt: skip
+        folders = [f for f in folders if f.name in only]
+    kb = load_knowledge_base()
+    out = []
+    for folder in folders:
+        category = _model_cat(folder)
+        try:
+            instruction = kb.category(category).instruction if category else ""
+        except KeyError:
+            instruction = ""
+        out.append((folder, category, instruction))
+    return out
+
+
+def _overrides(over: dict, depth_noise: bool, segmenter: str | None = None) -> str:
+    """A trial's overrides: the variant's, over the depth noise when the run has it and over
+    the run's segmenter when it names one (a variant's own segmenter stays)."""
+    base = {**(NOISY_DEPTH if depth_noise else {})}
+    if segmenter:
+        base["perception"] = {"segmenter": segmenter}
+    return json.dumps({**base, **over})
+
+
+def _trials(suite, variants: dict, objects, seeds, depth_noise=True, segmenter=None):
     return [
-        Trial(suite, v, o, s, scenario, _overrides(over, depth_noise))
+        Trial(suite, v, o, s, scenario, _overrides(over, depth_noise, segmenter))
         for v, (scenario, over) in variants.items()
         for o in objects
         for s in seeds
     ]
 
 
-def suite_trials(suite: str, trials: int, seed_base: int, depth_noise: bool = True) -> list[Trial]:
-    """The trials of ``suite``: ``trials`` seeds from ``seed_base`` per object and variant,
-    with the depth sensor's noise (``depth_noise``, the default) or exact depth."""
+def suite_trials(
+    suite: str,
+    trials: int,
+    seed_base: int,
+    depth_noise: bool = True,
+    *,
+    seeds: list[int] | None = None,
+    objects: str | Path | None = None,
+    only: list[str] | None = None,
+    segmenter: str | None = None,
+) -> list[Trial]:
+    """The trials of ``suite``: ``trials`` seeds from ``seed_base`` (or the ``seeds`` listed)
+    per object and variant, with the depth sensor's noise (``depth_noise``, the default) or
+    exact depth, and the scenario's segmenter or ``segmenter``. The ``partnet`` suite runs
+    every PartNet-Mobility folder under ``objects`` (the ``only`` names alone, if given) with
+    K's instruction for its category (:func:`partnet_objects`)."""
     from relafford_drake.scenes.objects import categories
 
-    seeds = range(seed_base, seed_base + trials)
-    noise = depth_noise
+    seeds = list(range(seed_base, seed_base + trials)) if seeds is None else list(seeds)
+    noise, seg = depth_noise, segmenter
     if suite == "articulated":
-        return _trials(suite, {"full": ("microwave", {})}, categories(), seeds, noise)
+        return _trials(suite, {"full": ("microwave", {})}, categories(), seeds, noise, seg)
     if suite == "oracle":  # beside the articulated suite's own trials of the same seeds
         return [
-            *_trials(suite, ORACLE_VARIANTS, categories(), seeds, noise),
-            *suite_trials("articulated", trials, seed_base, noise),
+            *_trials(suite, ORACLE_VARIANTS, categories(), seeds, noise, seg),
+            *suite_trials("articulated", trials, seed_base, noise, seeds=seeds, segmenter=seg),
         ]
     if suite == "ablation":
-        return _trials(suite, ABLATION_VARIANTS, ABLATION_OBJECTS, seeds, noise)
+        return _trials(suite, ABLATION_VARIANTS, ABLATION_OBJECTS, seeds, noise, seg)
     if suite == "robustness":
-        return _trials(suite, ROBUSTNESS_VARIANTS, ROBUSTNESS_OBJECTS, seeds, noise)
+        return _trials(suite, ROBUSTNESS_VARIANTS, ROBUSTNESS_OBJECTS, seeds, noise, seg)
     if suite == "disturbance":
-        return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds, noise)
+        return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds, noise, seg)
     if suite == "rigid":
-        over = _overrides({}, noise)
+        over = _overrides({}, noise, seg)
         return [Trial(suite, "full", t, s, t, over) for t in RIGID_TASKS for s in seeds]
     if suite == "latency":  # its own microwave episodes (and every other suite's rows)
-        return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds, noise)
+        return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds, noise, seg)
+    if suite == PARTNET:
+        if objects is None:
+            raise BenchError("--suite partnet needs --objects DIR (PartNet-Mobility folders)")
+        over = _overrides({}, noise, seg)
+        return [
+            Trial(suite, "full", str(folder), s, "microwave", over, instruction, category)
+            for folder, category, instruction in partnet_objects(objects, only)
+            for s in seeds
+        ]
     if suite in NOT_AVAILABLE:
         return []
-    raise BenchError(f"unknown suite {suite!r}; choose one of {', '.join((*SUITES, 'all'))}")
+    raise BenchError(
+        f"unknown suite {suite!r}; choose one of {', '.join((*SUITES, PARTNET, 'all'))}"
+    )
 
 
 def versions() -> dict:
@@ -218,25 +346,34 @@ def versions() -> dict:
     return out
 
 
-def run_trial(trial: Trial) -> dict:
-    """One trial → its results row (an error is a failed row, not an exception)."""
+def _simulate(scenario) -> dict:
+    from relafford_drake.episode import run_episode
+
+    return run_episode(scenario).to_dict()
+
+
+def run_trial(trial: Trial, episode=_simulate) -> dict:
+    """One trial → its results row (an error is a failed row, not an exception).
+    ``episode(scenario) -> result dict`` runs the episode (tests stand in a fake)."""
     import logging
 
-    from relafford_drake.episode import run_episode
     from relafford_drake.scenes.scenario import dump_scenario
 
     logging.getLogger("drake").setLevel(logging.ERROR)
     scenario = None
     try:
         scenario = trial.resolve()
-        result = run_episode(scenario).to_dict()
+        result = episode(scenario)
+    except UnknownCategoryError as e:  # a recorded failure of its own name
+        result = {"success": False, "reached_target": False, "failure_reason": str(e)}
     except Exception as e:  # one trial's crash must not end the benchmark
         reason = str(e) if isinstance(e, RelaffordError) else f"{type(e).__name__}: {e}"
         result = {"success": False, "reached_target": False, "failure_reason": f"error: {reason}"}
         result["error_type"] = type(e).__name__
     text = None if scenario is None else dump_scenario(scenario)
     # The scenario resolved once: its YAML is both the row's record and the trial's key.
-    row = trial_row(trial, result, text, None if text is None else trial.key(text))
+    perception = None if scenario is None else _perception_of(scenario)
+    row = trial_row(trial, result, text, None if text is None else trial.key(text), perception)
     row["worker_max_rss_mb"] = _max_rss_mb()
     return row
 
@@ -249,10 +386,17 @@ def _max_rss_mb() -> float:
 
 
 def trial_row(
-    trial: Trial, result: dict, scenario_yaml: str | None, key: str | None = None
+    trial: Trial,
+    result: dict,
+    scenario_yaml: str | None,
+    key: str | None = None,
+    perception: dict | None = None,
 ) -> dict:
     """The results row of ``trial``: who it is, what it ran, what came out, on what.
-    ``key`` is ``trial.key()`` when the caller has it already."""
+    ``key`` is ``trial.key()`` when the caller has it already; ``perception``
+    (``episode.perception_of`` the scenario run) the result's own, else the trial's
+    (:func:`trial_perception`)."""
+    perception = perception or result.get("perception") or trial_perception(trial)
     return {
         "trial": dataclasses.asdict(trial),
         "trial_key": key or trial.key(),
@@ -260,7 +404,9 @@ def trial_row(
         "variant": trial.variant,
         "object": trial.object,
         "seed": trial.seed,
-        "perception": perception_backend(trial, scenario_yaml),
+        "category": trial.category or result.get("category"),
+        "instruction": trial.instruction or result.get("instruction"),
+        "perception": perception,
         "depth": depth_mode(trial, scenario_yaml),
         "scenario_yaml": scenario_yaml,
         "versions": versions(),
@@ -268,9 +414,35 @@ def trial_row(
     }
 
 
-def perception_backend(trial: Trial, scenario_yaml: str | None) -> str:
-    """What the executor's part poses and axis came from: ``oracle`` (the simulator's ground
-    truth, bench/oracle.py) or the segmenter perception used (``label``, ``geometric``)."""
+def _perception_of(scenario) -> dict:
+    from relafford_drake.episode import perception_of
+
+    return perception_of(scenario)
+
+
+def trial_perception(trial: Trial) -> dict:
+    """What ``trial``'s perception is (``episode.perception_of``), read from the scenario it
+    resolves to. A trial that does not resolve (a category K lacks) has the perception of
+    its named scenario under its overrides, which is what it would have run; one whose
+    scenario does not load either has ``None`` for each field, never a default."""
+    from relafford_drake.scenes.scenario import load_scenario
+
+    try:
+        return _perception_of(trial.resolve())
+    except RelaffordError:
+        pass
+    try:
+        name = trial.object if trial.object in RIGID_TASKS else trial.scenario
+        return _perception_of(load_scenario(name, None, trial.overrides, seed=trial.seed))
+    except RelaffordError:
+        return {"segmenter": None, "depth_noise": None, "oracle": None, "oracles": []}
+
+
+def perception_backend(trial: Trial, scenario_yaml: str | None) -> str | None:
+    """For rows written before rows named their perception: what the executor's part poses
+    and axis came from, ``oracle`` (the simulator's ground truth, bench/oracle.py) or the
+    segmenter perception used (``label``, ``geometric``), read from the row's scenario
+    (None: unknown)."""
     import yaml
 
     scenario = yaml.safe_load(scenario_yaml or "") or {}
@@ -278,7 +450,7 @@ def perception_backend(trial: Trial, scenario_yaml: str | None) -> str:
         scenario = json.loads(trial.overrides or "{}")
     if scenario.get("oracle"):
         return "oracle"
-    return (scenario.get("perception") or {}).get("segmenter", "label")
+    return (scenario.get("perception") or {}).get("segmenter")
 
 
 def depth_mode(trial: Trial, scenario_yaml: str | None) -> str:
@@ -378,11 +550,18 @@ def run_bench(
     runner=run_trial,
     progress: bool = True,
     depth_noise: bool = True,
+    *,
+    seeds: list[int] | None = None,
+    objects: str | Path | None = None,
+    only: list[str] | None = None,
+    segmenter: str | None = None,
 ) -> dict:
     """Run ``suites`` into ``out`` (results.jsonl, summary.md, summary.json, plots); returns
     the summary. ``runner(trial) -> row`` runs one trial (a module-level function: it is sent
     to worker processes). ``depth_noise``: the trials' depth camera has the sensor model's
-    noise (the default), else exact depth; the tables hold that mode's rows."""
+    noise (the default), else exact depth; the tables hold that mode's rows. ``seeds``
+    replaces ``trials`` seeds from ``seed_base``; ``objects``, ``only``: the partnet suite's
+    folder and ids (:func:`suite_trials`); ``segmenter``: every trial's, over the scenario's."""
     from relafford_drake.bench.episodes import read_rows
 
     out = Path(out)
@@ -391,10 +570,15 @@ def run_bench(
         raise BenchError(f"{path} already holds results: add --resume, or choose another --out")
     if executor not in ("local", "ray"):
         raise BenchError(f"unknown executor {executor!r}; use 'local' or 'ray'")
+    if seeds is not None and not seeds:
+        raise BenchError("--seeds lists no seed")
+    options = dict(seeds=seeds, objects=objects, only=only, segmenter=segmenter)
     # A trial two suites share (the oracle suite's full-system column is the articulated
     # suite's trials) runs once.
     todo = list(
-        dict.fromkeys(t for s in suites for t in suite_trials(s, trials, seed_base, depth_noise))
+        dict.fromkeys(
+            t for s in suites for t in suite_trials(s, trials, seed_base, depth_noise, **options)
+        )
     )
     out.mkdir(parents=True, exist_ok=True)
     path.touch()
@@ -404,7 +588,9 @@ def run_bench(
     finally:
         bar.close()
     rows = [r for r in read_rows(path) if "trial_key" in r]
-    summary = summarize(rows, suites, trials, seed_base, "noisy" if depth_noise else "exact")
+    summary = summarize(
+        rows, suites, trials, seed_base, "noisy" if depth_noise else "exact", seeds=seeds
+    )
     (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     (out / "summary.md").write_text(summary_markdown(summary))
     summary["plots"] = plot(rows, summary, out)
@@ -420,10 +606,38 @@ def _rate(rows, field="success") -> float | None:
 
 
 def _backend(row: dict) -> str:
-    """A row's ``perception`` (rows written before it: read from its scenario)."""
-    if "perception" in row:
-        return row["perception"]
-    return perception_backend(Trial(**row["trial"]), row.get("scenario_yaml"))
+    """What a row's part poses and axis came from: ``oracle`` (the ground-truth poses mode)
+    or its segmenter's name (``unknown`` when not known). Rows written before ``perception``
+    was a mapping have the name itself, older ones none (read from the scenario)."""
+    p = row.get("perception")
+    if isinstance(p, dict):
+        if "ground-truth poses and axis" in (p.get("oracles") or []):
+            return "oracle"
+        return p.get("segmenter") or "unknown"
+    if p is None:
+        p = perception_backend(Trial(**row["trial"]), row.get("scenario_yaml"))
+    return p or "unknown"
+
+
+def perception_label(row: dict) -> str:
+    """The perception of a row as a table names it, oracles said as such: "geometric,
+    noisy depth", "label image (oracle), exact depth", "ground-truth poses and axis
+    (oracle), noisy depth"."""
+    p = row.get("perception")
+    noise = p.get("depth_noise") if isinstance(p, dict) else None
+    if noise is None:
+        noise = {"noisy": True, "exact": False}.get(_depth(row))
+    depth = {True: "noisy depth", False: "exact depth"}.get(noise, "depth unknown")
+    return f"{_segmenter(row)}, {depth}"
+
+
+def is_oracle(row: dict) -> bool | None:
+    """Whether any oracle stood in for perception in a row (None: not known)."""
+    p = row.get("perception")
+    if isinstance(p, dict) and p.get("oracle") is not None:
+        return bool(p["oracle"])
+    name = _backend(row)
+    return None if name == "unknown" else name in ("oracle", "label")
 
 
 def _depth(row: dict) -> str:
@@ -503,16 +717,23 @@ def _latency(rows) -> dict:
 
 
 def summarize(
-    rows: list[dict], suites: list[str], trials: int, seed_base: int, depth: str | None = None
+    rows: list[dict],
+    suites: list[str],
+    trials: int,
+    seed_base: int,
+    depth: str | None = None,
+    seeds: list[int] | None = None,
 ) -> dict:
     """The tables of ``suites`` from the results ``rows`` (a suite's own rows only; with
-    ``depth``, ``noisy`` or ``exact``, only the rows of that depth mode)."""
+    ``depth``, ``noisy`` or ``exact``, only the rows of that depth mode). ``seeds``: the
+    run's seeds when it listed them (instead of ``trials`` from ``seed_base``)."""
     other = [] if depth is None else [r for r in rows if _depth(r) != depth]
     rows = rows if depth is None else [r for r in rows if _depth(r) == depth]
     by_suite = _group(rows, "suite")
     out = {
-        "trials_per_cell": trials,
-        "seed_base": seed_base,
+        "trials_per_cell": trials if seeds is None else len(seeds),
+        "seed_base": seed_base if seeds is None else None,
+        "seeds": list(seeds) if seeds is not None else list(range(seed_base, seed_base + trials)),
         "development_seeds": DEVELOPMENT_SEEDS,
         "versions": versions(),
         "depth": depth,
@@ -559,6 +780,8 @@ def summarize(
             )
         if suite == "oracle":
             table.update(_oracle_table(rows))
+        if suite == PARTNET:
+            table.update(_partnet_table(mine))
         if suite == "latency":
             # Every suite's trials of this run but the oracle's (which runs no tracker).
             table["ours"] = _latency([r for r in rows if _backend(r) != "oracle"])
@@ -590,6 +813,82 @@ def _oracle_table(rows: list[dict]) -> dict:
         },
         "note": ORACLE_NOTE,
     }
+
+
+def opened(row: dict) -> bool:
+    """A PartNet row's object opened: the episode succeeded and the joint moved at least
+    OPENED_THRESHOLD (rad or m; ground truth, judged by the bench only)."""
+    r = row["result"]
+    return r.get("success") is True and abs(float(r.get("joint_delta") or 0.0)) >= OPENED_THRESHOLD
+
+
+def failure_kind(row: dict) -> str:
+    """A failed row's reason as counted: its name before the first colon
+    ("perception_failed", "grasp_lost", "unknown_category"), "error (Type)" for a crash."""
+    r = row["result"]
+    reason = r.get("failure_reason")
+    if not reason:
+        return f"joint moved < {OPENED_THRESHOLD}"
+    kind = reason.split(":", 1)[0].strip()
+    if kind == "error":
+        return f"error ({r.get('error_type') or 'unknown'})"
+    return kind
+
+
+def _partnet_cell(rows) -> dict:
+    delta = [r["result"].get("joint_delta") for r in rows]
+    return {
+        "category": next((r.get("category") for r in rows if r.get("category")), ""),
+        "instruction": next((r.get("instruction") for r in rows if r.get("instruction")), ""),
+        "trials": len(rows),
+        "opened": sum(opened(r) for r in rows),
+        "reached": sum(opened(r) and bool(r["result"].get("reached_target")) for r in rows),
+        "median_joint_delta": median(delta),
+        "axis_error_deg": median(r["result"].get("axis_error_deg") for r in rows),
+        "axis_distance_cm": median(r["result"].get("axis_distance_cm") for r in rows),
+        "seeds": sorted({r["seed"] for r in rows}),
+        "failures": [
+            {"seed": r["seed"], "reason": r["result"].get("failure_reason") or failure_kind(r)}
+            for r in sorted(rows, key=lambda r: r["seed"])
+            if not opened(r)
+        ],
+    }
+
+
+def _partnet_table(rows: list[dict]) -> dict:
+    """The partnet suite's table, one per perception (an oracle's never mixed with the
+    product's, the product's first): per object (folder name) over its seeds and overall,
+    how many opened, how many of those reached the target, every failure reason counted."""
+    groups = _group([{**r, "_perception": perception_label(r)} for r in rows], "_perception")
+    order = sorted(groups, key=lambda k: (bool(is_oracle(groups[k][0])), k))
+    out = {}
+    for (label,) in order:
+        rs = groups[(label,)]
+        objects = {
+            Path(o).name: _partnet_cell(cell) for (o,), cell in sorted(_group(rs, "object").items())
+        }
+        n = len(rs)
+        n_open = sum(opened(r) for r in rs)
+        n_reach = sum(opened(r) and bool(r["result"].get("reached_target")) for r in rs)
+        kinds: dict[str, int] = {}
+        for r in rs:
+            if not opened(r):
+                kinds[failure_kind(r)] = kinds.get(failure_kind(r), 0) + 1
+        out[label] = {
+            "oracle": is_oracle(rs[0]),
+            "perception": rs[0].get("perception"),
+            "objects": objects,
+            "overall": {
+                "objects": len(objects),
+                "trials": n,
+                "opened": n_open,
+                "reached": n_reach,
+                "opened_rate": n_open / n if n else None,
+                "reached_rate": n_reach / n if n else None,
+                "failure_reasons": dict(sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0]))),
+            },
+        }
+    return {"perceptions": out, "note": PARTNET_NOTE}
 
 
 def _rigid_cell(rows) -> dict:
@@ -634,10 +933,14 @@ def _num(v, unit="", digits=2) -> str:
 
 
 def summary_markdown(summary: dict) -> str:
+    if summary.get("seed_base") is None and summary.get("seeds"):
+        seeds = f"Seeds {', '.join(map(str, summary['seeds']))}"
+    else:
+        seeds = f"Seeds {summary['seed_base']}…"
     lines = [
         "# relafford bench",
         "",
-        f"Seeds {summary['seed_base']}… ({summary['trials_per_cell']} per cell). Seeds used "
+        f"{seeds} ({summary['trials_per_cell']} per cell). Seeds used "
         f"while developing the methods: {summary['development_seeds']}. "
         f"Versions: {summary['versions']}.",
         "",
@@ -771,6 +1074,8 @@ def summary_markdown(summary: dict) -> str:
                 lines += ["Oracle failures (segmentation, grasp, control):", ""]
                 lines += [f"- {f}" for f in failures]
                 lines.append("")
+        if suite == PARTNET:
+            lines += _partnet_markdown(t)
         if suite == "latency":
             ours = t["ours"]
             lines += ["| stage | ours (median of means / max p95) | paper |", "|---|---|---|"]
@@ -790,6 +1095,45 @@ def summary_markdown(summary: dict) -> str:
                 "",
             ]
     return "\n".join(lines) + "\n"
+
+
+def _partnet_markdown(t: dict) -> list[str]:
+    lines = []
+    for label, group in t["perceptions"].items():
+        if group["oracle"] is None:
+            says = "oracle or not unknown"
+        else:
+            says = "ORACLE: not the product's figure" if group["oracle"] else "no oracle"
+        lines += [
+            f"### perception: {label} ({says})",
+            "",
+            "| object | category | instruction | trials | opened | reached | joint moved "
+            "(median) | axis error |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        for name, c in group["objects"].items():
+            lines.append(
+                f"| {name} | {c['category'] or '–'} | {c['instruction'] or '–'} | "
+                f"{c['trials']} | {c['opened']}/{c['trials']} | {c['reached']}/{c['trials']} | "
+                f"{_num(c['median_joint_delta'], '', 3)} | {_num(c['axis_error_deg'], '°')} / "
+                f"{_num(c['axis_distance_cm'], ' cm')} |"
+            )
+        o = group["overall"]
+        lines += [
+            f"| **overall** | {o['objects']} object{'' if o['objects'] == 1 else 's'} | | "
+            f"{o['trials']} | "
+            f"**{o['opened']}/{o['trials']} ({_pct(o['opened_rate'])})** | "
+            f"**{o['reached']}/{o['trials']} ({_pct(o['reached_rate'])})** | | |",
+            "",
+        ]
+        if o["failure_reasons"]:
+            counted = ", ".join(f"{k} {n}" for k, n in o["failure_reasons"].items())
+            lines += [f"Not opened ({label}): {counted}.", ""]
+            for name, c in group["objects"].items():
+                lines += [f"- {name} seed {f['seed']}: {f['reason']}" for f in c["failures"]]
+            lines.append("")
+    lines += [f"{t['note']}.", ""]
+    return lines
 
 
 def plot(rows: list[dict], summary: dict, out: Path) -> list[str]:
@@ -861,7 +1205,15 @@ def plot(rows: list[dict], summary: dict, out: Path) -> list[str]:
 
 def command(args) -> int:
     """``relafford bench``."""
-    suites = list(SUITES) if args.suite == "all" else [args.suite]
+    from relafford_drake.bench.episodes import parse_seeds
+
+    if args.suite == "all":  # the procedural suites, and the real objects when given
+        suites = [*SUITES, *([PARTNET] if args.objects else [])]
+    else:
+        suites = [args.suite]
+    if (args.objects or args.only) and PARTNET not in suites:
+        raise BenchError("--objects and --only are the partnet suite's (--suite partnet)")
+    only = [o.strip() for o in args.only.split(",") if o.strip()] if args.only else None
     summary = run_bench(
         suites,
         Path(args.out),
@@ -871,6 +1223,10 @@ def command(args) -> int:
         executor=args.executor,
         resume=args.resume,
         depth_noise=not args.clean_depth,
+        seeds=None if args.seeds is None else parse_seeds(args.seeds),
+        objects=args.objects,
+        only=only,
+        segmenter=args.segmenter,
     )
     if args.json:
         print(json.dumps(summary))
@@ -881,9 +1237,32 @@ def command(args) -> int:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("bench", help="the benchmark suites (resumable, parallel, with tables)")
-    p.add_argument("--suite", default="articulated", choices=[*SUITES, "all"])
+    from relafford_drake.config import SEGMENTERS
+
+    p.add_argument("--suite", default="articulated", choices=[*SUITES, PARTNET, "all"])
     p.add_argument("--trials", type=int, default=DEFAULT_TRIALS, help="seeds per cell")
     p.add_argument("--seed-base", type=int, default=DEFAULT_SEED_BASE)
+    p.add_argument(
+        "--seeds",
+        default=None,
+        metavar="LIST",
+        help="the seeds, e.g. 0-2 or 0,5 (instead of --trials from --seed-base)",
+    )
+    p.add_argument(
+        "--objects",
+        default=None,
+        metavar="DIR",
+        help="partnet: every PartNet-Mobility folder (with mobility.urdf) under DIR",
+    )
+    p.add_argument(
+        "--only", default=None, metavar="ID,ID", help="partnet: those folders of DIR alone"
+    )
+    p.add_argument(
+        "--segmenter",
+        default=None,
+        choices=SEGMENTERS,
+        help="every trial's segmenter (default: the scenario's; 'label' is an oracle)",
+    )
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--executor", default="local", choices=["local", "ray"])
     p.add_argument("--out", default="results/bench")
