@@ -144,6 +144,17 @@ class ReplannerConfig:
     # have carried it (a laptop base's track slid 1.5 cm in small steps: the hand seemed to
     # turn about another edge, but its position followed no edge's arc).
     hypothesis_max_residual: float = 0.01
+    # Probing (beyond the paper): for a door, a lid or a drawer being opened, the first
+    # ``probe_distance`` (m) of the motion is a straight pull back along the cup's axis
+    # under the compliant arm (the initial tangent of any of them); the direction the hand
+    # turned about then decides which of the perceived axis and its hypotheses the part
+    # hinges on (``planning.replanning.probe_axis``: within ``probe_max_angle_deg``; a slide
+    # when it turned less than ``probe_revolute_above_deg``). The probe ends early when the
+    # hand stalls. Off when ``enabled`` is false.
+    probe: bool = True
+    probe_distance: float = 0.04
+    probe_revolute_above_deg: float = 2.0
+    probe_max_angle_deg: float = 25.0
 
 
 @dataclass

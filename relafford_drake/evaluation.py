@@ -67,6 +67,18 @@ class HeldMotion:
         return end - self.q_start
 
 
+def probe_record(probe) -> dict | None:
+    """The probe's finding, for the result (None: no probe ran)."""
+    if probe is None:
+        return None
+    return {
+        "joint": probe.joint.value,
+        "source": probe.source,
+        "motion_cm": round(100.0 * probe.motion, 2),
+        "turn_deg": round(probe.turn_deg, 2),
+    }
+
+
 class RefinedTruth:
     """The object's true root pose when the replanner last refined (or switched) its axis,
     observed by the simulator's monitor: the refined axis is in the anchor frame tracked
@@ -81,7 +93,7 @@ class RefinedTruth:
     def observe(self, planner, root_context) -> None:
         if self._gt is None or planner is None:
             return
-        count = int(planner.refinements) + int(planner.axis_switches)
+        count = int(planner.refinements) + int(planner.axis_switches) + int(planner.probes)
         if count != self._count:
             self._count = count
             self.X_WO = self._gt.root_pose(root_context)
@@ -320,6 +332,7 @@ def measure(
         stall_replans=int(planner.stall_replans),
         refinements=int(planner.refinements),
         axis_switches=int(planner.axis_switches),
+        probe=probe_record(planner.probe),
         axis_error_refined_deg=None if angle_refined is None else round(angle_refined, 3),
         axis_distance_refined_cm=None if dist_refined is None else round(dist_refined, 3),
         object_displacement_m=None if displacement is None else round(displacement, 4),

@@ -306,6 +306,9 @@ class EpisodeResult:
     # Switches of the plan to another of perception's axis hypotheses, by the held part's
     # turn (the axis switched to is then the "refined" one above).
     axis_switches: int = 0
+    # What the probing pull found (joint, which axis explained it, how far the hand moved
+    # and turned); None when no probe ran. An axis it set is judged as the "refined" one.
+    probe: dict | None = None
     # Where scene set-up placed a loaded object and why (scenes/placement.py), else None.
     placement: dict | None = None
     # How long (s) an arm link touched the object, and the table or anything else (a
@@ -353,6 +356,7 @@ JOINT_FIELDS = (
     "stall_replans",
     "refinements",
     "axis_switches",
+    "probe",
     "placement",
     "reach_contact_object_s",
     "reach_contact_table_s",
@@ -457,6 +461,12 @@ class ReplannerState(SharedWhenCopied):
     # The tracked anchor's displacement since this grasp (m, in W), summed over the same
     # updates (a wrong hypothesis drags the body along; a jump of the track is no drag).
     anchor_drag_W: np.ndarray | None = None
+    # Probing: whether the current plan is the probe's straight pull, and what the probe
+    # found (planning.replanning.ProbeResult; None before, or without a probe); ``probes``
+    # counts the probes that set the axis.
+    probing: bool = False
+    probe: object | None = None
+    probes: int = 0
 
 
 @dataclass(frozen=True)

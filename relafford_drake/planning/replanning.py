@@ -16,8 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from pydrake.common.eigen_geometry import AngleAxis
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 
 from relafford_drake.graph import JointType, ManifoldPlan, ScrewAxis
 from relafford_drake.kinematics.manifolds import joint_coordinate, joint_motion_A, manifold_pose
@@ -264,18 +263,16 @@ class ProbeResult:
 
     joint: JointType
     axis: ScrewAxis
-    # "perceived" (the graph's axis), "hypothesis N" (perception's N-th alternative), "fit"
-    # (the probe's own screw fit: no perceived axis explains the motion) or "none" (the part
-    # did not move enough to tell: the perceived axis stands).
+    # "perceived" (the graph's axis), "hypothesis N" (perception's N-th alternative), "none"
+    # (the part did not move enough to tell, or turned about no axis perception proposed:
+    # the perceived axis stands, and the online refinement fits the longer arc) or
+    # "other joint" (the hand slid where a turn was expected, or turned where a slide was).
     source: str
-    # How far the hand moved (m) and turned (deg) over the probe.
+    # How far the hand moved (m) and turned (deg) over the probe, and the direction it
+    # turned about (in A; None for a slide).
     motion: float
     turn_deg: float
-
-
-def _oriented(u: np.ndarray, like: np.ndarray) -> np.ndarray:
-    u = np.asarray(u, float) / np.linalg.norm(u)
-    return u if float(u @ like) >= 0.0 else -u
+    turn_axis_A: np.ndarray | None = None
 
 
 def probe_axis(
@@ -284,64 +281,37 @@ def probe_axis(
     hypotheses: Sequence[ScrewAxis] = (),
     min_motion: float = 0.01,
     revolute_above_deg: float = 2.0,
-    max_angle_deg: float = 20.0,
-    max_residual: float = 0.01,
+    max_angle_deg: float = 25.0,
 ) -> ProbeResult:
     """The joint a probing pull moved (the hand's poses in the anchor frame A since the
-    grasp, ``samples_A``): the screw fit of the hand's motion decides prismatic (it turned
-    less than ``revolute_above_deg``) or revolute, and which of the perceived axis and its
-    ``hypotheses`` (the other edges a door may hinge on) explains it: the nearest in
-    direction (within ``max_angle_deg``) whose arc or line the hand's positions follow within
-    ``max_residual`` (RMS, m). When none does, the fit itself (a hinge on an edge perception
-    did not propose). Under ``min_motion`` (m) of hand motion it cannot tell ("none")."""
+    grasp, ``samples_A``, the pull straight back along the cup's axis): a turn of the hand
+    of more than ``revolute_above_deg`` is a hinge, less a slide. Of a hinge, the direction
+    the hand turned about decides which of the perceived axis and its ``hypotheses`` it is
+    (signed: each is oriented so that a positive turn opens; within ``max_angle_deg``): a
+    hinge on the opposite edge turns the hand the other way, one on a perpendicular edge
+    about a perpendicular axis. The direction, not the amount: through a compliant cup the
+    hand turns less than the part (2.6 degrees where a microwave door turned 7), and the
+    curvature of a few centimetres of arc is millimetres, so the hinge's line is taken
+    from the hypothesis chosen, not fitted. Under ``min_motion`` (m) it cannot tell."""
     p = np.array([X.translation() for X in samples_A])
     motion = float(np.max(np.linalg.norm(p - p[0], axis=1))) if len(p) else 0.0
-    turn = 0.0
-    if len(samples_A) >= 2:
-        turn = (samples_A[0].rotation().inverse() @ samples_A[-1].rotation()).ToAngleAxis().angle()
-    turn_deg = float(np.degrees(turn))
     if len(samples_A) < 3 or motion < min_motion:
-        return ProbeResult(perceived.joint, perceived, "none", motion, turn_deg)
-    candidates = [("perceived", perceived)] + [
-        (f"hypothesis {k}", h) for k, h in enumerate(hypotheses)
-    ]
+        return ProbeResult(perceived.joint, perceived, "none", motion, 0.0)
+    turn = hand_turn(samples_A[0], samples_A[-1])
+    turn_deg = float(np.degrees(np.linalg.norm(turn)))
     if turn_deg < revolute_above_deg:
-        fit = fit_prismatic(samples_A)
-        joint = JointType.PRISMATIC
-        fitted = ScrewAxis(joint, fit.u, np.zeros(3))
-
-        def residual(axis):
-            v = _oriented(axis.u_A, fit.u)
-            d = p - p[0]
-            return float(np.sqrt(np.mean(np.sum((d - np.outer(d @ v, v)) ** 2, axis=1))))
-    else:
-        fit = fit_revolute(samples_A, p_prior=p[0], rotation_sigma=np.radians(3.0))
-        joint = JointType.REVOLUTE
-        fitted = ScrewAxis(joint, fit.u, fit.p)
-
-        def residual(axis):
-            u = _oriented(axis.u_A, fit.u)
-            c = np.asarray(axis.p_A, float)
-            # Each position on the arc about (u, c) through the first one, at the observed
-            # rotation about u.
-            out = []
-            for X, q in zip(samples_A, fit.q, strict=True):
-                R = RotationMatrix(AngleAxis(q, u)).matrix()
-                out.append(np.linalg.norm(c + R @ (p[0] - c) - X.translation()))
-            return float(np.sqrt(np.mean(np.square(out))))
-
+        source = "none" if perceived.joint == JointType.PRISMATIC else "other joint"
+        return ProbeResult(JointType.PRISMATIC, perceived, source, motion, turn_deg)
+    w = turn / np.linalg.norm(turn)
+    if perceived.joint != JointType.REVOLUTE:
+        return ProbeResult(JointType.REVOLUTE, perceived, "other joint", motion, turn_deg, w)
     best = None
-    for name, axis in candidates:
-        if axis.joint != joint:
-            continue
-        angle = direction_angle(axis.u_A, fit.u)
-        if min(angle, np.pi - angle) > np.radians(max_angle_deg):
-            continue
-        r = residual(axis)
-        if r <= max_residual and (best is None or r < best[0]):
-            best = (r, name, axis)
+    for name, axis in [("perceived", perceived)] + [
+        (f"hypothesis {k}", h) for k, h in enumerate(hypotheses)
+    ]:
+        angle = direction_angle(axis.u_A, w)
+        if angle <= np.radians(max_angle_deg) and (best is None or angle < best[0]):
+            best = (angle, name, axis)
     if best is None:
-        return ProbeResult(joint, fitted, "fit", motion, turn_deg)
-    _, name, axis = best
-    chosen = replace(axis, u_A=_oriented(axis.u_A, fit.u))
-    return ProbeResult(joint, chosen, name, motion, turn_deg)
+        return ProbeResult(JointType.REVOLUTE, perceived, "none", motion, turn_deg, w)
+    return ProbeResult(JointType.REVOLUTE, best[2], best[1], motion, turn_deg, w)

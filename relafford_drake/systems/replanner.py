@@ -20,11 +20,15 @@ from pydrake.systems.framework import LeafSystem
 
 from relafford_drake.config import ReplannerConfig
 from relafford_drake.graph import (
+    Action,
+    AxisRule,
+    Direction,
     JointType,
     ManifoldProgress,
     PerceptionState,
     Phase,
     ReplannerState,
+    ScrewAxis,
     SequencerStatus,
     TrackerState,
 )
@@ -37,6 +41,7 @@ from relafford_drake.planning.replanning import (
     initial_plan,
     joint_path,
     pose_moved,
+    probe_axis,
     refine_screw,
     replan,
     resumed_plan,
@@ -128,6 +133,12 @@ class Replanner(LeafSystem):
         self._refine_anchor_quiet = config.refine_anchor_quiet
         self._max_anchor_replans = config.max_anchor_replans
         self._refine_twist = np.radians(config.refine_twist_deg)
+        self._probe = config.probe and on
+        self._probe_distance = config.probe_distance
+        self._probe_settings = dict(
+            revolute_above_deg=config.probe_revolute_above_deg,
+            max_angle_deg=config.probe_max_angle_deg,
+        )
         self._refine_confirmations = max(1, config.refine_confirmations)
         self._max_axis_switches = config.max_axis_switches if on else 0
         self._hypothesis_turn = (
@@ -201,13 +212,21 @@ class Replanner(LeafSystem):
         if current.regrasp and status.t_phase == current.t_execute:
             return  # the sequencer has not let go yet
         if current.plan is None:
-            plan = initial_plan(X_WA, graph.axis, X_WE, q_target, t)
+            probing = self._probes(graph)
+            if probing:
+                # The probe: straight back along the cup's axis, away from the face it holds.
+                v_A = X_WA.rotation().inverse() @ (-X_WE.rotation().matrix()[:, 2])
+                axis = ScrewAxis(JointType.PRISMATIC, v_A, np.zeros(3))
+                plan = initial_plan(X_WA, axis, X_WE, self._probe_distance, t)
+            else:
+                plan = initial_plan(X_WA, graph.axis, X_WE, q_target, t)
             new = ReplannerState(
                 plan=plan,
                 hand_samples=(X_AE,),
                 t_execute=status.t_phase,
                 X_WA_last=X_WA,
                 X_WE_last=X_WE,
+                probing=probing,
             )
         elif current.regrasp:
             # A new grasp after a regrasp: go on from the coordinate achieved before it.
@@ -238,8 +257,13 @@ class Replanner(LeafSystem):
             )
             samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
             current = replace(current, hand_samples=samples)
-            new = self._next(context, graph, current, tracked, X_WA, X_WE, q_target, t)
-        if new.plan is not None:
+            if current.probing:
+                new = self._probe_step(context, graph, current, X_WA, X_WE, q_target, t)
+            else:
+                new = self._next(context, graph, current, tracked, X_WA, X_WE, q_target, t)
+        if new.probing:
+            new = replace(new, q_achieved=None)  # the probe's pull is no joint coordinate
+        elif new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
             new = replace(new, q_achieved=q_achieved)
         if new.plan is not current.plan:
@@ -248,6 +272,56 @@ class Replanner(LeafSystem):
                 q_path = joint_path(self._robot, self._frame, new.plan, q)
             new = replace(new, plan=replace(new.plan, q_path=q_path))
         state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def _probes(self, graph) -> bool:
+        """Whether this execution starts with a probe: a door, lid or drawer (the axis
+        rules whose part's first motion is along its face's normal) being opened."""
+        topology = graph.topology
+        return bool(
+            self._probe
+            and topology.direction is Direction.OPEN
+            and topology.action is not Action.PRESS
+            and AxisRule(topology.axis_rule)
+            in (AxisRule.FAR_EDGE_OF_FRONT, AxisRule.SHARED_EDGE, AxisRule.FRONT_NORMAL)
+        )
+
+    def _probe_step(self, context, graph, current, X_WA, X_WE, q_target, t) -> ReplannerState:
+        """While the probe pulls: once its traversal is done, or the hand stalls behind it
+        (``stall_distance`` for ``stall_time``), read the joint off the hand's motion
+        (``probe_axis``) and plan the whole motion on it, counted from the grasp. A probe
+        that finds another joint type than the topology's, or no motion, leaves the
+        perceived axis (the stall and wrong-part logic then take over)."""
+        progress: ManifoldProgress = self._progress.Eval(context)
+        lag = hand_lag(current.plan, progress.q_commanded, X_WE)
+        since = current.stalled_since
+        if lag > self._stall_distance:
+            since = t if since is None else since
+        else:
+            since = None
+        stalled = since is not None and t - since >= self._stall_time
+        if not (progress.done or stalled):
+            return (
+                replace(current, stalled_since=since) if since != current.stalled_since else current
+            )
+        hypotheses = tuple(h for h in graph.axis_hypotheses if h.joint == graph.axis.joint)
+        with self._latency.time("probe"):
+            found = probe_axis(current.hand_samples, graph.axis, hypotheses, **self._probe_settings)
+        axis = (
+            found.axis if found.joint == graph.axis.joint and found.source != "none" else graph.axis
+        )
+        probed = replace(
+            current,
+            plan=replace(current.plan, axis=axis),
+            probing=False,
+            probe=found,
+            stalled_since=None,
+        )
+        plan = replan(probed.plan, X_WA, X_WE, q_target, t)
+        out = replace(probed, plan=plan)
+        if axis is not graph.axis:
+            # Judged against the true joint like a refinement (evaluation.RefinedTruth).
+            out = replace(out, probes=current.probes + 1, refined_axis=axis, X_WA_refined=X_WA)
+        return out
 
     def _next(self, context, graph, current, tracked, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The replan triggers in order: the held part turns about another axis hypothesis,
