@@ -63,3 +63,30 @@ def test_a_turn_about_no_proposed_axis_keeps_the_perceived_one():
     found = probe_axis(_pull(BOTTOM), RIGHT, (LEFT,))
     assert found.source == "none" and found.axis is RIGHT
     assert np.allclose(found.turn_axis_A, BOTTOM.u_A, atol=1e-6)
+
+
+def test_a_door_may_hinge_on_any_edge_of_its_face():
+    from relafford_drake.graph import OrientedBox, PartObservation
+    from relafford_drake.kinematics.axis_rules import front_face_edges
+
+    # The body: 40 x 40 x 40 cm, its front at x = -0.2 in A (= W here); a handle on it.
+    body = PartObservation(
+        "body",
+        RigidTransform(),
+        OrientedBox(RigidTransform(), np.array([0.4, 0.4, 0.4])),
+        np.zeros((0, 3)),
+    )
+    handle_box = OrientedBox(RigidTransform([-0.22, -0.15, 0.0]), np.array([0.02, 0.03, 0.16]))
+    handle = PartObservation("handle", handle_box.X_WB, handle_box, np.zeros((0, 3)))
+    edges = front_face_edges(handle, body, JointType.REVOLUTE)
+    assert len(edges) == 4
+    lines = {(tuple(np.abs(e.u_A).round(6)), tuple(e.p_A.round(6))) for e in edges}
+    assert ((0.0, 0.0, 1.0), (-0.2, 0.2, 0.0)) in lines  # the far vertical edge
+    assert ((0.0, 0.0, 1.0), (-0.2, -0.2, 0.0)) in lines  # the near one
+    assert ((0.0, 1.0, 0.0), (-0.2, 0.0, -0.2)) in lines  # the bottom (a drop-down door)
+    # Each opens: the handle comes out towards -x for a small positive turn.
+    from relafford_drake.kinematics.manifolds import joint_motion_A
+
+    for e in edges:
+        moved = joint_motion_A(e, 0.05) @ handle_box.X_WB.translation()
+        assert moved[0] < -0.22 + 1e-9

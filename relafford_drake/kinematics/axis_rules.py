@@ -198,6 +198,28 @@ def far_edge_of_front_hypotheses(
     return axis, (ScrewAxis(joint=joint, u_A=_opening_sign(u, q, c, n), p_A=q),)
 
 
+def front_face_edges(
+    primary: PartObservation, anchor: PartObservation, joint: JointType
+) -> tuple[ScrewAxis, ...]:
+    """Every edge of the anchor's face that the primary sits on, as a hinge (in A, oriented
+    to open): what a door could hinge on when its shape and position are not to be trusted.
+    A probing pull's turn picks among them (``planning.replanning.probe_axis``)."""
+    half = 0.5 * np.asarray(anchor.box.extents, float)
+    n, offset = nearest_face(anchor, primary.X_WB.translation())
+    c = _primary_centre_A(anchor, primary)
+    in_face = [k for k in range(3) if abs(n[k]) < 0.5]
+    out = []
+    for k_edge in in_face:
+        k_across = next(k for k in in_face if k != k_edge)
+        for side in (-1.0, 1.0):
+            u = np.zeros(3)
+            u[k_edge] = 1.0
+            p = n * offset
+            p[k_across] = side * half[k_across]
+            out.append(ScrewAxis(joint=joint, u_A=_opening_sign(u, p, c, n), p_A=p))
+    return tuple(out)
+
+
 # Hinge cues of a closed lid (see :func:`lid_hinge_edge`): hinge hardware (knuckles, barrels)
 # shows as at least KNUCKLE_MIN_POINTS of the lid's points beyond the body's edge by
 # KNUCKLE_BEYOND[0]..[1] (m), in patches that cover at most KNUCKLE_MAX_COVER of the edge's

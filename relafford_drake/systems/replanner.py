@@ -32,6 +32,7 @@ from relafford_drake.graph import (
     SequencerStatus,
     TrackerState,
 )
+from relafford_drake.kinematics.axis_rules import front_face_edges
 from relafford_drake.planning.replanning import (
     achieved_coordinate,
     anchor_moved,
@@ -304,6 +305,9 @@ class Replanner(LeafSystem):
                 replace(current, stalled_since=since) if since != current.stalled_since else current
             )
         hypotheses = tuple(h for h in graph.axis_hypotheses if h.joint == graph.axis.joint)
+        if AxisRule(graph.topology.axis_rule) == AxisRule.FAR_EDGE_OF_FRONT:
+            # A door may hinge on any edge of the face it is on: the probe's turn decides.
+            hypotheses += front_face_edges(graph.primary, graph.anchor, graph.axis.joint)
         with self._latency.time("probe"):
             found = probe_axis(current.hand_samples, graph.axis, hypotheses, **self._probe_settings)
         axis = (
