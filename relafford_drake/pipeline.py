@@ -140,7 +140,11 @@ def make_pipeline(
             calibration, segmenter, scenario.perception, latency, hypotheses=hypotheses
         )
     perception = add("perception", perception)
-    tracker = add("pose_tracker", make_tracker(calibration, segmenter, scenario.tracker, latency))
+    if "pose_tracker" in stages:
+        tracker = make_tracker(calibration, segmenter, scenario.tracker, latency)
+    else:  # with the arm's model: a self-filter of the robot's own links
+        tracker = PoseTracker(calibration, segmenter, scenario.tracker, latency, robot=robot)
+    tracker = add("pose_tracker", tracker)
     ee_pose = add("end_effector_pose", EndEffectorPose(robot, ee))
     replanner = add(
         "replanner", Replanner(scenario.tracker.period, robot, ee, scenario.replanner, latency)
@@ -195,6 +199,7 @@ def make_pipeline(
             sequencer.GetInputPort("robot_state"),
             diff_ik.GetInputPort("robot_state"),
             compliance.GetInputPort("robot_state"),
+            *([tracker.GetInputPort("robot_state")] if tracker.HasInputPort("robot_state") else []),
         ],
         "suction.vacuum": [
             tracker.GetInputPort("vacuum"),

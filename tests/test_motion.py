@@ -56,7 +56,11 @@ def test_without_a_view_of_where_it_was_it_cannot_tell():
     mid = 0.5 * (handle.centre + X_WC.translation())
     arm = Box(mid - 0.08, mid + 0.08, 9)
     hidden = render([floor, body, handle, arm], CALIB)[0]
-    assert held_part_follows(hidden, K, X_WC, pts, RigidTransform([-0.06, 0, 0])) is None
+    on_arm = lambda p: np.all((p >= arm.lo - 0.005) & (p <= arm.hi + 0.005), axis=1)  # noqa: E731
+    pull = RigidTransform([-0.06, 0, 0])
+    assert held_part_follows(hidden, K, X_WC, pts, pull, exclude=on_arm) is None
+    # Not known as the robot, a surface in front of where the part was says it is not there.
+    assert held_part_follows(hidden, K, X_WC, pts, pull) is True
     assert held_part_follows(depth, K, X_WC, pts, RigidTransform([-0.06, 0, 0])) is False
     # The hand hides the whole part: nothing is testable.
     everything = lambda p: np.ones(len(p), bool)  # noqa: E731
@@ -64,3 +68,34 @@ def test_without_a_view_of_where_it_was_it_cannot_tell():
         held_part_follows(depth, K, X_WC, pts, RigidTransform([-0.06, 0, 0]), exclude=everything)
         is None
     )
+
+
+def test_icp_does_not_slide_along_what_the_template_does_not_constrain():
+    """A box's top face alone fixes no horizontal direction: a registration of it keeps its
+    horizontal position (it slid a microwave's track 3 cm as the arm approached)."""
+    from relafford_drake.perception.tracking import TemplateTracker, weak_motions
+
+    g = np.linspace(-0.15, 0.15, 40)
+    top = np.array([[x, y, 0.4] for x in g for y in g])
+    _, _, weak = weak_motions(top, 0.024)
+    assert len(weak) == 3  # two slides in its plane and the turn about its normal
+    assert np.allclose(weak[:, [0, 1, 5]], 0.0, atol=1e-6)  # no tilt, no lift
+    corner = np.vstack(
+        [
+            top,
+            [[0.15, y, z] for y in g for z in np.linspace(0.1, 0.4, 30)],
+            [[x, 0.15, z] for x in g for z in np.linspace(0.1, 0.4, 30)],
+        ]
+    )
+    assert len(weak_motions(corner, 0.024)[2]) == 0
+    rng = np.random.default_rng(0)
+    tracker = TemplateTracker(top)
+    # Seen again in part, shifted 2 cm sideways in its own plane (noise, the arm hiding its
+    # far side): the step along what it does not constrain is not taken.
+    seen = top[np.abs(top[:, 0]) < 0.1] + [0.02, 0.0, 0.0]
+    reg = tracker.register(seen + rng.normal(0.0, 0.001, seen.shape), RigidTransform())
+    assert np.linalg.norm(reg.T.translation()[:2]) < 1e-9
+    # Lifted 1 cm as well: a motion along what it fixes is taken.
+    lifted = top + [0.0, 0.0, 0.01]
+    reg = tracker.register(lifted + rng.normal(0.0, 0.001, lifted.shape), RigidTransform())
+    assert abs(reg.T.translation()[2] - 0.01) < 0.002

@@ -59,6 +59,7 @@ class TemplateTracker(SharedWhenCopied):
         self._robust_scale = robust_scale
         self._coarse_factor = coarse_factor
         self._points = points.copy()
+        self._weak = weak_motions(points, 3 * voxel)
 
     @property
     def voxel(self) -> float:
@@ -74,6 +75,26 @@ class TemplateTracker(SharedWhenCopied):
     def centre(self) -> np.ndarray:
         """The template's centroid, in world, at the first frame's pose."""
         return self._points.mean(axis=0)
+
+    def _slides(self, T_init: RigidTransform, T: RigidTransform, still: float = 0.005) -> bool:
+        """Whether the step from ``T_init`` to ``T`` is a slide along what the template does
+        not constrain (degeneracy, after Zhang, Kaess & Singh, "On degeneracy of
+        optimization-based state estimation problems", ICRA 2016): more than ``still`` (m;
+        a turn counts as the arc it sweeps at the template's radius) along its weak motions
+        while less than that along the others. A box's top face alone fixes no horizontal
+        direction, nor a turn about up, and on a noisy frame point-to-plane ICP slid a
+        microwave's track 3 cm that way while the arm approached. Such a step is not taken
+        (the part stays); a real knock moves the part along what its surfaces fix too. A
+        knock purely along a weak motion is missed."""
+        centre, radius, weak = self._weak
+        R0 = T_init.rotation()
+        R_step = T.rotation() @ R0.inverse()
+        w = R_step.ToAngleAxis()
+        omega = R0.inverse() @ (w.axis() * w.angle())
+        v = R0.inverse() @ ((T @ centre) - (T_init @ centre))
+        xi = np.concatenate([omega * radius, v])
+        along = weak.T @ (weak @ xi)
+        return bool(np.linalg.norm(along) > still and np.linalg.norm(xi - along) < still)
 
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
@@ -108,11 +129,33 @@ class TemplateTracker(SharedWhenCopied):
                 ),
             )
             transform = result.transformation
-        return Registration(
-            T=RigidTransform(np.asarray(result.transformation)),
-            rmse=float(result.inlier_rmse),
-            fitness=float(result.fitness),
-        )
+        T = RigidTransform(np.asarray(result.transformation))
+        if len(self._weak[2]) and self._slides(T_init, T):
+            T = T_init
+        return Registration(T=T, rmse=float(result.inlier_rmse), fitness=float(result.fitness))
+
+
+def weak_motions(points: np.ndarray, radius: float, ratio: float = 0.02):
+    """The rigid motions that point-to-plane ICP of ``points`` does not constrain: with the
+    surface normals n_i (from ``radius`` neighbourhoods) and the points about their centroid
+    c, the eigenvectors of the information matrix Σ J_iᵀ J_i, J_i = [(p_i − c) × n_i / r,
+    n_i] (r the points' RMS radius, so that a turn counts as the arc it sweeps), whose
+    eigenvalue is under ``ratio`` of the largest. Returns (c, r, rows (k, 6): twists
+    (turn · r, translation) in the points' frame). A plane leaves three (two slides, the
+    turn about its normal), a box corner none."""
+    import open3d as o3d
+
+    points = np.asarray(points, float)
+    if len(points) < 10:
+        return np.zeros(3), 1.0, np.zeros((0, 6))
+    cloud = to_open3d(points)
+    cloud.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=30))
+    n = np.asarray(cloud.normals)
+    c = points.mean(axis=0)
+    r = float(np.sqrt(np.mean(np.sum((points - c) ** 2, axis=1)))) or 1.0
+    J = np.hstack([np.cross(points - c, n) / r, n])
+    w, V = np.linalg.eigh(J.T @ J / len(J))
+    return c, r, V[:, w < ratio * w.max()].T.copy()
 
 
 def plausible_step(
@@ -235,6 +278,21 @@ def motion_evidence(
     return (float(agree.sum()) / n if n else 0.0), n
 
 
+def _pixels(points_W: np.ndarray, K: np.ndarray, X_WC: RigidTransform, shape):
+    """Pixel (u, v) and camera depth z of each point, and whether it lands on the image."""
+    X_CW = X_WC.inverse()
+    p_C = points_W @ X_CW.rotation().matrix().T + X_CW.translation()
+    z = p_C[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.round(K[0, 0] * p_C[:, 0] / z + K[0, 2])
+        v = np.round(K[1, 1] * p_C[:, 1] / z + K[1, 2])
+    h, w = shape
+    ok = (z > 0.05) & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    u = np.where(ok, u, 0).astype(int)
+    v = np.where(ok, v, 0).astype(int)
+    return u, v, z, ok
+
+
 def held_part_follows(
     depth: np.ndarray,
     K: np.ndarray,
@@ -249,23 +307,82 @@ def held_part_follows(
 ) -> bool | None:
     """Whether the part the robot believes it holds moved with its hand: ``points_W`` are
     the part's points when the cup sealed, ``T_hand`` the hand's motion since (X_WE(now) ·
-    X_WE(seal)⁻¹, from the robot's own joints; the caller waits until it is large enough
-    to tell the two places apart). The test is on where the part was, which the hand has
-    left (where the hand took it, the hand itself hides most of it): False when the frame
-    still sees the part there (more than ``stayed_above`` of its testable points: the cup
-    holds something else, the body, another door, the table), True when it sees it gone
-    (under ``left_below``) and, where the hand's place is testable, there rather than
-    nowhere; None when the frame cannot tell (too few testable points, or in between)."""
-    stayed, n_stayed = motion_evidence(
-        depth, K, X_WC, points_W, RigidTransform(), tolerance, exclude
-    )
-    if n_stayed < min_points:
+    X_WE(seal)⁻¹, from the robot's own joints; the caller waits until it is large enough).
+
+    The test is on where the part was, which the hand has left (where the hand took it, the
+    hand itself hides most of it), at the points where the two hypotheses predict different
+    things: a point whose moved place projects to the same pixel at nearly the same depth,
+    or whose pixel the moved part would cover at the measured depth, says nothing (a handle
+    pulled along the camera's line of sight stays in the same pixels). At a telling point the
+    frame sees the part's surface (it stayed), further (free space) or nearer: a surface
+    in front, the robot's (then unknown) or the scene's (a door swung over where its handle
+    was: not the part either). False when it sees the part there at more than
+    ``stayed_above`` of the telling points (the cup holds something else: the body, another
+    door, the table), True under ``left_below``; None when it cannot tell (too few telling
+    points, or in between). Points inside ``exclude`` (the robot, from its joints) are not
+    counted."""
+    depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+    pts = np.asarray(points_W, float)
+    moved = pts @ T_hand.rotation().matrix().T + T_hand.translation()
+    keep = np.ones(len(pts), bool)
+    if exclude is not None and len(pts):
+        keep = ~exclude(pts)
+    pts, moved = pts[keep], moved[keep]
+    if len(pts) < min_points:
         return None
+    us, vs, zs, oks = _pixels(pts, K, X_WC, depth.shape)
+    um, vm, zm, okm = _pixels(moved, K, X_WC, depth.shape)
+    # The depth the moved part would show at each pixel it covers (its nearest point).
+    cover = np.full(depth.shape, np.inf)
+    np.minimum.at(cover, (vm[okm], um[okm]), zm[okm])
+    d = depth[vs, us]
+    telling = (
+        oks
+        & np.isfinite(d)
+        & (d > 0.0)
+        & ~((np.abs(us - um) + np.abs(vs - vm) <= 2) & (np.abs(zs - zm) < 2 * tolerance))
+        & ~(np.abs(cover[vs, us] - d) <= tolerance)
+    )
+    agree = telling & (np.abs(d - zs) <= tolerance)
+    free = telling & (d > zs + tolerance)
+    # Something nearer the camera than where the part was: the robot (unknown), or a moved
+    # surface of the scene, which shows the part is not seen there either.
+    front = telling & (d < zs - tolerance)
+    if exclude is not None and front.any():
+        ray = np.column_stack(
+            [(us[front] - K[0, 2]) / K[0, 0], (vs[front] - K[1, 2]) / K[1, 1], np.ones(front.sum())]
+        )
+        seen_W = (ray * d[front][:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
+        idx = np.flatnonzero(front)
+        front[idx[exclude(seen_W)]] = False
+    n = int(agree.sum() + free.sum() + front.sum())
+    if n < min_points:
+        return None
+    stayed = float(agree.sum()) / n
     if stayed > stayed_above:
         return False
-    if stayed >= left_below:
-        return None
-    moved, n_moved = motion_evidence(depth, K, X_WC, points_W, T_hand, tolerance, exclude)
-    if n_moved >= min_points and moved < stayed:
-        return None  # gone from its place, but not where the hand is either
-    return True
+    if stayed < left_below:
+        return True
+    return None
+
+
+def arm_exclusion(link_origins_W: np.ndarray, hand, radius: float = 0.08):
+    """Points → mask of those on the robot itself: within ``radius`` of the segments joining
+    its links' origins in the world (``link_origins_W``, (k, 3), base to hand, from its
+    forward kinematics), or inside the ``hand`` mask (``hand_exclusion``). A robot self-filter
+    from what the robot knows of its own configuration: the tracker must not take the
+    approaching arm for the object (it dragged a microwave's track 3 cm in one approach)."""
+    a, b = np.asarray(link_origins_W[:-1]), np.asarray(link_origins_W[1:])
+
+    def inside(points: np.ndarray) -> np.ndarray:
+        out = hand(points)
+        for p0, p1 in zip(a, b, strict=True):
+            d = p1 - p0
+            length2 = float(d @ d)
+            if length2 < 1e-12:
+                continue
+            t = np.clip((points - p0) @ d / length2, 0.0, 1.0)
+            out |= np.linalg.norm(points - p0 - t[:, None] * d, axis=1) < radius
+        return out
+
+    return inside

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I
 
@@ -14,6 +15,7 @@ from relafford_drake.perception.relational import part_points
 from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.perception.tracking import (
     TemplateTracker,
+    arm_exclusion,
     hand_exclusion,
     held_part_follows,
     plausible_step,
@@ -62,9 +64,14 @@ class PoseTracker(LeafSystem):
         segmenter: PartSegmenter,
         config: TrackerConfig | None = None,
         latency: LatencyLog | None = None,
+        robot=None,
     ):
         super().__init__()
         config = config or TrackerConfig()
+        # The controller's model of the arm (``robot``: a MultibodyPlant of the arm alone):
+        # with it, points on any arm link, from the measured joints, are not the object's.
+        self._robot = robot
+        self._robot_context = robot.CreateDefaultContext() if robot is not None else None
         self._calibration = calibration
         self._K = calibration.intrinsics()
         self._segmenter = segmenter
@@ -93,6 +100,12 @@ class PoseTracker(LeafSystem):
             "X_WE_measured", AbstractValue.Make(RigidTransform())
         )
         self._vacuum = self.DeclareVectorInputPort("vacuum", 1)
+        self._robot_state = None
+        if robot is not None:
+            n = robot.num_positions() + robot.num_velocities()
+            self._robot_state = self.DeclareVectorInputPort("robot_state", n)
+            # The arm's bodies, base to hand (the world body excluded), in index order.
+            self._links = [robot.get_body(BodyIndex(i)) for i in range(1, robot.num_bodies())]
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
         # (primary, anchor) ICP templates; None until perception has found the graph.
         self._templates = self.DeclareAbstractState(AbstractValue.Make(None))
@@ -154,7 +167,8 @@ class PoseTracker(LeafSystem):
         # The label image is rendered only when this frame is segmented again (tracking by
         # prediction crops the depth image by the predicted template instead).
         label = None if by_prediction else self._label.Eval(context).data
-        exclude = hand_exclusion(X_WE) if by_prediction else None
+        on_robot = self._exclusion(context, X_WE)
+        exclude = on_robot if by_prediction else None
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(
                 depth,
@@ -187,7 +201,7 @@ class PoseTracker(LeafSystem):
                 follows, doubts = None, 0
             X_WP = X_WE @ X_EP
             if follows is not False:
-                verdict = self._held_verdict(depth, graph, X_WE, X_EP, X_WP_sealed)
+                verdict = self._held_verdict(depth, graph, X_WE, X_EP, X_WP_sealed, on_robot)
                 if verdict is not None:
                     doubts = doubts + 1 if verdict is False else 0
                     if verdict or doubts >= self._doubts_needed:
@@ -239,7 +253,7 @@ class PoseTracker(LeafSystem):
             held_doubts=doubts,
         )
 
-    def _held_verdict(self, depth, graph, X_WE, X_EP, X_WP_sealed) -> bool | None:
+    def _held_verdict(self, depth, graph, X_WE, X_EP, X_WP_sealed, on_robot) -> bool | None:
         """Whether the held primary moved with the hand (perception/tracking.py:
         ``held_part_follows``), once the hand has carried its centre ``held_test_motion``
         from where it sealed; None before, or when the frame cannot tell."""
@@ -251,5 +265,21 @@ class PoseTracker(LeafSystem):
             return None
         points = graph.primary.points_W @ T_sealed.rotation().matrix().T + T_sealed.translation()
         return held_part_follows(
-            depth, self._K, self._calibration.X_PC, points, T_hand, exclude=hand_exclusion(X_WE)
+            depth, self._K, self._calibration.X_PC, points, T_hand, exclude=on_robot
         )
+
+    def _exclusion(self, context, X_WE):
+        """Points → mask of those on the robot: its hand, and with the arm's model, every link
+        at the measured joints."""
+        hand = hand_exclusion(X_WE)
+        if self._robot is None:
+            return hand
+        q = self._robot_state.Eval(context)[: self._robot.num_positions()]
+        self._robot.SetPositions(self._robot_context, q)
+        origins = np.array(
+            [
+                self._robot.EvalBodyPoseInWorld(self._robot_context, b).translation()
+                for b in self._links
+            ]
+        )
+        return arm_exclusion(origins, hand)
