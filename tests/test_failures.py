@@ -23,9 +23,11 @@ def _phases(result):
 
 
 def test_perception_failed_when_the_instructions_object_is_not_in_the_scene():
-    # "the fridge" on the microwave: no "refrigerator body" to find, rather than grasping the
-    # microwave's door because its body shares the word "body".
-    _, r = _run(instruction="open the fridge")
+    # "the fridge" on the microwave, with a segmenter that knows object categories (the
+    # label-image oracle stands in for one): no "refrigerator body" to find, rather than
+    # grasping the microwave's door because its body shares the word "body". The geometric
+    # segmenter knows shapes, not categories: it would open the microwave (README, limits).
+    _, r = _run("{perception: {segmenter: label}}", instruction="open the fridge")
     assert r.failure_reason.startswith("perception_failed") and "refrigerator body" in (
         r.failure_reason
     )
@@ -54,10 +56,14 @@ def test_grasp_failed_when_the_cup_cannot_seal():
 
 
 def test_grasp_lost_when_the_seal_tears_during_execution():
-    # A weak cup (3 N) seals, then tears as soon as it pulls the door.
+    # A weak cup (3 N) seals, then tears as soon as it pulls the door: before the part moved,
+    # so the cup may have held something else; each grasp candidate is tried, then it fails.
     _, r = _run("{suction: {max_force: 3.0}}")
-    assert r.sequencer_failure.startswith("grasp_lost")
-    assert _phases(r) == ["perceive", "reach", "grasp", "execute", "failed"]
+    assert r.sequencer_failure.startswith("grasp_lost: vacuum dropped before the part moved")
+    phases = _phases(r)
+    assert phases[:5] == ["perceive", "reach", "grasp", "execute", "release"]
+    assert phases[-3:] == ["execute", "release", "failed"]
+    assert f"({phases.count('grasp')} grasp candidates)" in r.sequencer_failure
 
 
 def test_tracking_lost_when_the_anchor_is_never_registered():

@@ -1060,7 +1060,7 @@ def test_sequencer_lets_go_of_a_grasp_on_something_else_and_tries_the_next_candi
     assert after.status.phase == Phase.FAILED
     expected = {"stayed": "wrong_part", "tore": "grasp_lost", "stalled": "stalled"}[why]
     assert after.status.failure.startswith(expected), after.status.failure
-    assert "(2 grasp candidates tried)" in after.status.failure
+    assert "(2 grasp candidates)" in after.status.failure
 
 
 def test_sequencer_keeps_a_grasp_whose_part_has_moved(robot):

@@ -682,7 +682,7 @@ class Sequencer(LeafSystem):
 
     @staticmethod
     def _wrong_part_failure(i: Inputs, m: SequencerMemory) -> str:
-        tried = f"({m.data.candidates} grasp candidates tried)"
+        tried = f"({m.data.candidates} grasp candidates)"
         if i.tracked.held_follows is False:
             return f"wrong_part: the part stayed where it was as the hand moved {tried}"
         if not i.vacuum:
