@@ -210,14 +210,14 @@ def test_bench_trials_have_noisy_depth_unless_asked_for_exact_depth():
         assert not exact[0].resolve().depth_noise.enabled, suite
         # The flag is in the resolved scenario: the twins are different trials.
         assert not {t.key() for t in noisy} & {t.key() for t in exact}, suite
-    # Exact depth is the trial as it was before noise became the default (old results resume).
+    # Noise is the scenario's default: a trial without overrides is the noisy one.
     assert Trial("articulated", "full", "microwave", 500).key() in {
-        t.key() for t in suite_trials("articulated", 1, 500, depth_noise=False)
+        t.key() for t in suite_trials("articulated", 1, 500)
     }
-    # The variants' own overrides stay: the ablation's geometric segmenter, with the noise.
+    # The variants' own overrides stay: the ablation's label-image segmenter, with the noise.
     (other,) = [t for t in suite_trials("ablation", 1, 500) if t.variant == "other_segmenter"][:1]
     resolved = other.resolve()
-    assert resolved.perception.segmenter == "geometric" and resolved.depth_noise.enabled
+    assert resolved.perception.segmenter == "label" and resolved.depth_noise.enabled
 
 
 def test_rows_and_tables_say_which_depth_and_keep_the_modes_apart(tmp_path):

@@ -113,4 +113,3 @@ def test_stalled_hand_is_replanned_once_then_released_and_failed():
     assert r.stall_replans == 1
     # Safe: the cup let go and the arm backed off before the episode failed.
     assert _phases(r)[-3:] == ["execute", "release", "failed"]
-

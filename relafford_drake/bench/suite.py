@@ -70,6 +70,8 @@ DEFAULT_TRIALS = 30
 # Laid under every trial's overrides unless the run asks for exact depth (--clean-depth): the
 # issue's "seeded, on by default in the benchmark scenarios, with a switch to turn it off".
 NOISY_DEPTH = {"depth_noise": {"enabled": True}}
+# The renderer's exact depth (an evaluation condition; noise is the scenario's default).
+EXACT_DEPTH = {"depth_noise": {"enabled": False}}
 # The paper's figures (RelAfford6D; SAPIEN PartNet-Mobility, not our Drake tasks).
 PAPER_ARTICULATED = {
     "Where2Act": 0.27,
@@ -108,7 +110,9 @@ ABLATION_OBJECTS = ("microwave", "cabinet", "cabinet_drawer")
 ABLATION_VARIANTS = {
     "full": ("microwave", {}),
     "no_knowledge": ("microwave", {"reasoner": "rules-nok"}),
-    "other_segmenter": ("microwave", {"perception": {"segmenter": "geometric"}}),
+    # The product segments by geometry; the ablation's other segmenter is the label-image
+    # oracle (a stand-in for a text-prompted model that knows the scene's part names).
+    "other_segmenter": ("microwave", {"perception": {"segmenter": "label"}}),
     # Under the movable-base disturbance, where tracking and replanning matter:
     "full_disturbed": ("moved_base", {}),
     "anchor_free": ("moved_base", {"tracker": {"track_anchor": False}}),
@@ -265,7 +269,7 @@ def partnet_objects(root, only: list[str] | None = None) -> list[tuple[Path, str
 def _overrides(over: dict, depth_noise: bool, segmenter: str | None = None) -> str:
     """A trial's overrides: the variant's, over the depth noise when the run has it and over
     the run's segmenter when it names one (a variant's own segmenter stays)."""
-    base = {**(NOISY_DEPTH if depth_noise else {})}
+    base = {**(NOISY_DEPTH if depth_noise else EXACT_DEPTH)}
     if segmenter:
         base["perception"] = {"segmenter": segmenter}
     return json.dumps({**base, **over})
