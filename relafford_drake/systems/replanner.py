@@ -257,6 +257,10 @@ class Replanner(LeafSystem):
                 <= self._refine_anchor_quiet
             )
             samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
+            if current.probing:
+                # The probe's second: the hand in the anchor frame where the probe began (a
+                # jittering anchor track would restart the record every update).
+                samples = current.hand_samples + (current.plan.X_WA.inverse() @ X_WE,)
             current = replace(current, hand_samples=samples)
             if current.probing:
                 new = self._probe_step(context, graph, current, X_WA, X_WE, q_target, t)
