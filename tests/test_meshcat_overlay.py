@@ -266,3 +266,25 @@ def test_the_episode_builder_wires_each_task_familys_overlay(meshcat, name):
     assert "sequencer_status" in names and ("reach_path" in names) == (name == "microwave")
     for port in names:
         assert overlay.GetInputPort(port).HasValue(context), port
+
+
+def test_the_text_panel_says_what_the_probe_is_doing_and_found():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from relafford_drake.graph import JointType, ScrewAxis
+    from relafford_drake.planning.replanning import ProbeResult
+    from relafford_drake.systems.meshcat_overlay import text_lines
+
+    probing = SimpleNamespace(probing=True, probe=None)
+    assert any(
+        line.startswith("probe: pulling") for line in text_lines(None, None, planner=probing)
+    )
+    axis = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.zeros(3))
+    found = SimpleNamespace(
+        probing=False, probe=ProbeResult(JointType.REVOLUTE, axis, "hypothesis 1", 0.036, 2.2)
+    )
+    (line,) = [x for x in text_lines(None, None, planner=found) if x.startswith("probe")]
+    assert "revolute, axis hypothesis 1" in line and "3.6 cm" in line
+    assert not any(x.startswith("probe") for x in text_lines(None, None))

@@ -153,9 +153,14 @@ def joint_path_W(robot, ee_frame, qs: np.ndarray, context=None) -> np.ndarray:
 
 
 def text_lines(
-    topology: Topology | None, status: SequencerStatus | None, latency=None, t: float = 0.0
+    topology: Topology | None,
+    status: SequencerStatus | None,
+    latency=None,
+    t: float = 0.0,
+    planner=None,
 ) -> list[str]:
-    """The panel's lines: the phase (and the failure), the topology and the latency figures
+    """The panel's lines: the phase (and the failure), the probe (from the replanner's
+    status ``planner``: probing, or what it found), the topology and the latency figures
     (the mean ms of each of ``TEXT_STAGES`` measured so far, from a ``LatencyLog``)."""
     lines = []
     if status is not None:
@@ -163,6 +168,14 @@ def text_lines(
         lines.append(line)
         if status.failure:
             lines.append(f"failed: {status.failure}"[:90])
+    if getattr(planner, "probing", False):
+        lines.append("probe: pulling straight back to see how the part moves")
+    elif getattr(planner, "probe", None) is not None:
+        p = planner.probe
+        lines.append(
+            f"probe: {p.joint.value}, axis {p.source} (hand moved {100 * p.motion:.1f} cm, "
+            f"turned {p.turn_deg:.1f} deg)"
+        )
     if topology is not None:
         lines.append(
             f"{topology.primary} -> {topology.anchor}: {topology.joint.value} "
@@ -253,16 +266,22 @@ class TextLayer:
         self.count, self._phase, self._t = self.count + 1, phase, t
 
 
-def draw_text_panel(layer: TextLayer, status_port, context, topology, latency) -> None:
-    """Write the text panel from a connected sequencer status port when it is due."""
+def draw_text_panel(
+    layer: TextLayer, status_port, context, topology, latency, planner_port=None
+) -> None:
+    """Write the text panel from a connected sequencer status port when it is due (with the
+    replanner's status from ``planner_port`` when it is connected)."""
     if not status_port.HasValue(context):
         return
     status = status_port.Eval(context)
     if not isinstance(status, SequencerStatus):
         return
+    planner = None
+    if planner_port is not None and planner_port.HasValue(context):
+        planner = planner_port.Eval(context)
     t = context.get_time()
     if layer.due(t, status.phase):
-        layer.draw(text_lines(topology, status, latency, t), t, status.phase)
+        layer.draw(text_lines(topology, status, latency, t, planner), t, status.phase)
 
 
 class MeshcatOverlay(LeafSystem):
@@ -329,7 +348,9 @@ class MeshcatOverlay(LeafSystem):
 
     def _draw(self, context) -> EventStatus:
         m, t = self._meshcat, context.get_time()
-        draw_text_panel(self._text, self._sequencer, context, self._topology, self._latency)
+        draw_text_panel(
+            self._text, self._sequencer, context, self._topology, self._latency, self._status
+        )
         if self._robot is not None and self._reach.HasValue(context):
             reach = self._reach.Eval(context)
             if isinstance(reach, PlannedJointPath) and reach.t_planned not in self._reaches:
