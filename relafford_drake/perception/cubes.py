@@ -6,6 +6,10 @@ Model-based registration of known shapes, with their symmetries handled:
   the face's minimum-area rectangle (OpenCV) gives the centre and the yaw, and the centre lies
   h below the face. A cube's yaw is only defined modulo 90°, so it is returned in [−45°, 45°).
   Where the top face is hidden (under the fingers) all points' footprint is used instead.
+  That first guess is then refined by fitting the known box to every visible point (its
+  centre and yaw; the cube stands level), a robust least-squares fit of the points' distances
+  to the box's surface: a depth camera's noise (millimetres, per pixel) then averages out over
+  all the faces seen, where the slab's highest points alone sit above the face by the noise.
 - A sphere of known radius: a least-squares fit of its centre to the visible cap.
 - A disc of known radius lying on the table: a least-squares circle fit to its outline (the
   convex hull of its points), robust to the part of the rim a cube occludes.
@@ -25,6 +29,8 @@ from relafford_drake.errors import PerceptionError
 
 # The highest slab of a cube's points taken as its top face (m).
 TOP_SLAB = 0.006
+# The refinement's robust loss scale (m): about a depth camera's per-pixel noise at a metre.
+FIT_SCALE = 0.003
 
 
 @dataclass(frozen=True)
@@ -46,8 +52,11 @@ def wrap_quarter(yaw: float) -> float:
     return float((yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4)
 
 
-def estimate_cube(points_W: np.ndarray, half_size: float, min_points: int = 30) -> CubeEstimate:
-    """The pose of a cube of ``half_size`` resting face-down, from its visible points (N, 3).
+def estimate_cube(
+    points_W: np.ndarray, half_size: float, min_points: int = 30, refine: bool = True
+) -> CubeEstimate:
+    """The pose of a cube of ``half_size`` resting face-down, from its visible points (N, 3):
+    the top face's rectangle, then (``refine``) the fit of the box to all of them.
 
     Raises PerceptionError with fewer than ``min_points`` points."""
     import cv2
@@ -65,7 +74,48 @@ def estimate_cube(points_W: np.ndarray, half_size: float, min_points: int = 30) 
         (cx, cy), (w, h), angle = cv2.minAreaRect(P[:, :2].astype(np.float32))
     yaw = wrap_quarter(math.radians(angle))
     centre = np.array([cx, cy, z_top - half_size])
+    if refine:
+        centre, yaw = refine_cube(P, half_size, centre, yaw)
     return CubeEstimate(RigidTransform(RollPitchYaw(0.0, 0.0, yaw), centre), (w, h), len(P))
+
+
+def box_distance(P: np.ndarray, half_size: float, centre: np.ndarray, yaw: float) -> np.ndarray:
+    """Signed distance (m, negative inside) of the points ``P`` (N, 3) to the surface of a level
+    cube of ``half_size`` at ``centre`` turned by ``yaw`` about z."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    d = np.asarray(P, float) - centre
+    q = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]])
+    e = np.abs(q) - half_size
+    outside = np.linalg.norm(np.maximum(e, 0.0), axis=1)
+    return outside + np.minimum(e.max(axis=1), 0.0)
+
+
+def refine_cube(
+    points_W: np.ndarray, half_size: float, centre: np.ndarray, yaw: float
+) -> tuple[np.ndarray, float]:
+    """The level cube's (centre, yaw in [−45°, 45°)) that best fits ``points_W`` to its
+    surface, from the guess (``centre``, ``yaw``): a soft-L1 least-squares fit of the points'
+    signed distances to the box, so that stray points (a pixel of the table mixed in at the
+    silhouette) count little. The guess is kept when the fit does not lower the cost."""
+    from scipy.optimize import least_squares
+
+    P = np.asarray(points_W, float).reshape(-1, 3)
+    x0 = np.r_[np.asarray(centre, float), yaw]
+
+    def cost(x):  # least_squares' soft-L1 cost
+        z = (box_distance(P, half_size, x[:3], x[3]) / FIT_SCALE) ** 2
+        return float(np.sum(np.sqrt(1.0 + z) - 1.0)) * FIT_SCALE**2
+
+    fit = least_squares(
+        lambda x: box_distance(P, half_size, x[:3], x[3]),
+        x0,
+        loss="soft_l1",
+        f_scale=FIT_SCALE,
+        x_scale=[0.01, 0.01, 0.01, 0.1],
+    )
+    if not fit.success or cost(fit.x) > cost(x0):
+        return np.asarray(centre, float), wrap_quarter(yaw)
+    return fit.x[:3], wrap_quarter(float(fit.x[3]))
 
 
 def estimate_sphere(
