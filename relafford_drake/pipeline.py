@@ -285,7 +285,13 @@ def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, top
     n = robot.num_positions()
     dt = scenario.control_period
     camera = scenario.perception.camera
-    segmenter = make_segmenter(scenario.perception.segmenter, station.part_labels)
+    from relafford_drake.perception.cube_detection import Shapes
+
+    c = scenario.cube_task
+    # The geometric segmenter finds the cubes and the goal by colour and these known models;
+    # the label one (the oracle) by the station's part labels.
+    shapes = Shapes(c.cube_half_size, c.goal_marker_radius, c.goal_disc_radius)
+    segmenter = make_segmenter(scenario.perception.segmenter, station.part_labels, shapes)
     builder = DiagramBuilder()
     perception = builder.AddNamedSystem(
         "perception",

@@ -33,6 +33,9 @@ perception --segmenter geometric``: mask IoU against the oracle), not hidden: to
 mostly missed (a thin bar is nearly all boundary at 640×480), and the seed's image-centre
 prior stands in for a robot self-filter. It is a first frame's segmenter; the tracker still
 segments with the scenario's oracle.
+
+The rigid tasks' prompts ("red cube", "green cube", "goal") are answered by colour and known
+shape instead (``perception/cube_detection.py``): a cube has no handle, panel or lid.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform
 
+from relafford_drake.perception.cube_detection import rigid_prompt
 from relafford_drake.perception.pointcloud import normals, organised_points, shifted
 
 HANDLE_WORDS = {"handle", "knob", "lever", "button"}
@@ -432,10 +436,17 @@ class GeometricSegmenter:
 
     # The tracker does not ask again each frame: it crops by the predicted pose (tracking.py).
     segments_every_frame = False
+    # It never reads the label image (a system may leave that port unevaluated).
+    reads_label = False
 
-    def __init__(self, params: GeometricParams | None = None):
+    def __init__(self, params: GeometricParams | None = None, shapes=None):
+        """``shapes`` (``cube_detection.Shapes``): the rigid tasks' known models, for their
+        prompts ("red cube", "goal"); the task's defaults when None."""
+        from relafford_drake.perception.cube_detection import ColourShapeSegmenter
+
         self._params = params or GeometricParams()
         self._cache: tuple | None = None
+        self.rigid = ColourShapeSegmenter(shapes)
 
     def resolve(self, part: str) -> str | None:
         return part.lower().strip() or None
@@ -454,10 +465,13 @@ class GeometricSegmenter:
     def mask(self, part, color, label, depth=None, K=None, X_WC=None, prompts=(), **_):
         """The part's mask; a body is the object less the roles of the other ``prompts``
         (the frame's other part names), or, without prompts, less the door and its handle
-        where a handle was found, else less the lid."""
+        where a handle was found, else less the lid. A rigid task's prompt (a cube, the goal)
+        is answered by colour and known shape (``cube_detection.ColourShapeSegmenter``)."""
         if depth is None or K is None or X_WC is None:
             raise ValueError("GeometricSegmenter needs the depth image and the calibration")
         depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+        if rigid_prompt(part) is not None:  # a rigid task's cube or goal: colour and shape
+            return self.rigid.mask(part, color, depth=depth, K=K, X_WC=X_WC)
         dec = self.decomposition(color, depth, K, X_WC)
         role = role_of(part)
         others = {role_of(q) for q in prompts if q != part} - {"body"}

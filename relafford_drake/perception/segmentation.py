@@ -99,15 +99,18 @@ class LabelImageSegmenter:
         return [m for m in masks if m.any()]
 
 
-def make_segmenter(name: str, part_labels: dict[str, tuple[int, ...]]) -> PartSegmenter:
+def make_segmenter(
+    name: str, part_labels: dict[str, tuple[int, ...]], shapes=None
+) -> PartSegmenter:
     """The segmenter called ``name``: ``label`` (the label-image oracle, a stand-in for a
-    trained model) or ``geometric`` (RGB-D geometry and priors, no simulator ground truth)."""
+    trained model) or ``geometric`` (RGB-D geometry, colour and priors, no simulator ground
+    truth; ``shapes``, ``cube_detection.Shapes``, are the rigid tasks' known models)."""
     if name == "label":
         return LabelImageSegmenter(part_labels)
     if name == "geometric":
         from relafford_drake.perception.geometric_segmentation import GeometricSegmenter
 
-        return GeometricSegmenter()
+        return GeometricSegmenter(shapes=shapes)
     raise ValueError(f"unknown segmenter {name!r}; use one of {', '.join(SEGMENTERS)}")
 
 

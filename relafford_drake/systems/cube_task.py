@@ -9,8 +9,11 @@ before the grasp is approached again from where it now is, and a cube that is no
 the fingers (the finger joints close past its width: missed or dropped) is perceived and
 grasped again; a pushed cube that drifts off the push line is re-approached.
 
-Both read only what a real robot has: camera images (the label image as the segmentation
-model's stand-in, as in the articulated pipeline), the camera calibration and joint states.
+Both read only what a real robot has: camera images, the camera calibration and joint
+states. With ``perception.segmenter: geometric`` the cubes and the goal are found by colour and
+known shape (``perception/cube_detection.py``) and the label image is never evaluated; with
+``label`` (the named oracle condition) the simulator's label image stands in for a trained
+segmentation model, as in the articulated pipeline.
 """
 
 from __future__ import annotations
@@ -74,7 +77,8 @@ def anchor_kind(topology: Topology) -> str:
 
 class CubePerception(LeafSystem):
     """Segments the topology's primary and anchor by prompt and registers their known models
-    every ``config.perception_period``; a part not seen keeps its last pose.
+    every ``config.perception_period``; a part not seen keeps its last pose. The label image
+    is read only by a segmenter that reads it (``reads_label``, true unless it says not).
 
     .. pydrake_system::
 
@@ -103,6 +107,7 @@ class CubePerception(LeafSystem):
         self._config = config
         self._topology = topology
         self._latency = latency or LatencyLog()
+        self._reads_label = bool(getattr(segmenter, "reads_label", True))
         self._color, self._depth, self._label = declare_image_inputs(self)
         self._state = self.DeclareAbstractState(AbstractValue.Make(CubeScene()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.perception_period, 0.0, self._update)
@@ -121,7 +126,7 @@ class CubePerception(LeafSystem):
         with self._latency.time("perception"):
             color = self._color.Eval(context).data
             depth = np.array(self._depth.Eval(context).data, copy=False)[:, :, 0]
-            label = self._label.Eval(context).data
+            label = self._label.Eval(context).data if self._reads_label else None
             new = {"frames": scene.frames + 1}
             try:
                 P = self._points(top.primary, color, depth, label)
