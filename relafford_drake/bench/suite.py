@@ -95,6 +95,9 @@ ABLATION_VARIANTS = {
     "anchor_free": ("moved_base", {"tracker": {"track_anchor": False}}),
     "open_loop": ("moved_base", {"replanner": {"enabled": False}}),
 }
+# The rigid suite's variants: ``full``, the scenario's own perception (its default segmenter),
+# and ``label``, the label-image oracle of the segmentation, beside it.
+RIGID_VARIANTS = {"full": {}, "label": {"perception": {"segmenter": "label"}}}
 ROBUSTNESS_OBJECTS = ("microwave", "cabinet_drawer", "stack_cube")
 ROBUSTNESS_VARIANTS = {
     "clean": ("microwave", {}),
@@ -197,8 +200,12 @@ def suite_trials(suite: str, trials: int, seed_base: int, depth_noise: bool = Tr
     if suite == "disturbance":
         return _trials(suite, DISTURBANCE_VARIANTS, ("microwave",), seeds, noise)
     if suite == "rigid":
-        over = _overrides({}, noise)
-        return [Trial(suite, "full", t, s, t, over) for t in RIGID_TASKS for s in seeds]
+        return [
+            Trial(suite, v, t, s, t, _overrides(over, noise))
+            for v, over in RIGID_VARIANTS.items()
+            for t in RIGID_TASKS
+            for s in seeds
+        ]
     if suite == "latency":  # its own microwave episodes (and every other suite's rows)
         return _trials(suite, {"full": ("microwave", {})}, ("microwave",), seeds, noise)
     if suite in NOT_AVAILABLE:
@@ -551,11 +558,18 @@ def summarize(
                 table["by_displacement"] = _by_displacement(mine)
         if suite == "rigid":
             table["tasks"] = {
-                o: _rigid_cell(rs) for (o,), rs in sorted(_group(mine, "object").items())
+                o: _rigid_cell(rs)
+                for (o,), rs in sorted(_group(_variant(mine, "full"), "object").items())
+            }
+            table["label_oracle"] = {
+                o: _rigid_cell(rs)
+                for (o,), rs in sorted(_group(_variant(mine, "label"), "object").items())
             }
             table["paper"] = PAPER_RIGID
             table["note"] = (
-                "their tasks are ManiSkill3's in SAPIEN, ours the same definitions in Drake"
+                "their tasks are ManiSkill3's in SAPIEN, ours the same definitions in Drake; "
+                "(oracle): the label image segments the cubes and the goal, beside the "
+                "scenario's own segmenter"
             )
         if suite == "oracle":
             table.update(_oracle_table(rows))
@@ -592,11 +606,18 @@ def _oracle_table(rows: list[dict]) -> dict:
     }
 
 
+def _variant(rows, variant: str) -> list[dict]:
+    return [r for r in rows if r["variant"] == variant]
+
+
 def _rigid_cell(rows) -> dict:
-    """A rigid task's figures: success, median final error and wall time, every failure."""
+    """A rigid task's figures: success, median final error and wall time, every failure,
+    and the segmenter and depth mode they were measured with."""
     errors = [(r["result"].get("task_metrics") or {}).get("final_error_m") for r in rows]
     return {
         "trials": len(rows),
+        "segmenter": sorted({_segmenter(r) for r in rows}),
+        "depth": sorted({_depth(r) for r in rows}),
         "success": _rate(rows),
         "median_final_error_m": median(errors),
         "median_wall_time_s": median(r["result"].get("wall_time_s") for r in rows),
@@ -714,25 +735,28 @@ def summary_markdown(summary: dict) -> str:
             methods = list(t["paper"])
             lines += [
                 "| task | trials | success | median final error | median wall time | "
-                + " | ".join(f"{m} (paper)" for m in methods)
-                + " |",
-                "|---|---|---|---|---|" + "---|" * len(methods),
+                "segmenter | " + " | ".join(f"{m} (paper)" for m in methods) + " |",
+                "|---|---|---|---|---|---|" + "---|" * len(methods),
             ]
+            cells = [(t["tasks"], ""), (t.get("label_oracle", {}), " (oracle)")]
             for task in RIGID_TASKS:
-                cell = t["tasks"].get(task)
-                if cell is None:
-                    continue
-                paper = " | ".join(_pct(t["paper"][m][task]) for m in methods)
-                error = cell["median_final_error_m"]
-                lines.append(
-                    f"| {task} | {cell['trials']} | {_pct(cell['success'])} | "
-                    f"{_num(None if error is None else 1000 * error, ' mm', 1)} | "
-                    f"{_num(cell['median_wall_time_s'], ' s', 1)} | {paper} |"
-                )
+                for table, suffix in cells:
+                    cell = table.get(task)
+                    if cell is None:
+                        continue
+                    paper = " | ".join(_pct(t["paper"][m][task]) for m in methods)
+                    error = cell["median_final_error_m"]
+                    lines.append(
+                        f"| {task}{suffix} | {cell['trials']} | {_pct(cell['success'])} | "
+                        f"{_num(None if error is None else 1000 * error, ' mm', 1)} | "
+                        f"{_num(cell['median_wall_time_s'], ' s', 1)} | "
+                        f"{', '.join(cell['segmenter'])} | {paper} |"
+                    )
             lines += ["", f"{t['note']}.", ""]
-            for task, cell in t["tasks"].items():
-                for f in cell["failures"]:
-                    lines.append(f"- {task} seed {f['seed']}: {f['reason']}")
+            for table, suffix in cells:
+                for task, cell in table.items():
+                    for f in cell["failures"]:
+                        lines.append(f"- {task}{suffix} seed {f['seed']}: {f['reason']}")
             lines.append("")
         if suite == "oracle":
             lines += [
