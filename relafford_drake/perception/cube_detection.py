@@ -101,6 +101,10 @@ class DetectorParams:
     # lying on it is looked for.
     table_height: float = 0.0
     disc_band: float = 0.012
+    # A disc's points cover at least this share of its circle, counted in cells of
+    # ``disc_cell`` (m) (the cube and the hand on it hide some).
+    disc_coverage: float = 0.4
+    disc_cell: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -354,9 +358,12 @@ def detect_goal_disc(
             continue
         r = np.linalg.norm(Q[:, :2] - centre[:2], axis=1)
         inside = float(np.mean(r < radius + p.inlier_distance))
-        # A disc's points fill its circle: they reach out to near its rim (a small pale
-        # patch, a box's foot, does not), and none lies far outside it.
-        if inside < 0.95 or np.percentile(r, 95) < 0.6 * radius:
+        # A disc's points fill its circle (a ring does not: the robot's white base, where it
+        # meets the table), they reach out to near its rim (a small pale patch, a box's foot,
+        # does not), and none lies far outside it.
+        cells = np.unique(np.floor(Q[r < radius, :2] / p.disc_cell).astype(int), axis=0)
+        coverage = len(cells) * p.disc_cell**2 / (math.pi * radius**2)
+        if inside < 0.95 or np.percentile(r, 95) < 0.6 * radius or coverage < p.disc_coverage:
             continue
         if best is None or len(Q) > best[0]:
             best = (len(Q), GoalDetection(blob.mask, centre, "disc"))
@@ -365,8 +372,17 @@ def detect_goal_disc(
     return best[1]
 
 
-def detect_goal(color, depth, K, X_WC, shapes: Shapes, params=None) -> GoalDetection:
-    """The goal marker, whichever the scene has: the blue sphere, else the pale disc."""
+def detect_goal(
+    color, depth, K, X_WC, shapes: Shapes, params=None, shape: str | None = None
+) -> GoalDetection:
+    """The goal marker of ``shape`` (``sphere``: PickCube's blue marker; ``disc``: PushCube's
+    disc on the table), or with None whichever the frame has (the sphere, else the disc)."""
+    if shape == "sphere":
+        return detect_goal_sphere(color, depth, K, X_WC, shapes.marker_radius, params=params)
+    if shape == "disc":
+        return detect_goal_disc(color, depth, K, X_WC, shapes.disc_radius, params=params)
+    if shape is not None:
+        raise PerceptionError(f"a goal marker is a sphere or a disc, not a {shape!r}")
     try:
         return detect_goal_sphere(color, depth, K, X_WC, shapes.marker_radius, params=params)
     except GoalNotFoundError:
@@ -408,16 +424,18 @@ class ColourShapeSegmenter:
     def resolve(self, part: str) -> str | None:
         return part.lower().strip() if rigid_prompt(part) is not None else None
 
-    def detect(self, part, color, depth, K, X_WC):
+    def detect(self, part, color, depth, K, X_WC, shape: str | None = None):
         """The detection answering ``part``: a :class:`CubeDetection` or a
-        :class:`GoalDetection`; raises the not-found errors (or PerceptionError for a
-        prompt that names no rigid-task object)."""
+        :class:`GoalDetection` (of ``shape``, ``sphere`` or ``disc``, where the caller knows
+        which the task has); raises the not-found errors (or PerceptionError for a prompt
+        that names no rigid-task object)."""
         what = rigid_prompt(part)
         if what is None:
             raise PerceptionError(f"{part!r} names no cube and no goal")
         kind, colour = what
         if kind == "goal":
-            return detect_goal(color, depth, K, X_WC, self.shapes, self.params)
+            goal_shape = shape if shape in ("sphere", "disc") else None
+            return detect_goal(color, depth, K, X_WC, self.shapes, self.params, goal_shape)
         h = self.shapes.cube_half_size
         if colour is not None:
             return detect_cube(color, depth, K, X_WC, colour, h, self.params)
@@ -430,10 +448,13 @@ class ColourShapeSegmenter:
             raise CubeNotFoundError(f"no cube (half-size {h} m) of any colour in view")
         return max(found, key=lambda d: (d.inliers, d.estimate.points))
 
-    def mask(self, part, color, label=None, depth=None, K=None, X_WC=None, **_) -> np.ndarray:
-        """The mask of ``part``; empty when it is not in view."""
+    def mask(
+        self, part, color, label=None, depth=None, K=None, X_WC=None, shape=None, **_
+    ) -> np.ndarray:
+        """The mask of ``part`` (a goal of ``shape``, when given); empty when it is not in
+        view."""
         try:
-            return self.detect(part, color, depth, K, X_WC).mask
+            return self.detect(part, color, depth, K, X_WC, shape).mask
         except (CubeNotFoundError, GoalNotFoundError):
             return np.zeros(np.asarray(depth).shape[:2], bool)
 

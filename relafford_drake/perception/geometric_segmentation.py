@@ -462,16 +462,17 @@ class GeometricSegmenter:
             self._cache = (key, decompose(color, depth, K, X_WC, self._params))
         return self._cache[1]
 
-    def mask(self, part, color, label, depth=None, K=None, X_WC=None, prompts=(), **_):
+    def mask(self, part, color, label, depth=None, K=None, X_WC=None, prompts=(), shape=None, **_):
         """The part's mask; a body is the object less the roles of the other ``prompts``
         (the frame's other part names), or, without prompts, less the door and its handle
-        where a handle was found, else less the lid. A rigid task's prompt (a cube, the goal)
-        is answered by colour and known shape (``cube_detection.ColourShapeSegmenter``)."""
+        where a handle was found, else less the lid. A rigid task's prompt (a cube, the goal,
+        of ``shape`` where the caller knows it) is answered by colour and known shape
+        (``cube_detection.ColourShapeSegmenter``)."""
         if depth is None or K is None or X_WC is None:
             raise ValueError("GeometricSegmenter needs the depth image and the calibration")
         depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
         if rigid_prompt(part) is not None:  # a rigid task's cube or goal: colour and shape
-            return self.rigid.mask(part, color, depth=depth, K=K, X_WC=X_WC)
+            return self.rigid.mask(part, color, depth=depth, K=K, X_WC=X_WC, shape=shape)
         dec = self.decomposition(color, depth, K, X_WC)
         role = role_of(part)
         others = {role_of(q) for q in prompts if q != part} - {"body"}

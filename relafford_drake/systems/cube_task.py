@@ -113,9 +113,13 @@ class CubePerception(LeafSystem):
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.perception_period, 0.0, self._update)
         self.DeclareStateOutputPort("cube_scene", self._state)
 
-    def _points(self, part, color, depth, label) -> np.ndarray:
+    def _points(self, part, color, depth, label, shape: str = "cube") -> np.ndarray:
+        # ``shape``: the known model the part is registered to (a segmenter that finds parts
+        # by shape may use it; one that does not ignores it).
         X_WC = self._calibration.X_PC
-        mask = self._segmenter.mask(part, color, label, depth=depth, K=self._K, X_WC=X_WC)
+        mask = self._segmenter.mask(
+            part, color, label, depth=depth, K=self._K, X_WC=X_WC, shape=shape
+        )
         return depth_to_points(depth, self._K, X_WC, np.asarray(mask, bool))
 
     def _update(self, context, state) -> None:
@@ -135,8 +139,8 @@ class CubePerception(LeafSystem):
             except PerceptionError:
                 pass
             try:
-                P = self._points(top.anchor, color, depth, label)
                 kind = anchor_kind(top)
+                P = self._points(top.anchor, color, depth, label, kind)
                 if kind == "cube":
                     new["X_WA"] = estimate_cube(P, h, self._config.min_points).X_WC
                 elif kind == "disc":
