@@ -43,7 +43,8 @@ def render(objects, calib, noise_seed=None):
     """Colour (H, W, 4) uint8 and depth (H, W) float32 of ``objects`` on the table (z = 0).
 
     An object is ``("box", centre, half_sizes, yaw, rgb)``, ``("sphere", centre, radius,
-    rgb)`` or ``("disc", centre, radius, rgb)`` (a flat disc 2 mm thick); faces are shaded by
+    rgb)`` or ``("disc", centre, radius, rgb[, inner radius])`` (a flat disc 2 mm thick, or
+    a ring); faces are shaded by
     how they face up (a lit top, darker sides), as a renderer's light does. With
     ``noise_seed``, the depth camera's noise and dropouts (scenes/depth_sensor.py)."""
     v, u = np.mgrid[0 : calib.height, 0 : calib.width]
@@ -88,11 +89,12 @@ def render(objects, calib, noise_seed=None):
                 t = np.where(disc >= 0, (-b - np.sqrt(np.maximum(disc, 0))) / a, np.inf)
                 n = (o + t[:, None] * d - np.asarray(c)) / r
                 hit(t, n[:, 2], colour)
-            else:  # a disc lying on the table
-                _, c, r, colour = obj
+            else:  # a disc lying on the table (a ring, with an inner radius)
+                _, c, r, colour, *inner = obj
                 t = (0.002 - o[2]) / d[:, 2]
                 p = o + t[:, None] * d
-                t[np.hypot(p[:, 0] - c[0], p[:, 1] - c[1]) > r] = np.inf
+                rho = np.hypot(p[:, 0] - c[0], p[:, 1] - c[1])
+                t[(rho > r) | (rho < (inner[0] if inner else 0.0))] = np.inf
                 hit(t, 1.0, colour)
     shape = (calib.height, calib.width)
     color = np.full((*shape, 4), 255, np.uint8)
@@ -170,9 +172,16 @@ def test_the_goal_sphere_and_the_goal_disc_are_found_by_colour_and_shape():
     assert np.linalg.norm(found.centre[:2] - disc[:2]) < 0.006
     with pytest.raises(GoalNotFoundError, match="no blue goal sphere"):
         detect_goal_sphere(color, depth, K, X_WC, 0.012)
-    # The segmenter's "goal" is whichever marker the frame has.
+    # The segmenter's "goal" is whichever marker the frame has, or the shape asked for.
     segmenter = ColourShapeSegmenter()
     assert segmenter.detect("goal", color, depth, K, X_WC).kind == "disc"
+    with pytest.raises(GoalNotFoundError, match="no blue goal sphere"):
+        segmenter.detect("goal", color, depth, K, X_WC, shape="sphere")
+    # A pale ring of the disc's radius on the table (the robot's white base where it meets
+    # the table) does not fill its circle: it is no disc.
+    color, depth, K, X_WC = frame([("disc", disc, 0.1, PALE, 0.09)])
+    with pytest.raises(GoalNotFoundError, match="no goal disc"):
+        detect_goal_disc(color, depth, K, X_WC, 0.1)
 
 
 # -- the system: CubePerception with the geometric segmenter ------------------------------------
