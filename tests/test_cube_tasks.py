@@ -223,8 +223,10 @@ def test_unknown_task_and_task_with_object_are_refused(capsys):
 
     with pytest.raises(ScenarioError, match="unknown task"):
         load_scenario("", task="juggle_cube")
-    with pytest.raises(ScenarioError, match="segmenter: label"):
-        load_scenario("stack_cube", scenario_text="{perception: {segmenter: geometric}}")
+    # Both segmenters run the rigid tasks (the geometric one by colour and known shape).
+    for segmenter in ("geometric", "label"):
+        text = f"{{perception: {{segmenter: {segmenter}}}}}"
+        assert load_scenario("stack_cube", scenario_text=text).perception.segmenter == segmenter
     assert main(["run", "--task", "stack_cube", "--object", "microwave"]) != 0
     assert "exclusive" in capsys.readouterr().err
 
