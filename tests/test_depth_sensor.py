@@ -90,7 +90,7 @@ def _first_depth(text):
 
 
 def test_station_gives_the_pipeline_the_noisy_image_and_the_erroneous_calibration():
-    clean, clean_station = _first_depth("{}")
+    clean, clean_station = _first_depth("{depth_noise: {enabled: false}}")
     text = "{depth_noise: {enabled: true}, calibration_error: {translation_m: 0.01}}"
     noisy, station = _first_depth(text)
     again, _ = _first_depth(text)

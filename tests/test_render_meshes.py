@@ -48,7 +48,11 @@ def _robot_images(fraction: float):
 
     station = make_station(
         load_scenario(
-            "microwave", seed=0, scenario_text=f"{{robot_camera_mesh_fraction: {fraction}}}"
+            "microwave",
+            seed=0,
+            scenario_text=(
+                f"{{robot_camera_mesh_fraction: {fraction}, depth_noise: {{enabled: false}}}}"
+            ),
         )
     )
     d = station.diagram

@@ -248,7 +248,9 @@ def _graph_state(hypotheses=()):
 
 def test_replanner_plans_at_execute_and_replans_when_anchor_moves(robot):
     plant, handles = robot
-    system = Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig(max_translation=0.05))
+    system = Replanner(
+        0.1, plant, handles.ee_frame(plant), ReplannerConfig(probe=False, max_translation=0.05)
+    )
     context = system.CreateDefaultContext()
     system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
     system.GetInputPort("perception").FixValue(context, _graph_state())
@@ -309,7 +311,9 @@ def test_replanner_keeps_the_hand_pose_it_planned_from(robot):
     states are shared when Drake copies them: graph.SharedWhenCopied.)"""
     plant, handles = robot
     builder = DiagramBuilder()
-    system = builder.AddSystem(Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig()))
+    system = builder.AddSystem(
+        Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig(probe=False))
+    )
     hand = builder.AddSystem(_HandAtTime())
     builder.Connect(hand.get_output_port(), system.GetInputPort("X_WE_measured"))
     for name in ("robot_state", "perception", "tracked_poses", "sequencer_status"):
@@ -461,7 +465,7 @@ def test_replanner_refines_the_axis_from_the_hands_motion(robot):
     grasp_A = np.array([-0.3, 0.0, 0.2])
     assert line_distance(plan_axis.u_A, plan_axis.p_A, true_axis.u_A, true_axis.p_A, grasp_A) > 0.09
     q_steps = np.radians(np.arange(0.0, 21.0, 1.0))  # 1 degree per update
-    statuses = _replanner_on_arc(robot, ReplannerConfig(), true_axis, q_steps)
+    statuses = _replanner_on_arc(robot, ReplannerConfig(probe=False), true_axis, q_steps)
     refined_at = next(k for k, s in enumerate(statuses) if s.refinements)
     # Past 8 degrees, the third consecutive fit that departs from the plan (8, 9, 10).
     assert np.degrees(q_steps[refined_at]) == pytest.approx(10.0)
@@ -488,11 +492,16 @@ def test_replanner_refines_the_axis_from_the_hands_motion(robot):
 
 
 def test_replanner_keeps_a_right_axis_and_refines_nothing_when_disabled(robot):
-    right = _replanner_on_arc(robot, ReplannerConfig(), _plan().axis, np.radians(np.arange(20.0)))
+    right = _replanner_on_arc(
+        robot, ReplannerConfig(probe=False), _plan().axis, np.radians(np.arange(20.0))
+    )
     assert right[-1].refinements == 0 and right[-1].plan.version == 0
     off = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.array([-0.06, 0.38, 0]))
     steps = np.radians(np.arange(20.0))
-    for config in (ReplannerConfig(enabled=False), ReplannerConfig(max_refinements=0)):
+    for config in (
+        ReplannerConfig(probe=False, enabled=False),
+        ReplannerConfig(probe=False, max_refinements=0),
+    ):
         last = _replanner_on_arc(robot, config, off, steps)[-1]
         assert last.refinements == 0 and last.refined_axis is None and last.plan.version == 0
 
@@ -508,7 +517,7 @@ def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
     # (Here the anchor is not dragged; the switch waits for a drag by default, below.)
     statuses = _replanner_on_arc(
         robot,
-        ReplannerConfig(hypothesis_anchor_moved=0.0),
+        ReplannerConfig(probe=False, hypothesis_anchor_moved=0.0),
         LID_EDGE,
         q_steps,
         hypotheses=(OPPOSITE, LID_EDGE),
@@ -527,14 +536,14 @@ def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
     assert last.refinements == 0
     # With the body where it was at the grasp, a turn about another axis is not trusted...
     kept = _replanner_on_arc(
-        robot, ReplannerConfig(), LID_EDGE, q_steps, hypotheses=(OPPOSITE, LID_EDGE)
+        robot, ReplannerConfig(probe=False), LID_EDGE, q_steps, hypotheses=(OPPOSITE, LID_EDGE)
     )
     assert kept[-1].axis_switches == 0
     # ... until the pull has dragged it 1.5 cm (2 mm per update here: the eighth update).
     from relafford_drake.kinematics.manifolds import manifold_pose
 
     system, context, X_WA, X_WE0 = _executing_replanner(
-        robot, ReplannerConfig(), (OPPOSITE, LID_EDGE)
+        robot, ReplannerConfig(probe=False), (OPPOSITE, LID_EDGE)
     )
     seen = []
     for k, q in enumerate(q_steps):
@@ -554,14 +563,16 @@ def test_replanner_switches_to_the_hypothesis_the_held_part_turns_about(robot):
 def test_replanner_keeps_its_axis_when_the_part_turns_about_it_or_no_hypothesis(robot):
     steps = np.radians(np.arange(0.0, 16.0, 1.0))
     hyps = (OPPOSITE, LID_EDGE)
-    kept = _replanner_on_arc(robot, ReplannerConfig(), _plan().axis, steps, hypotheses=hyps)
+    kept = _replanner_on_arc(
+        robot, ReplannerConfig(probe=False), _plan().axis, steps, hypotheses=hyps
+    )
     assert kept[-1].axis_switches == 0 and kept[-1].plan.version == 0
     # A turn against every hypothesis's opening sense, or with switching off: no switch.
     backwards = replace(LID_EDGE, u_A=-LID_EDGE.u_A)
     for config, arc in (
-        (ReplannerConfig(), backwards),
-        (ReplannerConfig(max_axis_switches=0), LID_EDGE),
-        (ReplannerConfig(enabled=False), LID_EDGE),
+        (ReplannerConfig(probe=False), backwards),
+        (ReplannerConfig(probe=False, max_axis_switches=0), LID_EDGE),
+        (ReplannerConfig(probe=False, enabled=False), LID_EDGE),
     ):
         last = _replanner_on_arc(robot, config, arc, steps, hypotheses=hyps)[-1]
         assert last.axis_switches == 0 and last.hypothesis == 0
@@ -574,7 +585,7 @@ def test_a_jump_or_slide_of_the_anchors_track_is_no_turn_of_the_part(robot):
     # tracked frame the hand seems to have turned about the lid edge.
     def run(steps, about_edge):
         system, context, X_WA, X_WE0 = _executing_replanner(
-            robot, ReplannerConfig(max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
+            robot, ReplannerConfig(probe=False, max_rotation_deg=90.0), (OPPOSITE, LID_EDGE)
         )
         system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
         system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.5))
@@ -603,7 +614,7 @@ def test_a_jump_or_slide_of_the_anchors_track_is_no_turn_of_the_part(robot):
 
 def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):
     plant, handles = robot
-    config = ReplannerConfig(max_translation=0.05, max_anchor_replans=2)
+    config = ReplannerConfig(probe=False, max_translation=0.05, max_anchor_replans=2)
     system = Replanner(0.1, plant, handles.ee_frame(plant), config)
     context = system.CreateDefaultContext()
     system.GetInputPort("robot_state").FixValue(context, np.r_[PANDA.q_home, np.zeros(9)])
@@ -629,7 +640,7 @@ def _stuck_replanner(robot, q_hand):
     rad ahead (a lag of ~10 cm), for 1.5 s of updates; returns the last status."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
-    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig())
+    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig(probe=False))
     axis = _plan().axis
     status = None
     for k in range(16):
@@ -777,7 +788,7 @@ def test_a_stall_at_a_joint_limit_after_motion_asks_for_a_regrasp(robot):
     from relafford_drake.kinematics.manifolds import manifold_pose
 
     plant, _ = robot
-    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig())
+    system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig(probe=False))
     q_limit = np.array(PANDA.q_home, float)
     q_limit[4] = plant.GetPositionLowerLimits()[4] + 0.01  # joint 5 at its limit
     system.GetInputPort("robot_state").FixValue(context, np.r_[q_limit, np.zeros(9)])
@@ -1084,3 +1095,46 @@ def test_sequencer_keeps_a_grasp_whose_part_has_moved(robot):
     released = system._step(inputs, memory)
     assert released.status.phase == Phase.RELEASE and released.data.retry is None
     assert released.data.failure == "stalled: twice"
+
+
+def test_an_opening_starts_with_a_probe_that_picks_the_hinge_the_part_turns_about(robot):
+    """The first plan is the probe: a straight pull back along the cup's axis. When its
+    traversal is done, the direction the hand turned about picks, of the perceived axis and
+    its hypotheses, the one the part hinges on; the whole motion is then planned on it."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    perceived = _plan().axis  # u = z through (0, 0.3) in A
+    other = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, -1.0]), np.array([0.0, -0.3, 0.0]))
+    system, context, X_WA, X_WE0 = _executing_replanner(
+        robot, ReplannerConfig(), hypotheses=(other,)
+    )
+    system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.0))
+    system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    first = system.GetOutputPort("replanner_status").Eval(context)
+    assert first.probing and first.plan.axis.joint == JointType.PRISMATIC
+    v_W = X_WA.rotation() @ first.plan.axis.u_A
+    assert np.allclose(v_W, -X_WE0.rotation().matrix()[:, 2])  # straight back from the face
+    assert first.plan.q_goal == pytest.approx(ReplannerConfig().probe_distance)
+    assert first.q_achieved is None
+    # The part turns about the hypothesis (the other edge), not the perceived hinge.
+    for k, q in enumerate(np.radians(np.linspace(0.5, 6.0, 10))):
+        context.SetTime(0.1 * (k + 1))
+        system.GetInputPort("X_WE_measured").FixValue(context, manifold_pose(X_WA, other, X_WE0, q))
+        done = ManifoldProgress(0.04, 1.0 if k == 9 else 0.5)
+        system.GetInputPort("manifold_progress").FixValue(context, done)
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    status = system.GetOutputPort("replanner_status").Eval(context)
+    assert not status.probing and status.probe.source == "hypothesis 0"
+    assert np.allclose(status.plan.axis.u_A, other.u_A)
+    assert status.q_achieved == pytest.approx(np.radians(6.0), abs=1e-3)
+    assert status.plan.q_offset + status.plan.q_goal == pytest.approx(TOPOLOGY.q_target)
+    assert status.probes == 1 and status.refined_axis is not None
+    # Without it (the ablation, or probe: false), the first plan is on the perceived axis.
+    for config in (ReplannerConfig(probe=False), ReplannerConfig(enabled=False)):
+        system, context, X_WA, X_WE0 = _executing_replanner(robot, config, hypotheses=(other,))
+        system.GetInputPort("X_WE_measured").FixValue(context, X_WE0)
+        system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 0.0))
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        s = system.GetOutputPort("replanner_status").Eval(context)
+        assert not s.probing and np.allclose(s.plan.axis.u_A, perceived.u_A)

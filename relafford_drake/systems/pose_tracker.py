@@ -278,7 +278,7 @@ class PoseTracker(LeafSystem):
         self._robot.SetPositions(self._robot_context, q)
         origins = np.array(
             [
-                self._robot.EvalBodyPoseInWorld(self._robot_context, b).translation()
+                b.body_frame().CalcPoseInWorld(self._robot_context).translation()
                 for b in self._links
             ]
         )
