@@ -472,6 +472,13 @@ def build_parser() -> ArgumentParser:
     p.add_argument(
         "--instruction", default=None, help="perception: the task of a PartNet-Mobility --object"
     )
+    p.add_argument(
+        "--objects",
+        default=None,
+        help="perception: every PartNet-Mobility folder under DIR, one scene each on --seed-base, "
+        "its instruction from K by its category (else DIR's README table)",
+    )
+    p.add_argument("--only", default=None, help="perception: with --objects, these ids (ID,ID)")
     return parser
 
 

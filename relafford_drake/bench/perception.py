@@ -233,7 +233,7 @@ def evaluate_scene(
 
     from relafford_drake.knowledge.grounding import ground_topology
     from relafford_drake.perception.pointcloud import depth_to_points
-    from relafford_drake.perception.relational import build_relational_graph
+    from relafford_drake.perception.relational import build_relational_graph, panel_part_name
     from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
     from relafford_drake.perception.tracking import TemplateTracker, predicted_part_points
     from relafford_drake.scenes.depth_sensor import (
@@ -249,8 +249,15 @@ def evaluate_scene(
         if category not in CATEGORY_INSTRUCTIONS:
             raise ScenarioError(f"{category!r} needs an instruction (--instruction)")
         instruction = CATEGORY_INSTRUCTIONS[category]
+    # The frame is rendered noise-free whatever the scenario's default (the conditions add
+    # the sensor model explicitly, with the scenario's own noise figures).
     scenario = load_scenario(
-        "microwave", seed=seed, object=category, instruction=instruction, distractors=distractors
+        "microwave",
+        scenario_text="{depth_noise: {enabled: false}}",
+        seed=seed,
+        object=category,
+        instruction=instruction,
+        distractors=distractors,
     )
     scene_overrides = {
         "occlusion": {"occlusion": OCCLUSION},
@@ -260,7 +267,7 @@ def evaluate_scene(
     station = clean.station
     oracle = LabelImageSegmenter(station.part_labels)
     topology = ground_topology(TopologySource(instruction).topology, instruction, oracle.resolve)
-    noise = DepthNoise(enabled=True)
+    noise = dataclasses.replace(scenario.depth_noise or DepthNoise(), enabled=True)
     parts = ("primary", "anchor")
 
     def scored(frame):
@@ -312,8 +319,24 @@ def evaluate_scene(
         if condition in ("erode", "dilate", "boundary", "missed_part"):
             seg = CorruptedSegmenter(seg, condition, rng, missed=topology.primary)
         frame_args = {"depth": d, "K": K, "X_WC": X_WC}
+        # The masks the graph is built from: asked with the graph's prompts (a segmenter that
+        # splits an object answers its body with what the other prompts leave).
+        panel_name = panel_part_name(topology.primary)
+        prompts = tuple(q for q in (topology.primary, topology.anchor, panel_name) if q)
         t0 = time.perf_counter()
-        masks = {p: seg.mask(getattr(topology, p), rgb, label, **frame_args) for p in truth}
+        masks = {
+            p: seg.mask(getattr(topology, p), rgb, label, **frame_args, prompts=prompts)
+            for p in truth
+        }
+        task = topology
+        if panel_name and not masks["primary"].any() and condition != "missed_part":
+            # No handle stands off the panel (a real door's handle is often part of the door's
+            # own mesh): the primary is the panel itself, as the caller falls back.
+            panel_mask = seg.mask(panel_name, rgb, label, **frame_args, prompts=prompts)
+            if panel_mask.any():
+                task = dataclasses.replace(topology, primary=panel_name)
+                masks["primary"] = panel_mask
+                row["primary_fallback"] = panel_name
         row["segment_ms"] = round(1e3 * (time.perf_counter() - t0), 2)
         for p, m in masks.items():
             row[f"{p}_iou"] = _r(iou(m, truth[p]))
@@ -322,7 +345,7 @@ def evaluate_scene(
                 row[f"{p}_iou_unoccluded"] = None if X_moved is not None else _r(iou(m, whole))
         try:
             t0 = time.perf_counter()
-            graph = build_relational_graph(topology, seg, rgb, d, label, K, X_WC)
+            graph = build_relational_graph(task, seg, rgb, d, label, K, X_WC)
             row["perception_ms"] = round(1e3 * (time.perf_counter() - t0), 2)
         except RelaffordError as e:
             rows.append({**row, "registered": False, "failure": f"{type(e).__name__}: {e}"})
@@ -336,7 +359,7 @@ def evaluate_scene(
             context = frame.station.diagram.CreateDefaultContext()
             if condition == "model_based":
                 measure = partial(
-                    model_based_row, frame.station, context, topology, seg, frame_args, rgb, label
+                    model_based_row, frame.station, context, task, seg, frame_args, rgb, label
                 )
             else:
                 measure = partial(
@@ -344,7 +367,7 @@ def evaluate_scene(
                     scenario,
                     frame.station,
                     context,
-                    topology,
+                    task,
                     graph,
                     seg,
                     frame_args,
@@ -374,7 +397,7 @@ def evaluate_scene(
                         d, K, X_WC, tracker.points, guess, voxel=tracker.voxel
                     )
                 else:
-                    mask = seg.mask(getattr(topology, p), rgb, label, **frame_args)
+                    mask = seg.mask(getattr(task, p), rgb, label, **frame_args)
                     pts = depth_to_points(d, K, X_WC, mask)
                 tracker.register(pts, guess)
                 row[f"{p}_tracker_hz"] = round(1.0 / (time.perf_counter() - t0), 1)
@@ -474,6 +497,166 @@ def format_table(summary: list[dict]) -> str:
     return "\n".join(lines)
 
 
+# --objects DIR: the figures of the per-object table, from the condition under test's rows.
+OBJECT_FIELDS = (
+    "primary_iou",
+    "anchor_iou",
+    "primary_translation_cm",
+    "primary_rotation_deg",
+    "anchor_translation_cm",
+    "anchor_rotation_deg",
+    "axis_error_deg",
+    "axis_distance_cm",
+)
+# The verb that asks for a relation's action in an instruction composed from K.
+ACTION_VERBS = {"pull": "pull out", "twist": "unscrew", "rotate": "open", "lift": "lift"}
+
+
+def partnet_folders(root: str | Path, only: list[str] | None = None) -> list[Path]:
+    """The PartNet-Mobility folders (those with a ``mobility.urdf``) under ``root``: the
+    ``only`` ids in that order, else all of them in the order of the folder's README table
+    (``| id | ...`` rows) where it has one, then by name."""
+    root = Path(root)
+    if not root.is_dir():
+        raise ScenarioError(f"--objects {str(root)!r} is not a folder")
+    found = {f.name: f for f in sorted(root.iterdir()) if (f / "mobility.urdf").is_file()}
+    if only:
+        missing = [i for i in only if i not in found]
+        if missing:
+            raise ScenarioError(f"--only: no PartNet-Mobility folder {missing[0]!r} in {root}")
+        return [found[i] for i in only]
+    table = list(readme_instructions(root))
+    return [found[i] for i in table if i in found] + [f for i, f in found.items() if i not in table]
+
+
+def readme_instructions(root: Path) -> dict[str, str]:
+    """id → instruction from the ``| id | category | ... | instruction |`` table of the
+    folder's README.md (empty without one)."""
+    readme = Path(root) / "README.md"
+    out: dict[str, str] = {}
+    if not readme.is_file():
+        return out
+    for line in readme.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 3 and cells[0].isdigit():
+            out[cells[0]] = cells[-1]
+    return out
+
+
+def kb_instruction(folder: Path) -> str | None:
+    """An instruction for the folder's category (``meta.json``'s ``model_cat``) from the
+    knowledge base: its default relation, asked for in words that K resolves back to that
+    relation; None where K has no such category or no words that do."""
+    from relafford_drake.errors import RelaffordError
+    from relafford_drake.knowledge import resolve_topology
+    from relafford_drake.knowledge.kb import load_knowledge_base
+
+    try:
+        cat_name = json.loads((Path(folder) / "meta.json").read_text())["model_cat"]
+    except (OSError, ValueError, KeyError):
+        return None
+    kb = load_knowledge_base()
+    category = next((c for c in kb.categories.values() if c.partnet == cat_name), None)
+    if category is None:
+        return None
+    entry = category.default
+    r = entry.relation
+    verb = ACTION_VERBS.get(r.action.value, "open")
+    for word in (*entry.words, r.primary):
+        noun = " ".join(w for w in word.split() if w not in category.name.split())
+        for text in (f"{verb} the {category.name} {noun}".strip(), f"open the {category.name}"):
+            try:
+                t = resolve_topology(text)[0]
+            except RelaffordError:
+                continue
+            if (t.category, t.primary, t.anchor, t.joint) == (
+                category.name,
+                r.primary,
+                r.anchor,
+                r.joint,
+            ):
+                return text
+    return None
+
+
+def object_instruction(folder: Path, table: dict[str, str]) -> tuple[str, str]:
+    """(instruction, where it came from: ``kb`` or ``readme``) for a PartNet-Mobility folder."""
+    text = kb_instruction(folder)
+    if text:
+        return text, "kb"
+    if folder.name in table:
+        return table[folder.name], "readme"
+    raise ScenarioError(f"no instruction for {str(folder)!r}: K has none for its category")
+
+
+def object_rows(rows: list[dict], condition: str) -> list[dict]:
+    """One row per object: the figures of ``condition`` (the segmenter under test), and the
+    oracle's axis errors on the clean frame beside them (``oracle_axis_*``)."""
+    clean = {(r["category"], r["seed"]): r for r in rows if r["condition"] == "clean"}
+    out = []
+    for r in rows:
+        if r["condition"] != condition or "object" not in r:
+            continue
+        ref = clean.get((r["category"], r["seed"]), {})
+        out.append(
+            {
+                **{k: r.get(k) for k in ("object", "partnet_category", "seed", "registered")},
+                **{k: r.get(k) for k in OBJECT_FIELDS},
+                "oracle_axis_error_deg": ref.get("axis_error_deg"),
+                "oracle_axis_distance_cm": ref.get("axis_distance_cm"),
+                "primary_fallback": r.get("primary_fallback"),
+                "failure": r.get("failure"),
+            }
+        )
+    return out
+
+
+def format_object_table(per_object: list[dict], segmenter: str, condition: str) -> str:
+    """The per-object table and its medians over objects (IoU over all of them, poses and
+    axes over those whose graph was built)."""
+
+    def f(x):
+        return "-" if x is None else f"{x:.2f}"
+
+    head = (
+        f"{'object':>8s} {'category':14s} {'IoU P':>6s} {'IoU A':>6s} {'P cm':>6s} {'P °':>6s} "
+        f"{'A cm':>6s} {'A °':>6s} {'axis °':>7s} {'axis cm':>7s} {'orc °':>6s} {'orc cm':>6s}  "
+        "note"
+    )
+    lines = [
+        f"per object: {segmenter} on {condition} (IoU vs the label image; P/A poses vs the "
+        "clean oracle frame's; axis vs the simulator's joint; orc: the oracle on the clean frame)",
+        head,
+    ]
+    for o in per_object:
+        fallback = o["primary_fallback"]
+        note = o["failure"] or (f"primary = {fallback}" if fallback else "")
+        lines.append(
+            f"{o['object']:>8s} {str(o['partnet_category'])[:14]:14s} {f(o['primary_iou']):>6s} "
+            f"{f(o['anchor_iou']):>6s} {f(o['primary_translation_cm']):>6s} "
+            f"{f(o['primary_rotation_deg']):>6s} {f(o['anchor_translation_cm']):>6s} "
+            f"{f(o['anchor_rotation_deg']):>6s} {f(o['axis_error_deg']):>7s} "
+            f"{f(o['axis_distance_cm']):>7s} {f(o['oracle_axis_error_deg']):>6s} "
+            f"{f(o['oracle_axis_distance_cm']):>6s}  {note[:60]}"
+        )
+    found = [o for o in per_object if o["registered"]]
+
+    def med(k, rs):
+        return f(median([o[k] for o in rs]))
+
+    lines.append(
+        f"{'median':>8s} {f'{len(found)}/{len(per_object)} found':14s} "
+        f"{med('primary_iou', per_object):>6s} {med('anchor_iou', per_object):>6s} "
+        + " ".join(
+            f"{med(k, found):>{w}s}"
+            for k, w in zip(OBJECT_FIELDS[2:], (6, 6, 6, 6, 7, 7), strict=True)
+        )
+        + f" {med('oracle_axis_error_deg', per_object):>6s} "
+        f"{med('oracle_axis_distance_cm', per_object):>6s}"
+    )
+    return "\n".join(lines)
+
+
 def _key(row: dict) -> tuple:
     return (
         row["category"],
@@ -495,19 +678,33 @@ def run(args: argparse.Namespace) -> int:
         raise ScenarioError(f"--distractors must be ≥ 0, got {distractors}")
     if args.segmenter not in SEGMENTERS:
         raise ScenarioError(f"unknown segmenter {args.segmenter!r}; use {', '.join(SEGMENTERS)}")
-    conditions = CONDITIONS if args.corruption in (None, "all") else ("clean", args.corruption)
+    objects_dir = getattr(args, "objects", None)
+    # Over a folder of real objects the segmenter is measured on the noisy sensor (beside the
+    # clean oracle frame, the reference of the pose errors) unless a corruption is named.
+    default = ("clean", "depth_noise") if objects_dir else CONDITIONS
+    conditions = default if args.corruption in (None, "all") else ("clean", args.corruption)
     if any(c not in CONDITIONS for c in conditions):
         raise ScenarioError(f"unknown corruption {args.corruption!r}; use {', '.join(CONDITIONS)}")
     cats = list(getattr(args, "object", None) or [])
     instruction = getattr(args, "instruction", None)
-    if not cats:
-        cats = [c for c in categories() if c in CATEGORY_INSTRUCTIONS]
-    for c in cats:
-        if c not in CATEGORY_INSTRUCTIONS and not Path(c).is_dir():
-            raise ScenarioError(f"--object {c!r} is neither a category nor a folder")
-        if c not in CATEGORY_INSTRUCTIONS and not instruction:
-            raise ScenarioError(f"--object {c!r} needs --instruction")
-    scenes = [(cats[i % len(cats)], args.seed_base + i) for i in range(args.scenes)]
+    instructions: dict[str, tuple[str, str]] = {}
+    if objects_dir:
+        if cats:
+            raise ScenarioError("--objects and --object exclude each other")
+        only = [i for i in (getattr(args, "only", None) or "").split(",") if i]
+        table = readme_instructions(Path(objects_dir))
+        for folder in partnet_folders(objects_dir, only):
+            instructions[str(folder)] = object_instruction(folder, table)
+        scenes = [(c, args.seed_base) for c in instructions]
+    else:
+        if not cats:
+            cats = [c for c in categories() if c in CATEGORY_INSTRUCTIONS]
+        for c in cats:
+            if c not in CATEGORY_INSTRUCTIONS and not Path(c).is_dir():
+                raise ScenarioError(f"--object {c!r} is neither a category nor a folder")
+            if c not in CATEGORY_INSTRUCTIONS and not instruction:
+                raise ScenarioError(f"--object {c!r} needs --instruction")
+        scenes = [(cats[i % len(cats)], args.seed_base + i) for i in range(args.scenes)]
     out = Path(args.out) if args.out else None
     done: dict = {}
     if out is not None and out.exists():
@@ -523,14 +720,33 @@ def run(args: argparse.Namespace) -> int:
         if all(k in done for k in keys):
             rows += [done[k] for k in keys]
             continue
-        new = evaluate_scene(
-            category,
-            seed,
-            args.segmenter,
-            conditions,
-            distractors,
-            None if category in CATEGORY_INSTRUCTIONS else instruction,
-        )
+        if category in instructions:
+            text, source = instructions[category]
+            try:
+                cat = json.loads((Path(category) / "meta.json").read_text()).get("model_cat")
+            except (OSError, ValueError):
+                cat = None
+            extra = {
+                "object": Path(category).name,
+                "partnet_category": cat,
+                "instruction": text,
+                "instruction_source": source,
+            }
+            new = [
+                {**row, **extra}
+                for row in evaluate_scene(
+                    category, seed, args.segmenter, conditions, distractors, text
+                )
+            ]
+        else:
+            new = evaluate_scene(
+                category,
+                seed,
+                args.segmenter,
+                conditions,
+                distractors,
+                None if category in CATEGORY_INSTRUCTIONS else instruction,
+            )
         rows += new
         if out is not None:
             out.parent.mkdir(parents=True, exist_ok=True)
@@ -541,9 +757,17 @@ def run(args: argparse.Namespace) -> int:
                 os.fsync(f.fileno())
     summary = summarize(rows)
     registration = summarize_registration(rows)
+    tested = next((c for c in conditions if c != "clean"), "clean")
+    per_object = object_rows(rows, tested) if objects_dir else []
     if args.json:
-        print(json.dumps({"summary": summary, "registration": registration, "rows": rows}))
+        out_doc = {"summary": summary, "registration": registration, "rows": rows}
+        if objects_dir:
+            out_doc["objects"] = per_object
+        print(json.dumps(out_doc))
     else:
+        if objects_dir:
+            print(format_object_table(per_object, args.segmenter, tested))
+            print()
         print(format_table(summary))
         if registration:
             print()
