@@ -226,3 +226,80 @@ def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 4 and "fog" in err[1] and "distractors" in err[2]
     assert "/no/such/folder" in err[3]
+
+
+def _decomposed(boxes, calib=None):
+    from synthetic_rgbd import calibration, render
+
+    calib = calib or calibration()
+    depth, label = render(boxes, calib)
+    color = np.full(depth.shape + (4,), 128, np.uint8)
+    return decompose(color, depth, calib.intrinsics(), calib.X_PC), label
+
+
+FLOOR = ([-2.0, -2.0, -0.05], [3.0, 2.0, 0.0], 3)
+
+
+def test_what_runs_out_of_the_image_is_background_not_the_object():
+    # A wall behind the object runs out of view on both sides: larger and as central as the
+    # object, it is still background (the normals' stencil frames the image in boundary
+    # pixels, so "touching the border" means reaching that frame).
+    from synthetic_rgbd import Box
+
+    floor, wall = (
+        Box(*map(np.asarray, FLOOR[:2]), 3),
+        Box(np.array([1.1, -3, 0]), np.array([1.2, 3, 2]), 7),
+    )
+    body = Box(np.array([0.60, -0.12, 0.0]), np.array([0.80, 0.12, 0.2]), 4)
+    dec, label = _decomposed([floor, wall, body])
+    obj = dec.mask("object")
+    assert not (obj & (label == 7)).any()
+    assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
+
+
+def test_a_plane_seen_at_a_grazing_angle_is_no_depth_step():
+    # A low camera sees the floor at a few degrees: centimetres of depth from one pixel to the
+    # next, but no step (its inverse depth is affine in the pixels); the box's occluding rim is.
+    import math
+
+    import cv2
+    from synthetic_rgbd import Box, render
+
+    from relafford_drake.perception.geometric_segmentation import depth_steps_of
+
+    try:
+        from relafford_drake.sensors import CameraCalibration, look_at
+    except ImportError:
+        from relafford_drake.scenes.cameras import CameraCalibration, look_at
+    f = 0.5 * 240 / math.tan(math.radians(25))
+    X_WC = look_at([0.0, 0.0, 0.25], [1.5, 0.0, 0.0])
+    calib = CameraCalibration(width=320, height=240, fx=f, fy=f, cx=160, cy=120, X_PC=X_WC)
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    box = Box(np.array([0.9, -0.1, 0.0]), np.array([1.1, 0.1, 0.15]), 4)
+    depth, label = render([floor, box], calib)
+    valid = np.isfinite(depth)
+    steps = depth_steps_of(np.where(valid, depth, 10.0), valid, 0.008, 0.015)
+    inside = cv2.erode((label == 3).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    rim = (label == 4) & ~(cv2.erode((label == 4).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0)
+    assert inside.sum() > 10000 and (steps & inside).sum() < 0.01 * inside.sum()
+    assert (steps & rim).sum() > 0.5 * rim.sum()
+
+
+def test_a_thin_slab_seen_from_above_is_a_lid_on_its_support():
+    # A closed laptop on the table shows little but its top face: the lid's band is measured
+    # from the support under it (the table), not from its own visible points (its face alone).
+    from synthetic_rgbd import Box
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    slab = Box(np.array([0.62, -0.15, 0.0]), np.array([0.92, 0.12, 0.03]), 5)
+    dec, label = _decomposed([floor, slab])
+    lid = dec.mask("lid")
+    assert (lid & (label == 5)).sum() > 0.5 * (label == 5).sum()
+    assert (lid & (label == 5)).sum() > 0.95 * lid.sum()
+
+
+def test_an_empty_view_decomposes_into_nothing():
+    from synthetic_rgbd import Box
+
+    dec, _ = _decomposed([Box(*map(np.asarray, FLOOR[:2]), 3)])
+    assert not dec.mask("object").any() and not dec.mask("lid").any()

@@ -44,6 +44,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from relafford_drake.perception.pointcloud import normals, organised_points, shifted
+from relafford_drake.perception.support import estimate_support_from_depth
 
 HANDLE_WORDS = {"handle", "knob", "lever", "button"}
 LID_WORDS = {"lid", "screen", "seat", "cover", "flap"}
@@ -146,8 +147,7 @@ def decompose(
 
     # 1. Boundaries: depth jumps, normal turns, colour edges, no return.
     d = np.where(valid, smooth, 10.0).astype(np.float32)
-    jump = cv2.morphologyEx(d, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8))
-    edges = jump > np.maximum(p.depth_jump_min, p.depth_jump_rel * d)
+    edges = depth_steps_of(d, valid, p.depth_jump_min, p.depth_jump_rel)
     depth_steps = edges.copy()
     cos_edge = np.cos(np.radians(p.normal_edge_deg))
     for dy, dx in ((0, 2), (2, 0)):
@@ -183,7 +183,10 @@ def decompose(
     np.minimum.at(z_min, flat[good], Pf[good, 2])
     np.maximum.at(z_max, flat[good], Pf[good, 2])
     x0, y0, bw, bh = stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3]
-    border = (x0 <= 1) | (y0 <= 1) | (x0 + bw >= w - 1) | (y0 + bh >= h - 1)
+    # The normals' stencil leaves a frame of boundary pixels: a region "touches" the border
+    # when it reaches that frame.
+    m = p.normal_stencil_px + 2
+    border = (x0 <= m) | (y0 <= m) | (x0 + bw >= w - m) | (y0 + bh >= h - m)
     horizontal = mean_n[:, 2] >= np.cos(np.radians(p.horizontal_deg))
     candidate = (area >= p.min_region_px) & ~border
     candidate[0] = False
@@ -197,10 +200,13 @@ def decompose(
     # The seed is the region nearest the image's centre: the object is set up in view, the
     # arm at home is at the image's edge (a stand-in for a self-filter; see the limits).
     ys, xs = np.nonzero(sizable[regions])
+    if len(ys) == 0:
+        return Decomposition(regions, {})  # nothing in view but the table and the border
     nearest = np.argmin((xs - w / 2.0) ** 2 + (ys - h / 2.0) ** 2)
     seed = int(regions[ys[nearest], xs[nearest]])
     level = mean_p[:, 2]
     support: set[int] = set()
+    clusters = _clusters(adjacency, np.nonzero(candidate)[0])
     if horizontal[seed]:
         # A horizontal seed that carries something (sizable regions higher than it inside its
         # outline: a laptop on a counter) is the support; the seed is the largest of them.
@@ -213,7 +219,6 @@ def decompose(
     # The seed's cluster (the candidates joined to it in 3D) gives way to a cluster near the
     # centre that is much larger (a cabinet's inside, seen through its opening, is nearest the
     # centre but joined to little), unless that cluster holds the support.
-    clusters = _clusters(adjacency, np.nonzero(candidate)[0])
     cy, cx = np.mgrid[0:h, 0:w]
     dist = np.hypot(cx - w / 2.0, cy - h / 2.0).ravel()
     near = np.full(count, np.inf)
@@ -352,18 +357,70 @@ def decompose(
         facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
         if facing:
             roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
-    # The lid: the top slab, at most lid_band thick and at most half the object's height (a
-    # closed laptop's lid is a centimetre on a base as thin).
-    top = max(z_max[r] for r in ids)
-    bottom = min(z_min[r] for r in ids)
-    band = min(p.lid_band, 0.5 * (top - bottom))
-    roles["lid"] = [r for r in ids if z_min[r] > top - band]
+    # The lid: a slab on top of the body, from its face up (see _lid).
+    obj_pts = P[np.isin(regions, ids)]
+    obj_pts = obj_pts[np.isfinite(obj_pts).all(axis=1)]
+    plane = estimate_support_from_depth(depth, K, X_WC, obj_pts, exclude_mask=member_mask)
+    roles["lid"] = _lid(ids, area, z_min, z_max, level, horizontal, plane, p.lid_band)
     # The body is what the object's moving part is not: the door and its handle where a
     # handle stands out of the front, else the lid (a box, a laptop, a toilet has no handle).
     taken = set(roles["handle"]) | set(roles["panel"]) if roles["handle"] else set(roles["lid"])
     roles["body"] = [r for r in ids if r not in taken]
     roles["object"] = ids + handle_ids
     return Decomposition(regions, roles)
+
+
+def depth_steps_of(
+    d: np.ndarray, valid: np.ndarray, jump_min: float, jump_rel: float, plane_fraction=1.0
+):
+    """Pixels at a step of the depth image ``d`` (m), by threshold max(``jump_min``,
+    ``jump_rel`` · d): where the depth jumps that much between neighbours (the 3×3
+    morphological gradient) and the surface there is no plane, or where it bends like a step
+    even between neighbours. The inverse depth is affine in the pixel coordinates over any
+    plane, so its second difference (times d², in metres; along a row, a column, a diagonal)
+    measures the bend: over ±1 px against the threshold, over ±2 px against
+    ``plane_fraction`` of it. A plane seen at a grazing angle (a box's side, a counter's
+    front: centimetres of depth from one pixel to the next) is no step; an occluding edge is,
+    and so is a face only a few pixels wide (the side of a slab on a counter)."""
+    d = np.asarray(d, np.float32)
+    threshold = np.maximum(jump_min, jump_rel * d)
+    inv = np.where(valid, 1.0 / np.maximum(d, 1e-6), np.nan).astype(np.float64)
+
+    def bend(k):
+        out = np.zeros(d.shape)
+        for dy, dx in ((0, k), (k, 0), (k, k), (k, -k)):
+            second = shifted(inv, dy, dx) - 2.0 * inv + shifted(inv, -dy, -dx)
+            out = np.maximum(out, np.nan_to_num(np.abs(second), nan=0.0))
+        return out * d.astype(np.float64) ** 2
+
+    jump = cv2.morphologyEx(d, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)) > threshold
+    return (bend(1) > threshold) | (jump & (bend(2) > plane_fraction * threshold))
+
+
+def _lid(ids, area, z_min, z_max, level, horizontal, plane, lid_band) -> list[int]:
+    """The lid's regions: its face is the horizontal member that is largest and highest
+    (area × height over the support: a toilet's seat lid beats the smaller, higher top of its
+    tank), with the other horizontal members at its level (a face split by noise) and the
+    members hanging from it (its rim: at most ``lid_band``, and at most half the height of
+    the face over the support, below it, and not above it). Heights are over the support
+    under the object where one is seen (``plane``): a closed laptop shows its top, not its
+    base. Without a horizontal face, the top slab of the object."""
+    top = max(z_max[r] for r in ids)
+    lowest = min(z_min[r] for r in ids)
+    bottom = lowest
+    if plane is not None and plane.height <= lowest + 0.02:
+        bottom = min(plane.height, lowest)
+    faces = [r for r in ids if r < len(horizontal) and horizontal[r] and area[r] > 0]
+    if not faces:
+        band = min(lid_band, 0.5 * (top - bottom))
+        return [r for r in ids if z_min[r] > top - band]
+    rise = max(top - bottom, 1e-6)
+    face = max(faces, key=lambda r: area[r] * (level[r] - bottom) / rise)
+    lv = level[face]
+    band = min(lid_band, 0.5 * (lv - bottom))
+    flat = [r for r in faces if abs(level[r] - lv) < 0.01]
+    hanging = [r for r in ids if r not in flat and z_min[r] > lv - band and z_max[r] < lv + 0.01]
+    return sorted(set(flat) | set(hanging))
 
 
 def _clusters(adjacency: dict[int, set[int]], nodes) -> list[set[int]]:
