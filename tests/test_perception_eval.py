@@ -303,3 +303,109 @@ def test_an_empty_view_decomposes_into_nothing():
 
     dec, _ = _decomposed([Box(*map(np.asarray, FLOOR[:2]), 3)])
     assert not dec.mask("object").any() and not dec.mask("lid").any()
+
+
+def _partnet_dir(tmp_path, cats):
+    """Folders that look like PartNet-Mobility's (a mobility.urdf, a meta.json) and a README
+    table naming their instructions, in a given order."""
+    lines = ["| id | category | task link | joint | instruction |", "|---|---|---|---|---|"]
+    for i, (name, cat) in enumerate(cats):
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / "mobility.urdf").write_text("<robot/>")
+        (folder / "meta.json").write_text(f'{{"model_cat": "{cat}"}}')
+        lines.append(f"| {name} | {cat} | link_0 | revolute | open the thing {i} |")
+    (tmp_path / "notes").mkdir()  # no mobility.urdf: not an object
+    (tmp_path / "README.md").write_text("\n".join(lines))
+    return tmp_path
+
+
+def test_objects_are_taken_in_readme_order_and_instructed_from_k(tmp_path):
+    from relafford_drake.bench.perception import (
+        object_instruction,
+        partnet_folders,
+        readme_instructions,
+    )
+    from relafford_drake.knowledge import resolve_topology
+
+    root = _partnet_dir(tmp_path, [("7", "Microwave"), ("20", "Table"), ("3", "NoSuchThing")])
+    assert [f.name for f in partnet_folders(root)] == ["7", "20", "3"]  # not by name
+    assert [f.name for f in partnet_folders(root, ["3", "7"])] == ["3", "7"]
+    table = readme_instructions(root)
+    text, source = object_instruction(root / "7", table)
+    t = resolve_topology(text)[0]
+    assert source == "kb" and (t.category, t.primary, t.anchor) == (
+        "microwave",
+        "door handle",
+        "microwave body",
+    )
+    text, source = object_instruction(root / "20", table)
+    assert source == "kb" and resolve_topology(text)[0].primary == "drawer handle"
+    # K has no such category: the README's instruction.
+    assert object_instruction(root / "3", table) == ("open the thing 2", "readme")
+    with pytest.raises(perception.ScenarioError, match="no PartNet"):
+        partnet_folders(root, ["99"])
+
+
+def test_the_per_object_table_has_a_row_per_object_and_medians():
+    from relafford_drake.bench.perception import format_object_table, object_rows
+
+    def row(obj, cond, **kw):
+        return {"category": f"/x/{obj}", "seed": 0, "condition": cond, "object": obj, **kw}
+
+    rows = [
+        row("1", "clean", axis_error_deg=0.5, axis_distance_cm=1.0),
+        row(
+            "1",
+            "depth_noise",
+            registered=True,
+            primary_iou=0.9,
+            anchor_iou=0.7,
+            axis_error_deg=1.0,
+            axis_distance_cm=2.0,
+            primary_fallback="door",
+        ),
+        row("2", "clean", axis_error_deg=0.1, axis_distance_cm=0.2),
+        row(
+            "2",
+            "depth_noise",
+            registered=False,
+            primary_iou=0.1,
+            anchor_iou=0.5,
+            failure="PerceptionError: part 'lid' not found",
+        ),
+        row(
+            "3",
+            "depth_noise",
+            registered=True,
+            primary_iou=0.5,
+            anchor_iou=0.9,
+            axis_error_deg=3.0,
+            axis_distance_cm=None,
+        ),
+    ]
+    per = object_rows(rows, "depth_noise")
+    assert [o["object"] for o in per] == ["1", "2", "3"]
+    assert per[0]["oracle_axis_error_deg"] == 0.5 and per[2]["oracle_axis_error_deg"] is None
+    text = format_object_table(per, "geometric", "depth_noise")
+    median = text.splitlines()[-1].split()
+    # IoU over all three objects; the axis over the two found.
+    assert median[:5] == ["median", "2/3", "found", "0.50", "0.70"]
+    assert "2.00" in median  # the axis angle median of 1.0 and 3.0
+    assert "primary = door" in text and "not found" in text
+
+
+def test_a_handle_not_found_falls_back_to_its_panel(monkeypatch):
+    # A segmenter that finds no handle: the graph is built on the door panel instead, and the
+    # row says so (a real door carries its handle in its own mesh).
+    from relafford_drake.perception import segmentation
+
+    class NoHandle(LabelImageSegmenter):
+        def mask(self, part, color, label, **frame):
+            m = super().mask(part, color, label, **frame)
+            return np.zeros_like(m) if part.endswith("handle") else m
+
+    monkeypatch.setattr(segmentation, "make_segmenter", lambda name, labels: NoHandle(labels))
+    clean, noisy = evaluate_scene("microwave", 0, "nohandle", ("clean", "depth_noise"))
+    assert clean.get("primary_fallback") is None
+    assert noisy["primary_fallback"] == "door" and noisy["registered"]

@@ -2,7 +2,20 @@
 
     relafford eval perception [--scenes N] [--seed-base S] [--segmenter label|geometric]
                               [--corruption NAME] [--distractors N] [--object X ...]
-                              [--instruction TEXT] [--json] [--out FILE.jsonl]
+                              [--instruction TEXT] [--objects DIR [--only ID,ID]]
+                              [--json] [--out FILE.jsonl]
+
+``--objects DIR`` runs every PartNet-Mobility folder under DIR (or the ``--only`` ids), one
+scene each on ``--seed-base``, each with an instruction composed from the knowledge base's
+default relation for its category (``meta.json``'s ``model_cat``), or, where K has none, the
+instruction of DIR's README table. Its conditions are ``clean`` (the oracle, the reference of
+the pose errors) and ``depth_noise`` (the segmenter under test on the depth sensor's noise
+model, the scenario's own figures switched on explicitly), unless ``--corruption`` names one.
+It prints a table per object (mask IoU of primary and anchor against the label image, both
+parts' pose errors, the axis against the simulator's joint, the oracle's axis beside it) with
+its medians over objects and how many were found. Where the primary is an "X handle" and the
+segmenter finds no handle (real doors mostly carry theirs in the door's own mesh), the
+primary is the panel X, as the caller falls back (``primary_fallback`` in the row).
 
 For N scenes drawn across the procedural categories (scene i is category i mod 13 on seed S +
 i; or across the ``--object`` categories and PartNet-Mobility folders), the station renders the
