@@ -409,3 +409,17 @@ def test_a_handle_not_found_falls_back_to_its_panel(monkeypatch):
     clean, noisy = evaluate_scene("microwave", 0, "nohandle", ("clean", "depth_noise"))
     assert clean.get("primary_fallback") is None
     assert noisy["primary_fallback"] == "door" and noisy["registered"]
+
+
+def test_an_object_too_large_for_the_view_is_still_the_object():
+    # A cabinet running out of the image: its regions that reach the border start no object,
+    # but they join the one its drawer front (inside the view) starts.
+    from synthetic_rgbd import Box
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    cabinet = Box(np.array([0.60, -2.0, 0.0]), np.array([0.95, 0.15, 0.30]), 4)
+    drawer = Box(np.array([0.56, -0.1, 0.08]), np.array([0.60, 0.1, 0.2]), 5)
+    dec, label = _decomposed([floor, cabinet, drawer])
+    obj = dec.mask("object")
+    assert (label[:, -8:] == 4).any()  # it does run out of view
+    assert (obj & (label == 4)).sum() > 0.7 * (label == 4).sum()

@@ -5,13 +5,16 @@ prompts from the colour and depth images and the camera's calibration alone:
 
 1. **Regions.** The depth image is back-projected into an organised world point image; its
    normals come from central differences over a few pixels. A pixel is a boundary where the
-   depth jumps (more than ``depth_jump_rel`` of the range, at least ``depth_jump_min``),
+   depth steps (more than ``depth_jump_rel`` of the range, at least ``depth_jump_min``; a
+   plane seen at a grazing angle is no step: :func:`depth_steps_of`),
    where the normal turns (more than ``normal_edge_deg``), where the colour has an edge
    (OpenCV's Canny), or where the sensor returned nothing. The rest splits into connected
    regions (OpenCV's connected components): faces of the object, its handle, the table.
-2. **Background.** A region that touches the image border is background (the table, the
-   counter's sides, the arm at the image's edge: the object is set up in view), and so is a
-   horizontal region at the table's height (z = 0, the robot's own mounting surface).
+2. **Background.** A region that touches the image border (the frame of boundary pixels
+   the normals' stencil leaves) starts no object (the table, a wall, the arm at the image's
+   edge: the object is set up in view), though it joins one it touches in 3D (the side of a
+   cabinet too large for the view); a horizontal region at the table's height (z = 0, the
+   robot's own mounting surface) is background.
 3. **The object** grows from the region nearest the image's centre through every region
    joined to it in 3D (across a thin boundary, points within ``join_distance``), but not into
    a horizontal region that a joined vertical one stands on and rises from (its support, a
@@ -22,8 +25,11 @@ prompts from the colour and depth images and the camera's calibration alone:
      the mean depth of the object's surface around it (it stands off its panel);
    - a *panel* (door, drawer, window) is the region around the handle, else the largest
      region facing the robot;
-   - a *lid* (lid, screen, seat) is the top slab: the regions within ``lid_band`` (at most
-     half the object's height) of the object's top;
+   - a *lid* (lid, screen, seat) is a slab on top: its face is the horizontal region that is
+     largest and highest over the support under the object (``support.py``: a closed laptop
+     shows its top, not its base; a toilet's seat lid beats the smaller top of its tank),
+     with the rim hanging from it (within ``lid_band``, at most half its height over the
+     support); without a horizontal face, the top slab of the object;
    - a *body* (body, base, frame, top) is the rest of the object: less the door and its
      handle where a handle was found, else less the lid.
 
@@ -188,7 +194,7 @@ def decompose(
     m = p.normal_stencil_px + 2
     border = (x0 <= m) | (y0 <= m) | (x0 + bw >= w - m) | (y0 + bh >= h - m)
     horizontal = mean_n[:, 2] >= np.cos(np.radians(p.horizontal_deg))
-    candidate = (area >= p.min_region_px) & ~border
+    candidate = area >= p.min_region_px
     candidate[0] = False
     # The table (the robot's own mounting surface) is background wherever it is seen.
     candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
@@ -196,7 +202,10 @@ def decompose(
     # 3. The object: from the seed (below), every candidate joined to it in 3D. A support in
     # view (a counter's top) is found by what it carries, not by where the search stops.
     adjacency = _adjacency(regions, P, candidate, p.join_distance)
-    sizable = candidate & (area >= max(p.min_region_px, 0.002 * h * w))
+    # What runs out of the image (the table, a wall, the arm at the image's edge) starts no
+    # object: the seed and a rival cluster's seed are sizable regions inside the image. It
+    # joins an object it touches in 3D (the side of a cabinet too large for the view).
+    sizable = candidate & ~border & (area >= max(p.min_region_px, 0.002 * h * w))
     # The seed is the region nearest the image's centre: the object is set up in view, the
     # arm at home is at the image's edge (a stand-in for a self-filter; see the limits).
     ys, xs = np.nonzero(sizable[regions])
@@ -229,7 +238,11 @@ def decompose(
         return sum(area[r] for r in cl) * np.exp(-((min(near[r] for r in cl) / scale) ** 2))
 
     mine = next(cl for cl in clusters if seed in cl)
-    rivals = [cl for cl in clusters if cl is not mine and not (cl & support)]
+    rivals = [
+        cl
+        for cl in clusters
+        if cl is not mine and not (cl & support) and any(sizable[r] for r in cl)
+    ]
     best = max(rivals, key=score, default=None)
     if best is not None and score(best) > p.cluster_switch * score(mine):
         seed = min((r for r in best if sizable[r]), key=lambda r: near[r], default=seed)
