@@ -226,3 +226,200 @@ def test_eval_perception_refuses_bad_arguments_in_one_line(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 4 and "fog" in err[1] and "distractors" in err[2]
     assert "/no/such/folder" in err[3]
+
+
+def _decomposed(boxes, calib=None):
+    from synthetic_rgbd import calibration, render
+
+    calib = calib or calibration()
+    depth, label = render(boxes, calib)
+    color = np.full(depth.shape + (4,), 128, np.uint8)
+    return decompose(color, depth, calib.intrinsics(), calib.X_PC), label
+
+
+FLOOR = ([-2.0, -2.0, -0.05], [3.0, 2.0, 0.0], 3)
+
+
+def test_what_runs_out_of_the_image_is_background_not_the_object():
+    # A wall behind the object runs out of view on both sides: larger and as central as the
+    # object, it is still background (the normals' stencil frames the image in boundary
+    # pixels, so "touching the border" means reaching that frame).
+    from synthetic_rgbd import Box
+
+    floor, wall = (
+        Box(*map(np.asarray, FLOOR[:2]), 3),
+        Box(np.array([1.1, -3, 0]), np.array([1.2, 3, 2]), 7),
+    )
+    body = Box(np.array([0.60, -0.12, 0.0]), np.array([0.80, 0.12, 0.2]), 4)
+    dec, label = _decomposed([floor, wall, body])
+    obj = dec.mask("object")
+    assert not (obj & (label == 7)).any()
+    assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
+
+
+def test_a_plane_seen_at_a_grazing_angle_is_no_depth_step():
+    # A low camera sees the floor at a few degrees: centimetres of depth from one pixel to the
+    # next, but no step (its inverse depth is affine in the pixels); the box's occluding rim is.
+    import math
+
+    import cv2
+    from synthetic_rgbd import Box, render
+
+    from relafford_drake.perception.geometric_segmentation import depth_steps_of
+
+    try:
+        from relafford_drake.sensors import CameraCalibration, look_at
+    except ImportError:
+        from relafford_drake.scenes.cameras import CameraCalibration, look_at
+    f = 0.5 * 240 / math.tan(math.radians(25))
+    X_WC = look_at([0.0, 0.0, 0.25], [1.5, 0.0, 0.0])
+    calib = CameraCalibration(width=320, height=240, fx=f, fy=f, cx=160, cy=120, X_PC=X_WC)
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    box = Box(np.array([0.9, -0.1, 0.0]), np.array([1.1, 0.1, 0.15]), 4)
+    depth, label = render([floor, box], calib)
+    valid = np.isfinite(depth)
+    steps = depth_steps_of(np.where(valid, depth, 10.0), valid, 0.008, 0.015)
+    inside = cv2.erode((label == 3).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    rim = (label == 4) & ~(cv2.erode((label == 4).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0)
+    assert inside.sum() > 10000 and (steps & inside).sum() < 0.01 * inside.sum()
+    assert (steps & rim).sum() > 0.5 * rim.sum()
+
+
+def test_a_thin_slab_seen_from_above_is_a_lid_on_its_support():
+    # A closed laptop on the table shows little but its top face: the lid's band is measured
+    # from the support under it (the table), not from its own visible points (its face alone).
+    from synthetic_rgbd import Box
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    slab = Box(np.array([0.62, -0.15, 0.0]), np.array([0.92, 0.12, 0.03]), 5)
+    dec, label = _decomposed([floor, slab])
+    lid = dec.mask("lid")
+    assert (lid & (label == 5)).sum() > 0.5 * (label == 5).sum()
+    assert (lid & (label == 5)).sum() > 0.95 * lid.sum()
+
+
+def test_an_empty_view_decomposes_into_nothing():
+    from synthetic_rgbd import Box
+
+    dec, _ = _decomposed([Box(*map(np.asarray, FLOOR[:2]), 3)])
+    assert not dec.mask("object").any() and not dec.mask("lid").any()
+
+
+def _partnet_dir(tmp_path, cats):
+    """Folders that look like PartNet-Mobility's (a mobility.urdf, a meta.json) and a README
+    table naming their instructions, in a given order."""
+    lines = ["| id | category | task link | joint | instruction |", "|---|---|---|---|---|"]
+    for i, (name, cat) in enumerate(cats):
+        folder = tmp_path / name
+        folder.mkdir()
+        (folder / "mobility.urdf").write_text("<robot/>")
+        (folder / "meta.json").write_text(f'{{"model_cat": "{cat}"}}')
+        lines.append(f"| {name} | {cat} | link_0 | revolute | open the thing {i} |")
+    (tmp_path / "notes").mkdir()  # no mobility.urdf: not an object
+    (tmp_path / "README.md").write_text("\n".join(lines))
+    return tmp_path
+
+
+def test_objects_are_taken_in_readme_order_and_instructed_from_k(tmp_path):
+    from relafford_drake.bench.perception import (
+        object_instruction,
+        partnet_folders,
+        readme_instructions,
+    )
+    from relafford_drake.knowledge import resolve_topology
+
+    root = _partnet_dir(tmp_path, [("7", "Microwave"), ("20", "Table"), ("3", "NoSuchThing")])
+    assert [f.name for f in partnet_folders(root)] == ["7", "20", "3"]  # not by name
+    assert [f.name for f in partnet_folders(root, ["3", "7"])] == ["3", "7"]
+    table = readme_instructions(root)
+    text, source = object_instruction(root / "7", table)
+    t = resolve_topology(text)[0]
+    assert source == "kb" and (t.category, t.primary, t.anchor) == (
+        "microwave",
+        "door handle",
+        "microwave body",
+    )
+    text, source = object_instruction(root / "20", table)
+    assert source == "kb" and resolve_topology(text)[0].primary == "drawer handle"
+    # K has no such category: the README's instruction.
+    assert object_instruction(root / "3", table) == ("open the thing 2", "readme")
+    with pytest.raises(perception.ScenarioError, match="no PartNet"):
+        partnet_folders(root, ["99"])
+
+
+def test_the_per_object_table_has_a_row_per_object_and_medians():
+    from relafford_drake.bench.perception import format_object_table, object_rows
+
+    def row(obj, cond, **kw):
+        return {"category": f"/x/{obj}", "seed": 0, "condition": cond, "object": obj, **kw}
+
+    rows = [
+        row("1", "clean", axis_error_deg=0.5, axis_distance_cm=1.0),
+        row(
+            "1",
+            "depth_noise",
+            registered=True,
+            primary_iou=0.9,
+            anchor_iou=0.7,
+            axis_error_deg=1.0,
+            axis_distance_cm=2.0,
+            primary_fallback="door",
+        ),
+        row("2", "clean", axis_error_deg=0.1, axis_distance_cm=0.2),
+        row(
+            "2",
+            "depth_noise",
+            registered=False,
+            primary_iou=0.1,
+            anchor_iou=0.5,
+            failure="PerceptionError: part 'lid' not found",
+        ),
+        row(
+            "3",
+            "depth_noise",
+            registered=True,
+            primary_iou=0.5,
+            anchor_iou=0.9,
+            axis_error_deg=3.0,
+            axis_distance_cm=None,
+        ),
+    ]
+    per = object_rows(rows, "depth_noise")
+    assert [o["object"] for o in per] == ["1", "2", "3"]
+    assert per[0]["oracle_axis_error_deg"] == 0.5 and per[2]["oracle_axis_error_deg"] is None
+    text = format_object_table(per, "geometric", "depth_noise")
+    median = text.splitlines()[-1].split()
+    # IoU over all three objects; the axis over the two found.
+    assert median[:5] == ["median", "2/3", "found", "0.50", "0.70"]
+    assert "2.00" in median  # the axis angle median of 1.0 and 3.0
+    assert "primary = door" in text and "not found" in text
+
+
+def test_a_handle_not_found_falls_back_to_its_panel(monkeypatch):
+    # A segmenter that finds no handle: the graph is built on the door panel instead, and the
+    # row says so (a real door carries its handle in its own mesh).
+    from relafford_drake.perception import segmentation
+
+    class NoHandle(LabelImageSegmenter):
+        def mask(self, part, color, label, **frame):
+            m = super().mask(part, color, label, **frame)
+            return np.zeros_like(m) if part.endswith("handle") else m
+
+    monkeypatch.setattr(segmentation, "make_segmenter", lambda name, labels: NoHandle(labels))
+    clean, noisy = evaluate_scene("microwave", 0, "nohandle", ("clean", "depth_noise"))
+    assert clean.get("primary_fallback") is None
+    assert noisy["primary_fallback"] == "door" and noisy["registered"]
+
+
+def test_an_object_too_large_for_the_view_is_still_the_object():
+    # A cabinet running out of the image: its regions that reach the border start no object,
+    # but they join the one its drawer front (inside the view) starts.
+    from synthetic_rgbd import Box
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    cabinet = Box(np.array([0.60, -2.0, 0.0]), np.array([0.95, 0.15, 0.30]), 4)
+    drawer = Box(np.array([0.56, -0.1, 0.08]), np.array([0.60, 0.1, 0.2]), 5)
+    dec, label = _decomposed([floor, cabinet, drawer])
+    obj = dec.mask("object")
+    assert (label[:, -8:] == 4).any()  # it does run out of view
+    assert (obj & (label == 4)).sum() > 0.7 * (label == 4).sum()

@@ -5,13 +5,16 @@ prompts from the colour and depth images and the camera's calibration alone:
 
 1. **Regions.** The depth image is back-projected into an organised world point image; its
    normals come from central differences over a few pixels. A pixel is a boundary where the
-   depth jumps (more than ``depth_jump_rel`` of the range, at least ``depth_jump_min``),
+   depth steps (more than ``depth_jump_rel`` of the range, at least ``depth_jump_min``; a
+   plane seen at a grazing angle is no step: :func:`depth_steps_of`),
    where the normal turns (more than ``normal_edge_deg``), where the colour has an edge
    (OpenCV's Canny), or where the sensor returned nothing. The rest splits into connected
    regions (OpenCV's connected components): faces of the object, its handle, the table.
-2. **Background.** A region that touches the image border is background (the table, the
-   counter's sides, the arm at the image's edge: the object is set up in view), and so is a
-   horizontal region at the table's height (z = 0, the robot's own mounting surface).
+2. **Background.** A region that touches the image border (the frame of boundary pixels
+   the normals' stencil leaves) starts no object (the table, a wall, the arm at the image's
+   edge: the object is set up in view), though it joins one it touches in 3D (the side of a
+   cabinet too large for the view); a horizontal region at the table's height (z = 0, the
+   robot's own mounting surface) is background.
 3. **The object** grows from the region nearest the image's centre through every region
    joined to it in 3D (across a thin boundary, points within ``join_distance``), but not into
    a horizontal region that a joined vertical one stands on and rises from (its support, a
@@ -22,8 +25,11 @@ prompts from the colour and depth images and the camera's calibration alone:
      the mean depth of the object's surface around it (it stands off its panel);
    - a *panel* (door, drawer, window) is the region around the handle, else the largest
      region facing the robot;
-   - a *lid* (lid, screen, seat) is the top slab: the regions within ``lid_band`` (at most
-     half the object's height) of the object's top;
+   - a *lid* (lid, screen, seat) is a slab on top: its face is the horizontal region that is
+     largest and highest over the support under the object (``support.py``: a closed laptop
+     shows its top, not its base; a toilet's seat lid beats the smaller top of its tank),
+     with the rim hanging from it (within ``lid_band``, at most half its height over the
+     support); without a horizontal face, the top slab of the object;
    - a *body* (body, base, frame, top) is the rest of the object: less the door and its
      handle where a handle was found, else less the lid.
 
@@ -48,6 +54,7 @@ from pydrake.math import RigidTransform
 
 from relafford_drake.perception.cube_detection import rigid_prompt
 from relafford_drake.perception.pointcloud import normals, organised_points, shifted
+from relafford_drake.perception.support import estimate_support_from_depth
 
 HANDLE_WORDS = {"handle", "knob", "lever", "button"}
 LID_WORDS = {"lid", "screen", "seat", "cover", "flap"}
@@ -150,8 +157,7 @@ def decompose(
 
     # 1. Boundaries: depth jumps, normal turns, colour edges, no return.
     d = np.where(valid, smooth, 10.0).astype(np.float32)
-    jump = cv2.morphologyEx(d, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8))
-    edges = jump > np.maximum(p.depth_jump_min, p.depth_jump_rel * d)
+    edges = depth_steps_of(d, valid, p.depth_jump_min, p.depth_jump_rel)
     depth_steps = edges.copy()
     cos_edge = np.cos(np.radians(p.normal_edge_deg))
     for dy, dx in ((0, 2), (2, 0)):
@@ -187,9 +193,12 @@ def decompose(
     np.minimum.at(z_min, flat[good], Pf[good, 2])
     np.maximum.at(z_max, flat[good], Pf[good, 2])
     x0, y0, bw, bh = stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3]
-    border = (x0 <= 1) | (y0 <= 1) | (x0 + bw >= w - 1) | (y0 + bh >= h - 1)
+    # The normals' stencil leaves a frame of boundary pixels: a region "touches" the border
+    # when it reaches that frame.
+    m = p.normal_stencil_px + 2
+    border = (x0 <= m) | (y0 <= m) | (x0 + bw >= w - m) | (y0 + bh >= h - m)
     horizontal = mean_n[:, 2] >= np.cos(np.radians(p.horizontal_deg))
-    candidate = (area >= p.min_region_px) & ~border
+    candidate = area >= p.min_region_px
     candidate[0] = False
     # The table (the robot's own mounting surface) is background wherever it is seen.
     candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
@@ -197,14 +206,20 @@ def decompose(
     # 3. The object: from the seed (below), every candidate joined to it in 3D. A support in
     # view (a counter's top) is found by what it carries, not by where the search stops.
     adjacency = _adjacency(regions, P, candidate, p.join_distance)
-    sizable = candidate & (area >= max(p.min_region_px, 0.002 * h * w))
+    # What runs out of the image (the table, a wall, the arm at the image's edge) starts no
+    # object: the seed and a rival cluster's seed are sizable regions inside the image. It
+    # joins an object it touches in 3D (the side of a cabinet too large for the view).
+    sizable = candidate & ~border & (area >= max(p.min_region_px, 0.002 * h * w))
     # The seed is the region nearest the image's centre: the object is set up in view, the
     # arm at home is at the image's edge (a stand-in for a self-filter; see the limits).
     ys, xs = np.nonzero(sizable[regions])
+    if len(ys) == 0:
+        return Decomposition(regions, {})  # nothing in view but the table and the border
     nearest = np.argmin((xs - w / 2.0) ** 2 + (ys - h / 2.0) ** 2)
     seed = int(regions[ys[nearest], xs[nearest]])
     level = mean_p[:, 2]
     support: set[int] = set()
+    clusters = _clusters(adjacency, np.nonzero(candidate)[0])
     if horizontal[seed]:
         # A horizontal seed that carries something (sizable regions higher than it inside its
         # outline: a laptop on a counter) is the support; the seed is the largest of them.
@@ -217,7 +232,6 @@ def decompose(
     # The seed's cluster (the candidates joined to it in 3D) gives way to a cluster near the
     # centre that is much larger (a cabinet's inside, seen through its opening, is nearest the
     # centre but joined to little), unless that cluster holds the support.
-    clusters = _clusters(adjacency, np.nonzero(candidate)[0])
     cy, cx = np.mgrid[0:h, 0:w]
     dist = np.hypot(cx - w / 2.0, cy - h / 2.0).ravel()
     near = np.full(count, np.inf)
@@ -228,7 +242,11 @@ def decompose(
         return sum(area[r] for r in cl) * np.exp(-((min(near[r] for r in cl) / scale) ** 2))
 
     mine = next(cl for cl in clusters if seed in cl)
-    rivals = [cl for cl in clusters if cl is not mine and not (cl & support)]
+    rivals = [
+        cl
+        for cl in clusters
+        if cl is not mine and not (cl & support) and any(sizable[r] for r in cl)
+    ]
     best = max(rivals, key=score, default=None)
     if best is not None and score(best) > p.cluster_switch * score(mine):
         seed = min((r for r in best if sizable[r]), key=lambda r: near[r], default=seed)
@@ -356,18 +374,70 @@ def decompose(
         facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
         if facing:
             roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
-    # The lid: the top slab, at most lid_band thick and at most half the object's height (a
-    # closed laptop's lid is a centimetre on a base as thin).
-    top = max(z_max[r] for r in ids)
-    bottom = min(z_min[r] for r in ids)
-    band = min(p.lid_band, 0.5 * (top - bottom))
-    roles["lid"] = [r for r in ids if z_min[r] > top - band]
+    # The lid: a slab on top of the body, from its face up (see _lid).
+    obj_pts = P[np.isin(regions, ids)]
+    obj_pts = obj_pts[np.isfinite(obj_pts).all(axis=1)]
+    plane = estimate_support_from_depth(depth, K, X_WC, obj_pts, exclude_mask=member_mask)
+    roles["lid"] = _lid(ids, area, z_min, z_max, level, horizontal, plane, p.lid_band)
     # The body is what the object's moving part is not: the door and its handle where a
     # handle stands out of the front, else the lid (a box, a laptop, a toilet has no handle).
     taken = set(roles["handle"]) | set(roles["panel"]) if roles["handle"] else set(roles["lid"])
     roles["body"] = [r for r in ids if r not in taken]
     roles["object"] = ids + handle_ids
     return Decomposition(regions, roles)
+
+
+def depth_steps_of(
+    d: np.ndarray, valid: np.ndarray, jump_min: float, jump_rel: float, plane_fraction=1.0
+):
+    """Pixels at a step of the depth image ``d`` (m), by threshold max(``jump_min``,
+    ``jump_rel`` · d): where the depth jumps that much between neighbours (the 3×3
+    morphological gradient) and the surface there is no plane, or where it bends like a step
+    even between neighbours. The inverse depth is affine in the pixel coordinates over any
+    plane, so its second difference (times d², in metres; along a row, a column, a diagonal)
+    measures the bend: over ±1 px against the threshold, over ±2 px against
+    ``plane_fraction`` of it. A plane seen at a grazing angle (a box's side, a counter's
+    front: centimetres of depth from one pixel to the next) is no step; an occluding edge is,
+    and so is a face only a few pixels wide (the side of a slab on a counter)."""
+    d = np.asarray(d, np.float32)
+    threshold = np.maximum(jump_min, jump_rel * d)
+    inv = np.where(valid, 1.0 / np.maximum(d, 1e-6), np.nan).astype(np.float64)
+
+    def bend(k):
+        out = np.zeros(d.shape)
+        for dy, dx in ((0, k), (k, 0), (k, k), (k, -k)):
+            second = shifted(inv, dy, dx) - 2.0 * inv + shifted(inv, -dy, -dx)
+            out = np.maximum(out, np.nan_to_num(np.abs(second), nan=0.0))
+        return out * d.astype(np.float64) ** 2
+
+    jump = cv2.morphologyEx(d, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)) > threshold
+    return (bend(1) > threshold) | (jump & (bend(2) > plane_fraction * threshold))
+
+
+def _lid(ids, area, z_min, z_max, level, horizontal, plane, lid_band) -> list[int]:
+    """The lid's regions: its face is the horizontal member that is largest and highest
+    (area × height over the support: a toilet's seat lid beats the smaller, higher top of its
+    tank), with the other horizontal members at its level (a face split by noise) and the
+    members hanging from it (its rim: at most ``lid_band``, and at most half the height of
+    the face over the support, below it, and not above it). Heights are over the support
+    under the object where one is seen (``plane``): a closed laptop shows its top, not its
+    base. Without a horizontal face, the top slab of the object."""
+    top = max(z_max[r] for r in ids)
+    lowest = min(z_min[r] for r in ids)
+    bottom = lowest
+    if plane is not None and plane.height <= lowest + 0.02:
+        bottom = min(plane.height, lowest)
+    faces = [r for r in ids if r < len(horizontal) and horizontal[r] and area[r] > 0]
+    if not faces:
+        band = min(lid_band, 0.5 * (top - bottom))
+        return [r for r in ids if z_min[r] > top - band]
+    rise = max(top - bottom, 1e-6)
+    face = max(faces, key=lambda r: area[r] * (level[r] - bottom) / rise)
+    lv = level[face]
+    band = min(lid_band, 0.5 * (lv - bottom))
+    flat = [r for r in faces if abs(level[r] - lv) < 0.01]
+    hanging = [r for r in ids if r not in flat and z_min[r] > lv - band and z_max[r] < lv + 0.01]
+    return sorted(set(flat) | set(hanging))
 
 
 def _clusters(adjacency: dict[int, set[int]], nodes) -> list[set[int]]:
