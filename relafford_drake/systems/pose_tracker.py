@@ -138,8 +138,11 @@ class PoseTracker(LeafSystem):
     def _accepted(self, reg, T_prev: RigidTransform, tracker: TemplateTracker) -> bool:
         """A registration is taken when it fits (RMSE, fitness) and its step from the last
         pose is plausible; otherwise the part counts as unseen in this frame."""
+        # Open3D's inlier RMSE is point to point: between two voxel grids of a large part's
+        # points (downsampled to at most 2000, voxels of 2-3 cm) it is half a voxel however
+        # well they fit, so the bound grows with the template's voxel.
         return (
-            reg.rmse <= self._max_rmse
+            reg.rmse <= max(self._max_rmse, 0.6 * tracker.voxel)
             and reg.fitness > 0.3
             and plausible_step(T_prev, reg.T, tracker.centre, self._max_jump, self._max_jump_deg)
         )
@@ -277,9 +280,6 @@ class PoseTracker(LeafSystem):
         q = self._robot_state.Eval(context)[: self._robot.num_positions()]
         self._robot.SetPositions(self._robot_context, q)
         origins = np.array(
-            [
-                b.body_frame().CalcPoseInWorld(self._robot_context).translation()
-                for b in self._links
-            ]
+            [b.body_frame().CalcPoseInWorld(self._robot_context).translation() for b in self._links]
         )
         return arm_exclusion(origins, hand)
