@@ -163,11 +163,16 @@ def test_commands_out_status_vacuum_and_images_in():
 
 
 def test_pipeline_reaches_over_lcm():
-    # The one builder, given the hardware station: the same pipeline, wired by port name; the
-    # segmentation model's vocabulary is the label values the driver's cameras render.
+    # The one builder, given the hardware station: the same pipeline, wired by port name. The
+    # default segmenter needs no part names: the hardware station has none.
     episode, driver = make_simulated_robot_episode(load_scenario("microwave"))
     station = episode.station
-    assert station.part_labels == driver.station.part_labels
+    assert station.part_labels == {}
+    # With the label-image oracle, its vocabulary is the label values the driver renders.
+    oracle, oracle_driver = make_simulated_robot_episode(
+        load_scenario("microwave", scenario_text="{perception: {segmenter: label}}")
+    )
+    assert oracle.station.part_labels == oracle_driver.station.part_labels != {}
     assert episode.scenario.hardware and episode.scenario.hardware_config.lcm_url == "memq://"
     pl = episode.diagram.GetSubsystemByName("pipeline")
     robot_sim = Simulator(episode.diagram)

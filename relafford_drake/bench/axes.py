@@ -62,7 +62,7 @@ def measure_axis(category: str, seed: int, tilt_deg: float, gravity_prior: bool 
     try:
         scenario = load_scenario(
             "microwave",
-            scenario_text=f"{{object_tilt_deg: {tilt_deg}}}",
+            scenario_text=f"{{object_tilt_deg: {tilt_deg}, depth_noise: {{enabled: false}}}}",
             seed=seed,
             object=category,
             instruction=instruction,

@@ -127,9 +127,11 @@ def iou(a: np.ndarray, b: np.ndarray) -> float | None:
 class CorruptedSegmenter:
     """A segmenter's masks with a seeded corruption: ``erode``/``dilate`` by ``pixels``,
     ``boundary`` (each boundary pixel flipped with probability 0.5), ``missed_part`` (the
-    ``missed`` part is never found)."""
+    ``missed`` parts are never found: the primary, and the panel a missed handle falls back
+    on)."""
 
-    def __init__(self, base, kind: str, rng: np.random.Generator, missed: str = "", pixels=3):
+    def __init__(self, base, kind: str, rng: np.random.Generator, missed=(), pixels=3):
+        missed = (missed,) if isinstance(missed, str) else tuple(missed)
         self._base, self._kind, self._rng, self._missed = base, kind, rng, missed
         self._kernel = np.ones((2 * pixels + 1, 2 * pixels + 1), np.uint8)
 
@@ -140,7 +142,7 @@ class CorruptedSegmenter:
         import cv2
 
         m = np.asarray(mask, np.uint8)
-        if self._kind == "missed_part" and part == self._missed:
+        if self._kind == "missed_part" and part in self._missed:
             return np.zeros(m.shape, bool)
         if self._kind == "erode":
             return cv2.erode(m, self._kernel) > 0
@@ -330,7 +332,8 @@ def evaluate_scene(
             X_WC = perturb_calibration(calib, CalibrationError(*CALIBRATION_ERROR), rng).X_PC
         seg = oracle if condition == "clean" else segmenter
         if condition in ("erode", "dilate", "boundary", "missed_part"):
-            seg = CorruptedSegmenter(seg, condition, rng, missed=topology.primary)
+            missed = (topology.primary, panel_part_name(topology.primary) or topology.primary)
+            seg = CorruptedSegmenter(seg, condition, rng, missed=missed)
         frame_args = {"depth": d, "K": K, "X_WC": X_WC}
         # The masks the graph is built from: asked with the graph's prompts (a segmenter that
         # splits an object answers its body with what the other prompts leave).
