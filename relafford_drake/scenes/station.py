@@ -112,15 +112,17 @@ class Station:
     """The built station: the diagram, what the robot's software may know, and (simulation
     only) the plant and the ground truth, kept apart.
 
-    ``robot_spec``, ``calibrations`` and ``part_labels`` are all the pipeline gets; the
-    hardware station (``scenes/hardware_station.py``) provides the same three and no ground
-    truth.
+    ``robot_spec`` and ``calibrations`` are all the pipeline gets; ``part_labels`` (the
+    scene's part names and their render labels) is ground truth that only the label-image
+    oracle reads (``--segmenter label``). The hardware station (``scenes/hardware_station.py``)
+    provides the same, its part labels only when the label segmenter is asked for, and no
+    ground truth.
     """
 
     diagram: Diagram
     robot_spec: RobotSpec
     calibrations: dict[str, CameraCalibration]
-    # Part name -> render labels: the vocabulary of the simulated segmentation model.
+    # Part name -> render labels: the vocabulary of the label-image oracle (ground truth).
     part_labels: dict[str, tuple[int, ...]]
     # Simulation only (None on hardware).
     ground_truth: GroundTruth | None = None
