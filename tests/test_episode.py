@@ -86,7 +86,12 @@ def test_a_moved_base_defeats_the_open_loop_plan(open_loop):
     system replans from the live anchor and reaches 60°; executing the first plan open loop,
     the compliant hand is dragged along with the door but the plan's arc is the old one, and
     the door ends far short of its target."""
-    text = "{replanner: {enabled: %s}}" % ("false" if open_loop else "true")
+    # The base moves 0.3 s into the door's motion: without the probe, which would take that
+    # second (the probe re-bases its plan on the live anchor itself), and with the label
+    # oracle's masks, so that the test is of replanning alone.
+    text = "{replanner: {enabled: %s, probe: false}, perception: {segmenter: label}}" % (
+        "false" if open_loop else "true"
+    )
     r = run_episode(load_scenario("moved_base", scenario_text=text, seed=30))
     assert r.object_displacement_m > 0.05  # the base moved it
     if open_loop:
@@ -103,9 +108,11 @@ def test_a_fast_moved_base_tears_the_seal_off_a_stiff_arm(compliant):
     in 0.5 s (seed 32). The compliant arm is dragged along, the seal holds and the door
     reaches 60°; the joint PD alone holds the hand back, the cup's pull passes 150 N and the
     seal tears."""
-    text = "{disturbance: {duration: 0.5}, compliance: {enabled: %s}}" % (
-        "true" if compliant else "false"
-    )
+    # Without the probe and with the label oracle's masks, as above: a test of compliance.
+    text = (
+        "{disturbance: {duration: 0.5}, compliance: {enabled: %s}, replanner: {probe: false}, "
+        "perception: {segmenter: label}}"
+    ) % ("true" if compliant else "false")
     r = run_episode(load_scenario("moved_base", scenario_text=text, seed=32))
     assert r.object_displacement_m > 0.05
     if compliant:

@@ -336,12 +336,14 @@ def held_part_follows(
     cover = np.full(depth.shape, np.inf)
     np.minimum.at(cover, (vm[okm], um[okm]), zm[okm])
     d = depth[vs, us]
+    with np.errstate(invalid="ignore"):  # inf - inf where neither covers the pixel
+        explained = np.abs(cover[vs, us] - d) <= tolerance
     telling = (
         oks
         & np.isfinite(d)
         & (d > 0.0)
         & ~((np.abs(us - um) + np.abs(vs - vm) <= 2) & (np.abs(zs - zm) < 2 * tolerance))
-        & ~(np.abs(cover[vs, us] - d) <= tolerance)
+        & ~explained
     )
     agree = telling & (np.abs(d - zs) <= tolerance)
     free = telling & (d > zs + tolerance)
