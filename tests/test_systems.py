@@ -730,7 +730,7 @@ def test_sequencer_presses_on_until_the_vacuum_seals_then_holds(robot):
 
 def test_sequencer_reaches_for_the_next_grasp_candidate_when_the_cup_does_not_seal(robot):
     from relafford_drake.config import SequencerConfig
-    from relafford_drake.graph import OrientedBox, PartObservation, RelationalGraph, SequencerStatus
+    from relafford_drake.graph import SequencerStatus
     from relafford_drake.systems.sequencer import GraspData, SequencerMemory
 
     plant, handles = robot
@@ -738,13 +738,8 @@ def test_sequencer_reaches_for_the_next_grasp_candidate_when_the_cup_does_not_se
     config = SequencerConfig()
     system = Sequencer(plant, ee, period=0.01, config=config)
     context = system.CreateDefaultContext()
-    R = RotationMatrix(np.column_stack([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]))
-    X_WG, X_alt = RigidTransform(R, [0.62, -0.1, 0.5]), RigidTransform(R, [0.62, -0.1, 0.56])
-    box = OrientedBox(RigidTransform([0.62, 0, 0.5]), np.array([0.02, 0.3, 0.3]))
-    part = PartObservation("p", RigidTransform([0.62, 0, 0.5]), box, np.zeros((0, 3)))
-    anchor = PartObservation("a", RigidTransform([0.9, 0, 0.4]), box, np.zeros((0, 3)))
-    axis = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, 1.0]), np.array([-0.26, -0.35, 0.1]))
-    graph = RelationalGraph(TOPOLOGY, part, anchor, axis, X_WG, grasp_alternatives=(X_alt,))
+    graph = _two_candidate_graph().graph
+    (X_alt,) = graph.grasp_alternatives
     q0 = np.array(PANDA.q_home)
     memory = SequencerMemory(
         status=SequencerStatus(phase=Phase.GRASP, t_phase=0.0),

@@ -259,16 +259,8 @@ def motion_evidence(
     moved = np.asarray(points_W) @ T.rotation().matrix().T + T.translation()
     if exclude is not None:
         moved = moved[~exclude(moved)]
-    X_CW = X_WC.inverse()
-    p_C = moved @ X_CW.rotation().matrix().T + X_CW.translation()
-    p_C = p_C[p_C[:, 2] > 0.05]
-    if len(p_C) == 0:
-        return 0.0, 0
-    u = np.round(K[0, 0] * p_C[:, 0] / p_C[:, 2] + K[0, 2]).astype(int)
-    v = np.round(K[1, 1] * p_C[:, 1] / p_C[:, 2] + K[1, 2]).astype(int)
-    h, w = depth.shape
-    inside = (u >= 0) & (u < w) & (v >= 0) & (v < h)
-    z = p_C[inside, 2]
+    u, v, z, inside = _pixels(moved, K, X_WC, depth.shape)
+    z = z[inside]
     d = depth[v[inside], u[inside]]
     valid = np.isfinite(d) & (d > 0.0)
     z, d = z[valid], d[valid]
