@@ -115,7 +115,7 @@ def make_pipeline(
     # ``segmenter``: a user's PartSegmenter (a network behind PromptedModelSegmenter), else
     # the scenario's. Only the label-image oracle reads the scene's part names.
     if segmenter is None:
-        labels = getattr(station, "part_labels", None) or {}
+        labels = getattr(station, "part_labels", None)
         segmenter = make_segmenter(scenario.perception.segmenter, labels)
     # What K also allows for the instruction: perception tries these when the topology's own
     # parts are not seen.
@@ -301,7 +301,8 @@ def make_cube_pipeline(scenario, station, latency: LatencyLog | None = None, top
     # The geometric segmenter finds the cubes and the goal by colour and these known models;
     # the label one (the oracle) by the station's part labels.
     shapes = Shapes(c.cube_half_size, c.goal_marker_radius, c.goal_disc_radius)
-    segmenter = make_segmenter(scenario.perception.segmenter, station.part_labels, shapes)
+    labels = getattr(station, "part_labels", None)
+    segmenter = make_segmenter(scenario.perception.segmenter, labels, shapes)
     builder = DiagramBuilder()
     perception = builder.AddNamedSystem(
         "perception",

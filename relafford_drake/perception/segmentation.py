@@ -99,14 +99,16 @@ class LabelImageSegmenter:
         return [m for m in masks if m.any()]
 
 
-def make_segmenter(
-    name: str, part_labels: dict[str, tuple[int, ...]], shapes=None
-) -> PartSegmenter:
+def make_segmenter(name: str, part_labels, shapes=None) -> PartSegmenter:
     """The segmenter called ``name``: ``label`` (the label-image oracle, a stand-in for a
     trained model) or ``geometric`` (RGB-D geometry, colour and priors, no simulator ground
-    truth; ``shapes``, ``cube_detection.Shapes``, are the rigid tasks' known models)."""
+    truth; ``shapes``, ``cube_detection.Shapes``, are the rigid tasks' known models).
+
+    ``part_labels`` (part name → render labels, the scene's ground truth) is read by the
+    oracle alone; a station without any (``None``: a hardware station) gives the oracle an
+    empty vocabulary."""
     if name == "label":
-        return LabelImageSegmenter(part_labels)
+        return LabelImageSegmenter(part_labels or {})
     if name == "geometric":
         from relafford_drake.perception.geometric_segmentation import GeometricSegmenter
 

@@ -170,7 +170,9 @@ class PoseTracker(LeafSystem):
         # The label image is rendered only when this frame is segmented again (tracking by
         # prediction crops the depth image by the predicted template instead).
         label = None if by_prediction else self._label.Eval(context).data
-        on_robot = self._exclusion(context, X_WE)
+        # Points on the robot (its forward kinematics): needed to crop by prediction, and to
+        # test a held part; not otherwise.
+        on_robot = self._exclusion(context, X_WE) if by_prediction or held else None
         exclude = on_robot if by_prediction else None
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(

@@ -252,15 +252,16 @@ class Replanner(LeafSystem):
             # the anchor stays where the plan has it (within 1 cm): while it is knocked, and
             # until a replan re-bases the plan, the tracked frame lags the object and the
             # samples would fit the knock, not the joint. Then the record starts again.
-            quiet = (
-                np.linalg.norm(X_WA.translation() - current.plan.X_WA.translation())
-                <= self._refine_anchor_quiet
-            )
-            samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
             if current.probing:
                 # The probe's second: the hand in the anchor frame where the probe began (a
                 # jittering anchor track would restart the record every update).
                 samples = current.hand_samples + (current.plan.X_WA.inverse() @ X_WE,)
+            else:
+                quiet = (
+                    np.linalg.norm(X_WA.translation() - current.plan.X_WA.translation())
+                    <= self._refine_anchor_quiet
+                )
+                samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
             current = replace(current, hand_samples=samples)
             if current.probing:
                 new = self._probe_step(context, graph, current, X_WA, X_WE, q_target, t)
