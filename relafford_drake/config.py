@@ -257,6 +257,10 @@ class SequencerConfig:
     # grasp candidate; with none left, fail (``wrong_part``).
     retry_below_deg: float = 3.0
     retry_below: float = 0.015
+    # A seal that tore before the part had gone this fraction of the way to its target is
+    # retried on the next candidate too (corrected by the part's tracked motion): the motion
+    # is far from done, and failing now would end it there.
+    retry_torn_below_fraction: float = 0.5
     # The transit's collision-free planner.
     planner: ReachPlannerConfig = field(default_factory=ReachPlannerConfig)
 

@@ -59,7 +59,7 @@ def test_grasp_lost_when_the_seal_tears_during_execution():
     # A weak cup (3 N) seals, then tears as soon as it pulls the door: before the part moved,
     # so the cup may have held something else; each grasp candidate is tried, then it fails.
     _, r = _run("{suction: {max_force: 3.0}}")
-    assert r.sequencer_failure.startswith("grasp_lost: vacuum dropped before the part moved")
+    assert r.sequencer_failure.startswith("grasp_lost: vacuum dropped far from the target")
     phases = _phases(r)
     assert phases[:5] == ["perceive", "reach", "grasp", "execute", "release"]
     assert phases[-3:] == ["execute", "release", "failed"]
@@ -68,8 +68,9 @@ def test_grasp_lost_when_the_seal_tears_during_execution():
 
 def test_tracking_lost_when_the_anchor_is_never_registered():
     # The tracker needs more anchor points than the camera can give: the anchor is never
-    # registered, so it is lost once execution begins.
-    _, r = _run("{tracker: {min_anchor_points: 10000000}}")
+    # registered. Seen where it was it is not lost (hidden_in_place); knocked away during
+    # execution, it is gone from there, and lost.
+    _, r = _run("{tracker: {min_anchor_points: 10000000}}", disturbance=0.05)
     assert r.sequencer_failure == "tracking_lost: anchor not seen"
     # It lets go and backs off before failing: a part left hanging on the cup is not safe.
     assert _phases(r)[-3:] == ["execute", "release", "failed"]

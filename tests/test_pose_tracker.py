@@ -351,3 +351,70 @@ def test_a_held_part_that_stays_where_it_was_is_seen_to_stay(calib, segmenter, p
     assert states[-1].held_follows is False
     d, _ = motion(states[-1].poses.X_WP, graph.X_WP)
     assert np.linalg.norm(d) < 1e-6  # reported where it stayed, not in the hand
+
+
+def _body_template(calib):
+    from relafford_drake.perception.pointcloud import depth_to_points
+
+    depth, label = render(microwave_scene(), calib)
+    return depth_to_points(depth, calib.intrinsics(), calib.X_PC, mask=label == 1)
+
+
+def test_an_anchor_behind_the_arm_is_hidden_in_place_and_one_that_left_is_gone(calib):
+    from synthetic_rgbd import Box
+
+    from relafford_drake.perception.tracking import hidden_in_place
+
+    template, K, X_WC = _body_template(calib), calib.intrinsics(), calib.X_PC
+    # A slab halfway between the camera and the body, across the whole body's image.
+    c, o = 0.5 * (np.array([0.60, -0.24, 0.0]) + np.array([0.96, 0.24, 0.28])), X_WC.translation()
+    mid = o + 0.5 * (c - o)
+    slab = Box(mid - [0.15, 0.4, 0.4], mid + [0.15, 0.4, 0.4], 9)
+
+    def inside_slab(p):
+        return np.all((p >= slab.lo - 1e-3) & (p <= slab.hi + 1e-3), axis=1)
+
+    def nothing(p):
+        return np.zeros(len(p), bool)
+
+    def frame(boxes):
+        return render(boxes, calib)[0]
+
+    same = RigidTransform()
+    # Seen where it was.
+    assert hidden_in_place(frame(microwave_scene()), K, X_WC, template, same, occluders=nothing)
+    # Behind a surface known to be the robot (its joints): hidden, not lost.
+    behind = frame([*microwave_scene(), slab])
+    assert hidden_in_place(behind, K, X_WC, template, same, occluders=inside_slab)
+    # The same surface unexplained (the part itself, moved towards the camera): gone.
+    assert not hidden_in_place(behind, K, X_WC, template, same, occluders=nothing)
+    # Free space where it was (the body left): gone.
+    gone = frame(microwave_scene(with_body=False))
+    assert not hidden_in_place(gone, K, X_WC, template, same, occluders=inside_slab)
+
+
+def test_an_anchor_hidden_by_the_hand_is_not_lost(calib, segmenter, perception):
+    # The anchor is never registered (it needs more points than there are); with the hand
+    # (its capsule, from the robot's own joints) over the whole body it is hidden where it
+    # was, not lost; the same frames with the hand elsewhere, the surface in front is not
+    # explained, and it is lost.
+    from synthetic_rgbd import Box
+
+    tracker = make_tracker(calib, segmenter, lost_after=0.5, min_anchor_points=10**7)
+    context = new_context(tracker, perception)
+    o = calib.X_PC.translation()
+    c = 0.5 * (np.array([0.60, -0.24, 0.0]) + np.array([0.96, 0.24, 0.28]))
+    z = (c - o) / np.linalg.norm(c - o)
+    near = o + 0.15 * (c - o)
+    slab = Box(near - [0.03, 0.06, 0.06], near + [0.03, 0.06, 0.06], 9)
+    # The end effector just past the slab, its approach axis (z) away from the camera: the
+    # capsule behind it covers the slab.
+    X_WE = RigidTransform(RotationMatrix.MakeFromOneVector(z, 2), near + 0.05 * z)
+    scene = [*microwave_scene(), slab]
+    for t in (0.0, 0.3, 0.6, 0.9):
+        s = step(tracker, context, calib, t, scene, X_WE=X_WE)
+        assert not s.poses.anchor_visible and not s.lost
+    far = RigidTransform(RotationMatrix.MakeFromOneVector(z, 2), c + 0.5 * z)
+    for t in (1.2, 1.5, 1.8):
+        s = step(tracker, context, calib, t, scene, X_WE=far)
+    assert s.lost

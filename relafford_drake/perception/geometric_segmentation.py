@@ -46,11 +46,12 @@ shape instead (``perception/cube_detection.py``): a cube has no handle, panel or
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 from pydrake.math import RigidTransform
+from scipy.spatial import cKDTree
 
 from relafford_drake.perception.cube_detection import rigid_prompt
 from relafford_drake.perception.pointcloud import normals, organised_points, shifted
@@ -99,6 +100,12 @@ class GeometricParams:
     # A vertical region whose bottom is on a horizontal one and whose top is this much higher
     # stands on it (the horizontal one is its support).
     stands_above: float = 0.015
+    # A horizontal region carries what is mostly inside its outline and this much higher
+    # (a laptop 1–2 cm thick on a stand), when that is at least carried_fraction of its area.
+    carried_above: float = 0.008
+    carried_fraction: float = 0.15
+    # A lid whose body is hidden under it: the support within this of its outline stands in.
+    body_ring: float = 0.025
     # The object is the cluster (regions joined in 3D) of the region nearest the image's centre,
     # unless a cluster near the centre is this many times larger (area × a centre weight).
     cluster_switch: float = 2.0
@@ -111,8 +118,13 @@ class Decomposition:
 
     regions: np.ndarray
     roles: dict[str, list[int]]
+    # Roles given as pixel masks instead of regions (a lid's body stood in for by the support
+    # around it: see ``decompose``).
+    pixels: dict[str, np.ndarray] = field(default_factory=dict)
 
     def mask(self, role: str) -> np.ndarray:
+        if role in self.pixels:
+            return self.pixels[role]
         ids = self.roles.get(role, [])
         return np.isin(self.regions, ids) if ids else np.zeros(self.regions.shape, bool)
 
@@ -251,6 +263,21 @@ def decompose(
     if best is not None and score(best) > p.cluster_switch * score(mine):
         seed = min((r for r in best if sizable[r]), key=lambda r: near[r], default=seed)
     members = set(next(cl for cl in clusters if seed in cl))
+    if not support and horizontal[seed]:
+        # A support joined to the object in 3D (a stand under a thin laptop, whose sides are
+        # too low to stand on it): a horizontal member, lower than the seed, that carries
+        # the seed inside its outline, with what it carries at least ``carried_fraction`` of
+        # its own area (a knob on a lid is not carried that way).
+        for r in sorted((r for r in members if horizontal[r]), key=lambda r: level[r]):
+            if level[r] >= level[seed] - p.carried_above:
+                break
+            flat_at = [q for q in members if horizontal[q] and abs(level[q] - level[r]) < 0.01]
+            carried = _carried(regions, flat_at, sizable, level, p.carried_above)
+            if seed in carried and sum(area[q] for q in carried) >= p.carried_fraction * sum(
+                area[q] for q in flat_at
+            ):
+                support = {int(q) for q in flat_at}
+                break
     if support and seed not in support:
         # What the support carries is the object: the support, and what is below it, go.
         top_of_support = max(level[r] for r in support)
@@ -384,7 +411,33 @@ def decompose(
     taken = set(roles["handle"]) | set(roles["panel"]) if roles["handle"] else set(roles["lid"])
     roles["body"] = [r for r in ids if r not in taken]
     roles["object"] = ids + handle_ids
-    return Decomposition(regions, roles)
+    pixels = {}
+    if support and roles["lid"] and not roles["body"]:
+        # The whole object is its lid (a closed laptop on a stand: its base is hidden under
+        # the screen): the body the lid closes on stands on the support right under it, so
+        # the support's ring around the lid's outline stands in for it (to track, and to
+        # hold the hinge's edges, a ring's width beyond the lid's).
+        pixels["body"] = _ring_around(
+            P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
+        )
+    return Decomposition(regions, roles, pixels)
+
+
+def _ring_around(P: np.ndarray, inner: np.ndarray, outer: np.ndarray, width: float) -> np.ndarray:
+    """The pixels of ``outer`` whose points lie within ``width`` (m, horizontally) of the
+    points of ``inner``: a ring around its outline."""
+    a = P[inner]
+    a = a[np.isfinite(a).all(axis=1)][::4, :2]
+    out = np.zeros(outer.shape, bool)
+    if len(a) == 0:
+        return out
+    ys, xs = np.nonzero(outer)
+    b = P[ys, xs]
+    ok = np.isfinite(b).all(axis=1)
+    d, _ = cKDTree(a).query(np.where(ok[:, None], b[:, :2], 1e6), distance_upper_bound=width)
+    near = ok & np.isfinite(d)
+    out[ys[near], xs[near]] = True
+    return out
 
 
 def depth_steps_of(
@@ -546,7 +599,7 @@ class GeometricSegmenter:
         dec = self.decomposition(color, depth, K, X_WC)
         role = role_of(part)
         others = {role_of(q) for q in prompts if q != part} - {"body"}
-        if role != "body" or not others:
+        if role != "body" or not others or role in dec.pixels:
             return dec.mask(role)
         taken = set().union(*(dec.roles.get(r, []) for r in others))
         return np.isin(dec.regions, [r for r in dec.roles.get("object", []) if r not in taken])

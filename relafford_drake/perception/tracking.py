@@ -285,6 +285,49 @@ def _pixels(points_W: np.ndarray, K: np.ndarray, X_WC: RigidTransform, shape):
     return u, v, z, ok
 
 
+def hidden_in_place(
+    depth: np.ndarray,
+    K: np.ndarray,
+    X_WC: RigidTransform,
+    template_W: np.ndarray,
+    T: RigidTransform,
+    occluders=None,
+    tolerance: float = 0.015,
+    min_points: int = 30,
+    gone_above: float = 0.25,
+) -> bool:
+    """Whether a part the tracker cannot register is hidden where it was predicted to be,
+    rather than gone from there. Each template point moved by ``T`` is seen at its predicted
+    depth (there), behind a surface that ``occluders`` (points → bool mask: the robot from its
+    joints, the tracked other part) explains (hidden: the arm over it, a lid swung up in front
+    of its body), or not (gone: free space where the part should be, or an unexplained surface
+    nearer the camera, which is what the part itself looks like when it moved towards it).
+    True when at most ``gone_above`` of the points that the frame can judge are gone, and at
+    least ``min_points`` can be judged. The template holds the surface the first frame saw,
+    so each point was in view at its place then. Without ``occluders`` every nearer surface
+    counts as hiding it."""
+    depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+    pts = np.asarray(template_W, float)
+    if len(pts) == 0:
+        return False
+    moved = pts @ T.rotation().matrix().T + T.translation()
+    u, v, z, ok = _pixels(moved, K, X_WC, depth.shape)
+    d = depth[v, u]
+    judged = ok & np.isfinite(d) & (d > 0.0)
+    if judged.sum() < min_points:
+        return False
+    gone = judged & (d > z + tolerance)
+    front = judged & (d < z - tolerance)
+    if occluders is not None and front.any():
+        ray = np.column_stack(
+            [(u[front] - K[0, 2]) / K[0, 0], (v[front] - K[1, 2]) / K[1, 1], np.ones(front.sum())]
+        )
+        seen_W = (ray * d[front][:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
+        idx = np.flatnonzero(front)
+        gone[idx[~occluders(seen_W)]] = True
+    return float(gone.sum()) <= gone_above * float(judged.sum())
+
+
 def held_part_follows(
     depth: np.ndarray,
     K: np.ndarray,

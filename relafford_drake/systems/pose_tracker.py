@@ -8,6 +8,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I
+from scipy.spatial import cKDTree
 
 from relafford_drake.config import TrackerConfig
 from relafford_drake.graph import PerceptionState, RelationalGraph, TrackedPoses, TrackerState
@@ -18,6 +19,7 @@ from relafford_drake.perception.tracking import (
     arm_exclusion,
     hand_exclusion,
     held_part_follows,
+    hidden_in_place,
     plausible_step,
     predicted_part_points,
 )
@@ -37,9 +39,11 @@ class PoseTracker(LeafSystem):
     and the primary is reported where it stayed. A registration is taken only when it fits (RMSE,
     fitness) and its step from the last pose is plausible (``max_jump``, ``max_jump_deg``): a
     diverged ICP is an unseen frame, never a pose. The anchor is declared lost after
-    ``lost_after`` seconds without a registration. The ICP templates (the first frame's points
-    of each part) are built at the first update after perception and kept in the context. With
-    ``track_anchor`` false (the anchor-free ablation) the anchor is never registered: it is
+    ``lost_after`` seconds without a registration, counted only while the frame shows it gone
+    from its place: an anchor hidden where it was (the arm over it, a lid swung up in front of
+    its body: ``hidden_in_place``) keeps its last pose and is not lost. The ICP templates (the
+    first frame's points of each part) are built at the first update after perception and kept
+    in the context. With ``track_anchor`` false (the anchor-free ablation) the anchor is never registered: it is
     assumed to stay where perception saw it. A segmenter that segments the first frame only
     (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's points
     are the frame's points near its predicted place, less the robot's hand, and the primary,
@@ -234,7 +238,19 @@ class PoseTracker(LeafSystem):
                     T_P, primary_visible = reg.T, True
             X_WP = T_P @ graph.X_WP
 
-        if anchor_visible or not self._track_anchor:
+        hidden = (
+            self._track_anchor
+            and not anchor_visible
+            and hidden_in_place(
+                depth,
+                self._K,
+                X_WC,
+                anchor_tracker.points,
+                T_A_prev,
+                occluders=self._occluders(context, X_WE, on_robot, primary_tracker, X_WP, graph),
+            )
+        )
+        if anchor_visible or hidden or not self._track_anchor:
             lost_since = None
         else:
             lost_since = t if prev.anchor_lost_since is None else prev.anchor_lost_since
@@ -272,6 +288,19 @@ class PoseTracker(LeafSystem):
         return held_part_follows(
             depth, self._K, self._calibration.X_PC, points, T_hand, exclude=on_robot
         )
+
+    def _occluders(self, context, X_WE, on_robot, primary_tracker, X_WP, graph):
+        """Points → mask of those explained as something in front of the anchor: on the robot
+        (its joints), or near the primary where the tracker has it now."""
+        robot = on_robot if on_robot is not None else self._exclusion(context, X_WE)
+        T_P = X_WP @ graph.X_WP.inverse()
+        primary = cKDTree(primary_tracker.points @ T_P.rotation().matrix().T + T_P.translation())
+
+        def explained(points):
+            d, _ = primary.query(points, distance_upper_bound=0.02)
+            return robot(points) | np.isfinite(d)
+
+        return explained
 
     def _exclusion(self, context, X_WE):
         """Points → mask of those on the robot: its hand, and with the arm's model, every link

@@ -670,10 +670,19 @@ class Sequencer(LeafSystem):
         that does not move that way)."""
         if i.tracked.held_follows is False:
             return True
-        stuck = not i.vacuum or (
-            i.planner.failure is not None and i.planner.failure.startswith("stalled")
-        )
-        return bool(stuck and self._part_unmoved(i))
+        if not i.vacuum and self._far_from_done(i):
+            return True
+        stalled = i.planner.failure is not None and i.planner.failure.startswith("stalled")
+        return bool(stalled and self._part_unmoved(i))
+
+    def _far_from_done(self, i: Inputs) -> bool:
+        """Whether the part has gone less than ``retry_torn_below_fraction`` of the way to its
+        target, by the replanner's estimate (or less than ``retry_below``: unmoved)."""
+        graph = i.perception.graph
+        if self._part_unmoved(i) or graph is None:
+            return True
+        done = abs(i.planner.q_achieved or 0.0) / max(abs(graph.topology.q_target), 1e-9)
+        return bool(done < self._config.retry_torn_below_fraction)
 
     @staticmethod
     def _next_candidate(m: SequencerMemory) -> int | None:
@@ -686,7 +695,7 @@ class Sequencer(LeafSystem):
         if i.tracked.held_follows is False:
             return f"wrong_part: the part stayed where it was as the hand moved {tried}"
         if not i.vacuum:
-            return f"grasp_lost: vacuum dropped before the part moved {tried}"
+            return f"grasp_lost: vacuum dropped far from the target {tried}"
         return f"{i.planner.failure} {tried}"
 
 
