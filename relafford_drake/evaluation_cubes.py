@@ -1,7 +1,8 @@
 """Measuring a rigid-task episode against the simulator's ground truth (evaluation only).
 
-The success predicates are ManiSkill3's (DESIGN.md §5), as pure functions of plain states so
-that each threshold is tested on hand-made states just inside and just outside it:
+The success predicates are ManiSkill3's (docs/architecture.md, Rigid tasks), as pure
+functions of plain states so that each threshold is tested on hand-made states just inside
+and just outside it:
 
 - PickCube: the cube within 0.025 m of the goal and every arm joint slower than 0.2 rad/s.
 - StackCube: the top cube's horizontal offset from the bottom one ≤ √2·h + 0.005 (0.0333 m

@@ -79,7 +79,7 @@ class Direction(str, enum.Enum):
 
 
 class AxisRule(str, enum.Enum):
-    """How the joint axis is read off the two parts' poses and boxes (DESIGN.md §2).
+    """How the joint axis is read off the two parts' poses and boxes (docs/architecture.md).
 
     ``NONE``: the relation has no joint axis (the object-level relations of
     knowledge/rigid_tasks.py); no axis rule applies to it.
@@ -227,7 +227,7 @@ class TrackedPoses:
 
 @dataclass(frozen=True)
 class ManifoldPlan:
-    """An instantiated constraint manifold M_a(q) over [0, q_goal] (DESIGN.md §2).
+    """An instantiated constraint manifold M_a(q) over [0, q_goal] (docs/architecture.md).
 
     ``X_WA`` is the anchor pose it was built from, ``X_WE0`` the end-effector pose at q = 0 of
     this plan, ``q_offset`` the joint coordinate already achieved before this plan began, and

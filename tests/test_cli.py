@@ -35,7 +35,7 @@ TOPOLOGY = Topology(
     q_target=1.0472,
 )
 
-# The README's `make demo` output, seed 0.
+# A `make demo` result (seed 0) of an earlier commit.
 RESULT = EpisodeResult(
     instruction="open the microwave door",
     seed=0,

@@ -26,7 +26,7 @@ def test_perception_failed_when_the_instructions_object_is_not_in_the_scene():
     # "the fridge" on the microwave, with a segmenter that knows object categories (the
     # label-image oracle stands in for one): no "refrigerator body" to find, rather than
     # grasping the microwave's door because its body shares the word "body". The geometric
-    # segmenter knows shapes, not categories: it would open the microwave (README, limits).
+    # segmenter knows shapes, not categories: it would open the microwave (docs/limits.md).
     _, r = _run("{perception: {segmenter: label}}", instruction="open the fridge")
     assert r.failure_reason.startswith("perception_failed") and "refrigerator body" in (
         r.failure_reason

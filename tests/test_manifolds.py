@@ -1,4 +1,4 @@
-"""The manifold math of DESIGN.md §2, to 1e-9."""
+"""The manifold math of docs/architecture.md (Constraint manifolds), to 1e-9."""
 
 import numpy as np
 import pytest

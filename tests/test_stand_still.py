@@ -3,7 +3,7 @@
 In the full station, with the robot held at home and the suction cup off, 5 s of simulation
 move no joint of the object (the task joint and every other one) by more than 0.01 rad or m:
 for every procedural category, and for every real PartNet-Mobility object in the development
-set (``../shared/partnet_dev``, next to the repository; skipped where it is absent). Real
+set (``PARTNET_DEV`` below; skipped where it is absent). Real
 objects hold still through the loader's joint friction and damping (``scenes/partnet.py``);
 that the robot can still open them is checked against the same numbers.
 """

@@ -27,7 +27,7 @@ import numpy as np
 
 from relafford_drake.bench.episodes import CASES_PER_WORKER, parse_seeds
 
-# One instruction per procedural category (the README's category table uses the same).
+# One instruction per procedural category.
 CATEGORY_INSTRUCTIONS = {
     "microwave": "open the microwave door",
     "cabinet": "open the cabinet door",

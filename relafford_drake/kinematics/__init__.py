@@ -1,1 +1,1 @@
-"""SE(3) helpers, screw axes, constraint manifolds and axis rules (DESIGN.md §2)."""
+"""SE(3) helpers, screw axes, constraint manifolds and axis rules (docs/architecture.md)."""

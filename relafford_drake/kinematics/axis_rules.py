@@ -1,4 +1,5 @@
-"""Axis rules: joint axes read off the primary's and anchor's poses and boxes (DESIGN.md §2).
+"""Axis rules: joint axes read off the primary's and anchor's poses and boxes
+(docs/architecture.md, Axis rules).
 
 RelAfford6D computes the axis "analytically from the relative transformation between primary
 and anchor parts, aligned to the dominant geometric direction consistent with the action

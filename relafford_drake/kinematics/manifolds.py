@@ -1,4 +1,4 @@
-"""Analytic 1-DoF constraint manifolds M_a(q) (RelAfford6D §3.3; DESIGN.md §2).
+"""Analytic 1-DoF constraint manifolds M_a(q) (RelAfford6D §3.3; docs/architecture.md).
 
 With the rigid grasp offset X_PE = X_WP⁻¹ · X_WE(0) fixed at grasp time,
 

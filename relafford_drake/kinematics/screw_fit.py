@@ -4,7 +4,7 @@ Why: the axis rules read the joint off two parts' boxes, and a hinge line a few 
 makes the arm fight the door (torn seals, stalls). Once the hand holds the part, its own poses
 in the anchor frame, X_AE(t_k) = X_WA(t_k)⁻¹ · X_WE(t_k), trace the real joint (the compliant
 arm is pulled most of the way onto the true arc), so the screw can be re-estimated from them
-(DESIGN.md §2, "online refinement").
+(docs/architecture.md, Replanning: "Online screw refinement").
 
 Every fit takes poses X_k of one rigid body in a fixed frame (here A), the first one the
 reference. The relative motions M_k = X_k · X_0⁻¹ (rotation R_k0 = R_k R_0ᵀ, translation

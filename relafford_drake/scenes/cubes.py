@@ -1,8 +1,8 @@
 """The rigid tasks' scenes: ManiSkill3's PickCube, StackCube and PushCube, in Drake.
 
-Each task is sampled from the scenario's seed as ManiSkill3 defines it (DESIGN.md §5), around
-``CubeTaskConfig.workspace_centre`` on our table (the arm's base is at the world origin, the
-table top at z = 0):
+Each task is sampled from the scenario's seed as ManiSkill3 defines it (docs/architecture.md,
+Rigid tasks), around ``CubeTaskConfig.workspace_centre`` on our table (the arm's base is at
+the world origin, the table top at z = 0):
 
 - ``pick_cube``: a 4 cm cube in ±0.1 m with a random yaw; a goal point with xy in ±0.1 m and
   z = the cube's half-size + U(0, 0.3) m, drawn as a small sphere the camera sees.

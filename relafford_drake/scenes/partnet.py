@@ -11,7 +11,7 @@ axis origin and direction, limits, and the named sub-parts), ``meta.json`` (``mo
 - joints a redistributed copy turned into ``fixed`` get their class, axis and limits back from
   ``mobility_v2.json`` (a hinge with ``noLimit`` becomes continuous);
 - ``semantics.txt``'s ``link_k`` is the k-th *non-junk* entry of ``mobility_v2.json``
-  (``/work/shared/knowledge/README.md``); labels map to the knowledge base's part names;
+  (docs/knowledge.md, PartNet-Mobility conventions); labels map to the knowledge base's part names;
 - visuals of sub-parts named ``handle`` (their URDF visual names are ``handle-<id>``) move to a
   link of their own, welded to the moving link, so they get their own render label;
 - collision is each link's meshes split into convex pieces (CoACD, cached on disk:

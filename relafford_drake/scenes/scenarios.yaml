@@ -56,7 +56,7 @@ microwave_disturbed_no_replanning:
 # The closed-loop benchmark's disturbance (bench/ablation.py): early in the motion, the base
 # under the object moves it 5-15 cm and turns it 10-25 degrees, drawn from the seed, in 1 s
 # (up to 0.4 m/s at the handle). In 0.5 s (up to 0.75 m/s) the held cup tears on some seeds
-# even with the compliant arm: that measures the cup, not the loop (README).
+# even with the compliant arm: that measures the cup, not the loop (docs/limits.md).
 moved_base:
   <<: *base
   instruction: open the microwave door

@@ -1,9 +1,9 @@
 # Kinematic knowledge base K of RelAfford6D (§3.1): every movable part relation
 # (primary part, anchor part, action token) of the 46 PartNet-Mobility categories.
 #
-# Built from /work/shared/knowledge (partnet_semantics.tsv, partnet_handles.tsv,
-# partnet_coverage.tsv: labels, joint classes, parents and ranges aggregated from 214 public
-# PartNet-Mobility objects plus dataset-wide label lists). Schema: relations.schema.json.
+# Built from tables aggregated from public PartNet-Mobility metadata, not in this repository
+# (labels, joint classes, parents and ranges of 214 public PartNet-Mobility objects plus
+# dataset-wide label lists; docs/knowledge.md). Schema: relations.schema.json.
 #
 # Per category:
 #   name        canonical lowercase category name (what scenes and topologies use)
@@ -19,7 +19,7 @@
 #   partnet_label  the semantics.txt label(s) of the moving link, '|'-separated
 #   action      pull | push | rotate | lift | press | slide | twist
 #   joint       revolute | prismatic | helical (a screw: slider+ in semantics.txt)
-#   axis_rule   front_normal | far_edge_of_front | shared_edge | own_axis (DESIGN.md §2)
+#   axis_rule   front_normal | far_edge_of_front | shared_edge | own_axis (docs/architecture.md)
 #   open        default opening change: degrees for revolute/helical, metres for prismatic
 #   close       closed position in the same unit (default 0)
 #   pitch       helical only: advance along the axis per radian (m/rad)
