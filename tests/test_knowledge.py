@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 from pathlib import Path
 
@@ -15,7 +16,8 @@ from relafford_drake.graph import Action, AxisRule, Direction, JointType
 from relafford_drake.knowledge import load_knowledge_base, parse_knowledge_base, resolve_topology
 from relafford_drake.knowledge.kb import DEFAULT_KB_PATH
 
-SHARED_TSV = Path("/work/shared/knowledge/partnet_coverage.tsv")
+# A PartNet-Mobility coverage table (category per row), when one is given.
+SHARED_TSV = Path(os.environ.get("RELAFFORD_PARTNET_COVERAGE", "/nonexistent"))
 
 PARTNET_CATEGORIES = (
     "Bottle Box Bucket Camera Cart Chair Clock CoffeeMachine Dishwasher Dispenser Display Door "

@@ -8,6 +8,7 @@ objects hold still through the loader's joint friction and damping (``scenes/par
 that the robot can still open them is checked against the same numbers.
 """
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +24,8 @@ from relafford_drake.scenes.station import make_station
 
 DURATION = 5.0  # s
 TOLERANCE = 0.01  # rad or m
-PARTNET_DEV = Path(__file__).resolve().parents[2] / "shared" / "partnet_dev"
+# A folder of PartNet-Mobility objects to check (e.g. a development set), when one is given.
+PARTNET_DEV = Path(os.environ.get("RELAFFORD_PARTNET_DIR", "/nonexistent"))
 FIXTURES = Path(__file__).parent / "fixtures" / "partnet"
 DEV_OBJECTS = (
     sorted(p.name for p in PARTNET_DEV.iterdir() if p.is_dir()) if PARTNET_DEV.is_dir() else []
