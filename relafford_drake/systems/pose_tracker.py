@@ -44,8 +44,8 @@ class PoseTracker(LeafSystem):
     its body: ``hidden_in_place``) keeps its last pose and is not lost. The ICP templates (the
     first frame's points of each part) are built at the first update after perception and kept
     in the context. With ``track_anchor`` false (the anchor-free ablation) the anchor is never
-    registered: it is assumed to stay where perception saw it. A segmenter that segments the first frame only
-    (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's points
+    registered: it is assumed to stay where perception saw it. A segmenter that segments the
+    first frame only (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's points
     are the frame's points near its predicted place, less the robot's hand, and the primary,
     until the robot holds it, moves with the anchor (nothing else has moved it).
 
