@@ -249,8 +249,8 @@ def motion_evidence(
     supports, and how many were testable. Segmentation by motion as a per-point test
     (docs/architecture.md, Tracking): each moved point is projected into the frame; the
     frame supports it where it measures the point's depth (within ``tolerance``), contradicts
-    it where it sees further (the place the point should occupy is free space); a point with something
-    in front of it (the hand, another part), off the image, without a depth return or
+    it where it sees further (the place the point should occupy is free space); a point with
+    something in front of it (the hand, another part), off the image, without a depth return or
     inside ``exclude`` (points → bool, e.g. the robot's hand from its forward kinematics)
     is unknown and not counted."""
     depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])

@@ -30,24 +30,23 @@ from relafford_drake.systems.latency import LatencyLog
 class PoseTracker(LeafSystem):
     """Registers each frame's part points to the first frame's (ICP) to follow both parts.
 
-    While the suction cup holds the primary (``vacuum``), the primary follows the hand by the
-    grasp offset X_EP taken at sealing time, as the hand hides most of it from the camera;
-    otherwise it is registered like the anchor. A vacuum reading says only that the cup sealed
-    on something: once the hand has moved, each frame is asked whether the part is still
-    where it was (segmentation by motion, ``held_part_follows``); when it is, in
-    ``held_doubts`` frames in a row, the cup holds something else (``held_follows`` false),
-    and the primary is reported where it stayed. A registration is taken only when it fits (RMSE,
-    fitness) and its step from the last pose is plausible (``max_jump``, ``max_jump_deg``): a
-    diverged ICP is an unseen frame, never a pose. The anchor is declared lost after
-    ``lost_after`` seconds without a registration, counted only while the frame shows it gone
-    from its place: an anchor hidden where it was (the arm over it, a lid swung up in front of
-    its body: ``hidden_in_place``) keeps its last pose and is not lost. The ICP templates (the
-    first frame's points of each part) are built at the first update after perception and kept
-    in the context. With ``track_anchor`` false (the anchor-free ablation) the anchor is never
-    registered: it is assumed to stay where perception saw it. A segmenter that segments the
-    first frame only (``segments_every_frame`` false: the geometric one) is not asked again: the anchor's points
-    are the frame's points near its predicted place, less the robot's hand, and the primary,
-    until the robot holds it, moves with the anchor (nothing else has moved it).
+    While the suction cup holds the primary (``vacuum``), the primary follows the hand by the grasp
+    offset X_EP taken at sealing time, as the hand hides most of it from the camera; otherwise it is
+    registered like the anchor. A vacuum reading says only that the cup sealed on something: once
+    the hand has moved, each frame is asked whether the part is still where it was (segmentation by
+    motion, ``held_part_follows``); when it is, in ``held_doubts`` frames in a row, the cup holds
+    something else (``held_follows`` false), and the primary is reported where it stayed. A
+    registration is taken only when it fits (RMSE, fitness) and its step from the last pose is
+    plausible (``max_jump``, ``max_jump_deg``): a diverged ICP is an unseen frame, never a pose. The
+    anchor is declared lost after ``lost_after`` seconds without a registration, counted only while
+    the frame shows it gone from its place: an anchor hidden where it was (the arm over it, a lid
+    swung up in front of its body: ``hidden_in_place``) keeps its last pose and is not lost. The ICP
+    templates (the first frame's points of each part) are built at the first update after perception
+    and kept in the context. With ``track_anchor`` false (the anchor-free ablation) the anchor is
+    never registered: it is assumed to stay where perception saw it. A segmenter that segments the
+    first frame only (``segments_every_frame`` false: the geometric one) is not asked again: the
+    anchor's points are the frame's points near its predicted place, less the robot's hand, and the
+    primary, until the robot holds it, moves with the anchor (nothing else has moved it).
 
     .. pydrake_system::
 
