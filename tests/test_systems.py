@@ -635,15 +635,16 @@ def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):
     assert status.replans == 2 and status.failure.startswith("unstable")
 
 
-def _stuck_replanner(robot, q_hand):
+def _stuck_replanner(robot, q_hand, updates=16):
     """A Replanner whose hand stays at ``q_hand`` along the plan while the command runs 0.3
-    rad ahead (a lag of ~10 cm), for 1.5 s of updates; returns the last status."""
+    rad ahead (a lag of ~10 cm), for ``updates`` updates 0.1 s apart; returns the last
+    status."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
     system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig(probe=False))
     axis = _plan().axis
     status = None
-    for k in range(16):
+    for k in range(updates):
         context.SetTime(0.1 * k)
         system.GetInputPort("X_WE_measured").FixValue(
             context, manifold_pose(X_WA, axis, X_WE0, q_hand if k else 0.0)
@@ -823,6 +824,18 @@ def test_a_stall_at_a_joint_limit_after_motion_asks_for_a_regrasp(robot):
     assert status.plan.q_offset == pytest.approx(0.3, abs=1e-4)
     assert status.plan.q_offset + status.plan.q_goal == pytest.approx(TOPOLOGY.q_target)
     assert status.q_achieved == pytest.approx(0.3, abs=1e-4)
+
+
+def test_a_second_stall_after_motion_asks_for_a_regrasp_and_before_it_fails(robot):
+    # Stuck 0.2 rad on (a lid past the arm's reach from its grasp): the stall replan, then
+    # at the second stall a regrasp rather than the failure.
+    status, _ = _stuck_replanner(robot, 0.2, updates=32)
+    assert status.stall_replans == 1 and status.failure is None
+    assert status.regrasp and status.regrasps == 1
+    assert status.q_achieved == pytest.approx(0.2, abs=1e-3)
+    # Stuck from the start (both senses tried): a new grasp would not help; it fails.
+    status, _ = _stuck_replanner(robot, 0.0, updates=32)
+    assert not status.regrasp and status.failure.startswith("stalled")
 
 
 def test_a_stall_at_a_joint_limit_before_the_part_moved_is_not_a_regrasp(robot):

@@ -495,8 +495,8 @@ class Replanner(LeafSystem):
         """Count how long the hand lags its command (``q_commanded``, the trajectory source's
         total coordinate); replan once (in the opposite sense when the part has not moved at
         all), then fail. Beyond the paper: when the part has moved since the grasp and the
-        arm stalls at a joint limit, ask for a regrasp instead (at most ``max_regrasps``
-        times)."""
+        arm stalls at a joint limit, or stalls again after the replan, ask for a regrasp
+        instead (at most ``max_regrasps`` times)."""
         plan = current.plan
         lag = hand_lag(plan, q_commanded, X_WE)
         if lag <= self._stall_distance:
@@ -540,6 +540,17 @@ class Replanner(LeafSystem):
                 plan=replan(plan, X_WA, X_WE, plan.q_offset + plan.q_goal, t, axis=axis),
                 stall_replans=current.stall_replans + 1,
                 stalled_since=None,
+            )
+        if can_regrasp:
+            # Stalled again after the replan, with the part well on its way: the arm cannot
+            # take it further from this grasp (its reach, the part's weight on the cup):
+            # grasp it again where it now is.
+            return replace(
+                current,
+                regrasp=True,
+                regrasps=current.regrasps + 1,
+                stalled_since=None,
+                q_achieved=round(float(q_done), 4),
             )
         return replace(
             current,
