@@ -423,3 +423,30 @@ def test_an_object_too_large_for_the_view_is_still_the_object():
     obj = dec.mask("object")
     assert (label[:, -8:] == 4).any()  # it does run out of view
     assert (obj & (label == 4)).sum() > 0.7 * (label == 4).sum()
+
+
+def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_its_body():
+    # A closed laptop 1.6 cm thick (darker than its stand) on a stand, the image's centre on
+    # the laptop: its sides are too low to stand on the stand, so the stand is joined to it in
+    # 3D; the stand carries it (the laptop's top is inside the stand's outline and above it)
+    # and is its support, not its lid. The laptop shows no base apart from its lid: the
+    # stand's ring around the lid stands in for the body (the anchor to track and hinge on).
+    from synthetic_rgbd import Box, calibration, render
+
+    from relafford_drake.perception.pointcloud import depth_to_points
+
+    calib = calibration()
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    stand = Box(np.array([0.5, -0.35, 0.0]), np.array([1.05, 0.35, 0.14]), 4)
+    slab_lo, slab_hi = np.array([0.66, -0.13, 0.14]), np.array([0.90, 0.13, 0.156])
+    depth, label = render([floor, stand, Box(slab_lo, slab_hi, 5)], calib)
+    color = np.full(depth.shape + (4,), 160, np.uint8)
+    color[label == 5, :3] = 60
+    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC)
+    lid, body = dec.mask("lid"), dec.mask("body")
+    assert (lid & (label == 5)).sum() > 0.5 * (label == 5).sum()
+    assert (lid & (label == 5)).sum() > 0.95 * lid.sum()  # none of the stand
+    assert body.sum() > 100 and (body & (label == 4)).sum() > 0.95 * body.sum()
+    pts = depth_to_points(depth, calib.intrinsics(), calib.X_PC, mask=body)
+    beyond = np.maximum(slab_lo[:2] - pts[:, :2], pts[:, :2] - slab_hi[:2]).max(axis=1)
+    assert np.all(beyond < 0.03)  # a ring around the lid's outline, not the whole stand
