@@ -106,6 +106,8 @@ class GeometricParams:
     carried_fraction: float = 0.15
     # A lid whose body is hidden under it: the support within this of its outline stands in.
     body_ring: float = 0.025
+    # What hangs under a horizontal top (a table's drawers), at most this far below it.
+    hang: float = 0.3
     # The object is the cluster (regions joined in 3D) of the region nearest the image's centre,
     # unless a cluster near the centre is this many times larger (area × a centre weight).
     cluster_switch: float = 2.0
@@ -278,6 +280,13 @@ def decompose(
             ):
                 support = {int(q) for q in flat_at}
                 break
+    if not support and horizontal[seed]:
+        # What hangs under a top, inside its outline (a table's apron and drawer fronts under
+        # the overhang of its top, too far from its edge to be joined to it in 3D), is the
+        # object's too.
+        members |= _hanging_under(
+            P, regions, seed, members, candidate, mean_p, z_min, z_max, p.join_distance, p.hang
+        )
     if support and seed not in support:
         # What the support carries is the object: the support, and what is below it, go.
         top_of_support = max(level[r] for r in support)
@@ -421,6 +430,27 @@ def decompose(
             P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
         )
     return Decomposition(regions, roles, pixels)
+
+
+def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, margin, hang):
+    """Candidate regions outside ``members`` whose centre lies under the horizontal region
+    ``top``'s outline (its points' convex hull in the horizontal plane, ``margin`` wider), all
+    of them below its level and at most ``hang`` below it."""
+    pts = P[regions == top]
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if len(pts) < 3:
+        return set()
+    hull = cv2.convexHull(pts[:, :2].astype(np.float32))
+    level = float(np.median(pts[:, 2]))
+    out = set()
+    for r in np.nonzero(candidate)[0]:
+        r = int(r)
+        if r in members or not (level - hang <= z_min[r] and z_max[r] < level + 0.005):
+            continue
+        x, y = float(mean_p[r, 0]), float(mean_p[r, 1])
+        if cv2.pointPolygonTest(hull, (x, y), True) >= -margin:
+            out.add(r)
+    return out
 
 
 def _ring_around(P: np.ndarray, inner: np.ndarray, outer: np.ndarray, width: float) -> np.ndarray:
