@@ -160,6 +160,24 @@ def test_the_command_runs_a_real_trial_and_bad_options_are_one_line_errors(tmp_p
     assert main(["bench", "--executor", "slurm"]) == 2
 
 
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--workers", "-1"],
+        ["--workers", "0"],
+        ["--trials", "0"],
+        ["--trials", "two"],
+        ["--seeds", "5-3"],
+    ],
+)
+def test_counts_below_one_are_one_line_errors_before_any_trial(extra, tmp_path, capsys):
+    out = tmp_path / "bench"
+    assert main(["bench", "--suite", "latency", "--out", str(out), *extra]) == 2
+    stdout, err = capsys.readouterr()
+    assert stdout == "" and len(err.splitlines()) == 1 and err.startswith("relafford: error: ")
+    assert not out.exists()
+
+
 def test_the_oracle_suite_runs_every_category_with_the_oracle_beside_the_full_system(tmp_path):
     trials = suite_trials("oracle", 2, 60)
     oracle = [t for t in trials if t.suite == "oracle"]

@@ -42,6 +42,7 @@ capability is not built says "not available" and why; it never makes up a number
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import hashlib
 import json
@@ -1263,12 +1264,23 @@ def command(args) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    """argparse type of --trials and --workers: a count of at least one."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{n} is not at least 1")
+    return n
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("bench", help="the benchmark suites (resumable, parallel, with tables)")
     from relafford_drake.config import SEGMENTERS
 
     p.add_argument("--suite", default="articulated", choices=[*SUITES, PARTNET, "all"])
-    p.add_argument("--trials", type=int, default=DEFAULT_TRIALS, help="seeds per cell")
+    p.add_argument("--trials", type=_positive_int, default=DEFAULT_TRIALS, help="seeds per cell")
     p.add_argument("--seed-base", type=int, default=DEFAULT_SEED_BASE)
     p.add_argument(
         "--seeds",
@@ -1291,7 +1303,7 @@ def add_parser(sub) -> None:
         choices=SEGMENTERS,
         help="every trial's segmenter (default: the scenario's; 'label' is an oracle)",
     )
-    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--workers", type=_positive_int, default=2)
     p.add_argument("--executor", default="local", choices=["local", "ray"])
     p.add_argument("--out", default="results/bench")
     p.add_argument("--resume", action="store_true", help="skip the trials already recorded")
