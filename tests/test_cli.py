@@ -256,6 +256,16 @@ def test_bad_input_exits_2_with_one_line_before_building(extra, episode, capsys)
     assert episode.calls == []
 
 
+@pytest.mark.parametrize("text", ["- 1\n- 2\n", "one line\n", ""], ids=["list", "text", "empty"])
+def test_a_scenario_file_that_is_not_a_mapping_is_one_line(text, tmp_path, episode, capsys):
+    path = tmp_path / "scenarios.yaml"
+    path.write_text(text)
+    assert main(["run", "--scenario_file", str(path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and len(err.splitlines()) == 1, err
+    assert "is not a YAML mapping of named scenarios" in err and episode.calls == []
+
+
 @pytest.mark.parametrize("argv", [[], ["fly"], ["objects", "--bogus"], ["topology"]])
 def test_top_level_argparse_errors_are_one_line(argv, capsys):
     assert main(argv) == 2

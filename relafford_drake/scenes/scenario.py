@@ -304,6 +304,11 @@ def load_scenario(
             )
         except (RuntimeError, KeyError, ValueError, yaml.YAMLError) as e:
             raise UnknownObjectError(f"cannot load scenario {name!r} from {path}: {e}") from e
+        except TypeError as e:  # Drake indexes the document by name: a list, text or nothing
+            raise ScenarioError(
+                f"scenario file {path} is not a YAML mapping of named scenarios "
+                f"('{name}: {{object: microwave, ...}}')"
+            ) from e
     if scenario_text and scenario_text.strip() not in ("", "{}"):
         try:
             scenario = yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario)
