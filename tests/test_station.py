@@ -1,5 +1,8 @@
 """The station: builds from a scenario, exports its ports, holds still when left alone."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from held_station import held_simulator
@@ -76,3 +79,40 @@ def test_station_ports_and_stability():
     label = st.GetOutputPort("static_camera.label_image").Eval(st.GetMyContextFromRoot(root))
     seen = set(np.unique(label.data))
     assert all(set(v) <= seen for v in station.part_labels.values())  # every part is in view
+
+
+_MANY_STATIONS = """
+import gc, os, sys
+from relafford_drake.scenes.scenario import load_scenario
+from relafford_drake.scenes.station import make_station
+scenario = load_scenario("microwave", seed=0)
+make_station(scenario)
+gc.collect()
+before = len(os.listdir("/proc/self/fd"))
+for _ in range(int(sys.argv[1])):
+    make_station(scenario)
+    gc.collect()
+print(before, len(os.listdir("/proc/self/fd")))
+"""
+
+
+def _open_files_after_stations(n: int) -> tuple[int, int]:
+    """Open file descriptors after one station and after ``n`` more, each built and dropped
+    in one process (a notebook's or a sweep's loop), counted in a fresh process."""
+    proc = subprocess.run(
+        [sys.executable, "-c", _MANY_STATIONS, str(n)], capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    before, after = map(int, proc.stdout.split()[-2:])
+    return before, after
+
+
+def test_stations_built_in_a_loop_keep_no_files_open():
+    before, after = _open_files_after_stations(20)
+    assert after == before
+
+
+@pytest.mark.slow  # ≈1 min, and ≈9 GB: pydrake 1.51 never frees a diagram with Python systems
+def test_two_hundred_stations_in_one_process():
+    before, after = _open_files_after_stations(200)
+    assert after == before
