@@ -106,8 +106,10 @@ class GeometricParams:
     carried_fraction: float = 0.15
     # A lid whose body is hidden under it: the support within this of its outline stands in.
     body_ring: float = 0.025
-    # What hangs under a horizontal top (a table's drawers), at most this far below it.
+    # What hangs under a horizontal top (a table's drawers), its top edge at most hang_top
+    # under the top's level and its bottom at most hang.
     hang: float = 0.3
+    hang_top: float = 0.06
     # The object is the cluster (regions joined in 3D) of the region nearest the image's centre,
     # unless a cluster near the centre is this many times larger (area × a centre weight).
     cluster_switch: float = 2.0
@@ -285,7 +287,7 @@ def decompose(
         # the overhang of its top, too far from its edge to be joined to it in 3D), is the
         # object's too.
         members |= _hanging_under(
-            P, regions, seed, members, candidate, mean_p, z_min, z_max, p.join_distance, p.hang
+            P, regions, seed, members, candidate & ~horizontal, mean_p, z_min, z_max, p
         )
     if support and seed not in support:
         # What the support carries is the object: the support, and what is below it, go.
@@ -432,10 +434,13 @@ def decompose(
     return Decomposition(regions, roles, pixels)
 
 
-def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, margin, hang):
-    """Candidate regions outside ``members`` whose centre lies under the horizontal region
-    ``top``'s outline (its points' convex hull in the horizontal plane, ``margin`` wider), all
-    of them below its level and at most ``hang`` below it."""
+def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, p):
+    """Candidate regions outside ``members`` that hang from the horizontal region ``top``:
+    their centre under its outline (its points' convex hull in the horizontal plane,
+    ``join_distance`` wider), their top edge within ``hang_top`` under its level and their
+    bottom at most ``hang`` under it (an apron, a drawer's front; not what the object stands
+    on, whose top is the object's bottom)."""
+    margin, hang = p.join_distance, p.hang
     pts = P[regions == top]
     pts = pts[np.isfinite(pts).all(axis=1)]
     if len(pts) < 3:
@@ -446,6 +451,8 @@ def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, ma
     for r in np.nonzero(candidate)[0]:
         r = int(r)
         if r in members or not (level - hang <= z_min[r] and z_max[r] < level + 0.005):
+            continue
+        if z_max[r] < level - p.hang_top:
             continue
         x, y = float(mean_p[r, 0]), float(mean_p[r, 1])
         if cv2.pointPolygonTest(hull, (x, y), True) >= -margin:
