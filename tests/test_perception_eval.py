@@ -450,3 +450,27 @@ def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_it
     pts = depth_to_points(depth, calib.intrinsics(), calib.X_PC, mask=body)
     beyond = np.maximum(slab_lo[:2] - pts[:, :2], pts[:, :2] - slab_hi[:2]).max(axis=1)
     assert np.all(beyond < 0.03)  # a ring around the lid's outline, not the whole stand
+
+
+def test_a_drawer_front_under_a_tables_overhang_is_the_tables():
+    # A table's top (seen from above, the seed) overhangs its drawer's front by 2.5 cm, too
+    # far to be joined to it in 3D; the front hangs from the top inside its outline, and is
+    # the object's (the panel to open), with the top.
+    from synthetic_rgbd import Box, calibration, render
+
+    calib = calibration()
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    top = Box(np.array([0.6, -0.3, 0.415]), np.array([1.0, 0.3, 0.43]), 4)
+    drawer = Box(np.array([0.625, -0.22, 0.25]), np.array([0.635, 0.22, 0.415]), 5)
+    legs = [
+        Box(np.array([x, y, 0.0]), np.array([x + 0.03, y + 0.03, 0.415]), 6)
+        for x in (0.62, 0.95)
+        for y in (-0.28, 0.25)
+    ]
+    depth, label = render([floor, top, drawer, *legs], calib)
+    color = np.full(depth.shape + (4,), 150, np.uint8)
+    color[label == 5, :3] = 90  # the drawer's front is darker than the table
+    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC)
+    obj, panel = dec.mask("object"), dec.mask("panel")
+    assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
+    assert (panel & (label == 5)).sum() > 0.5 * (label == 5).sum()
