@@ -110,7 +110,7 @@ def test_a_fast_moved_base_tears_the_seal_off_a_stiff_arm(compliant):
     """The compliance while held (systems/compliance.py): the base moves the microwave 9 cm
     in 0.5 s (seed 32). The compliant arm is dragged along, the seal holds and the door
     reaches 60°; the joint PD alone holds the hand back, the cup's pull passes 150 N and the
-    seal tears."""
+    seal tears (then the door swings on by itself, which is no success of the robot's)."""
     # Without the probe and with the label oracle's masks, as above: a test of compliance.
     text = (
         "{disturbance: {duration: 0.5}, compliance: {enabled: %s}, replanner: {probe: false}, "
@@ -121,7 +121,12 @@ def test_a_fast_moved_base_tears_the_seal_off_a_stiff_arm(compliant):
     if compliant:
         assert r.success and r.reached_target, (r.failure_reason, r.joint_delta)
     else:
-        assert not r.success and r.failure_reason.startswith("grasp_lost"), r.failure_reason
+        # The seal tears; far from the target, the next candidate is tried (on the door where
+        # it went), but what opened it was the tear, not the robot: no success.
+        assert not r.success, r.failure_reason
+        phases = [p["phase"] for p in r.phases]
+        assert phases[:5] == ["perceive", "reach", "grasp", "execute", "release"], phases
+        assert r.failure_reason.startswith("grasp_lost") or abs(r.joint_delta_held) < 0.1
 
 
 def _cli(*args):
