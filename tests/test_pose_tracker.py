@@ -8,7 +8,16 @@ import inspect
 import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RotationMatrix
-from synthetic_rgbd import PART_LABELS, calibration, drake_images, microwave_scene, render
+from synthetic_rgbd import (
+    BODY_HI,
+    BODY_LABEL,
+    BODY_LO,
+    PART_LABELS,
+    calibration,
+    drake_images,
+    microwave_scene,
+    render,
+)
 
 from relafford_drake.graph import PerceptionState, TrackerState
 from relafford_drake.knowledge import resolve_topology
@@ -357,7 +366,7 @@ def _body_template(calib):
     from relafford_drake.perception.pointcloud import depth_to_points
 
     depth, label = render(microwave_scene(), calib)
-    return depth_to_points(depth, calib.intrinsics(), calib.X_PC, mask=label == 1)
+    return depth_to_points(depth, calib.intrinsics(), calib.X_PC, mask=label == BODY_LABEL)
 
 
 def test_an_anchor_behind_the_arm_is_hidden_in_place_and_one_that_left_is_gone(calib):
@@ -367,7 +376,7 @@ def test_an_anchor_behind_the_arm_is_hidden_in_place_and_one_that_left_is_gone(c
 
     template, K, X_WC = _body_template(calib), calib.intrinsics(), calib.X_PC
     # A slab halfway between the camera and the body, across the whole body's image.
-    c, o = 0.5 * (np.array([0.60, -0.24, 0.0]) + np.array([0.96, 0.24, 0.28])), X_WC.translation()
+    c, o = 0.5 * (BODY_LO + BODY_HI), X_WC.translation()
     mid = o + 0.5 * (c - o)
     slab = Box(mid - [0.15, 0.4, 0.4], mid + [0.15, 0.4, 0.4], 9)
 
@@ -403,7 +412,7 @@ def test_an_anchor_hidden_by_the_hand_is_not_lost(calib, segmenter, perception):
     tracker = make_tracker(calib, segmenter, lost_after=0.5, min_anchor_points=10**7)
     context = new_context(tracker, perception)
     o = calib.X_PC.translation()
-    c = 0.5 * (np.array([0.60, -0.24, 0.0]) + np.array([0.96, 0.24, 0.28]))
+    c = 0.5 * (BODY_LO + BODY_HI)
     z = (c - o) / np.linalg.norm(c - o)
     near = o + 0.15 * (c - o)
     slab = Box(near - [0.03, 0.06, 0.06], near + [0.03, 0.06, 0.06], 9)

@@ -285,6 +285,12 @@ def _pixels(points_W: np.ndarray, K: np.ndarray, X_WC: RigidTransform, shape):
     return u, v, z, ok
 
 
+def _seen_points(u, v, d, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
+    """The world points the camera measured at pixels (``u``, ``v``) with depths ``d``."""
+    ray = np.column_stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(len(u))])
+    return (ray * np.asarray(d)[:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
+
+
 def hidden_in_place(
     depth: np.ndarray,
     K: np.ndarray,
@@ -319,12 +325,8 @@ def hidden_in_place(
     gone = judged & (d > z + tolerance)
     front = judged & (d < z - tolerance)
     if occluders is not None and front.any():
-        ray = np.column_stack(
-            [(u[front] - K[0, 2]) / K[0, 0], (v[front] - K[1, 2]) / K[1, 1], np.ones(front.sum())]
-        )
-        seen_W = (ray * d[front][:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
         idx = np.flatnonzero(front)
-        gone[idx[~occluders(seen_W)]] = True
+        gone[idx[~occluders(_seen_points(u[idx], v[idx], d[idx], K, X_WC))]] = True
     return float(gone.sum()) <= gone_above * float(judged.sum())
 
 
@@ -386,12 +388,8 @@ def held_part_follows(
     # surface of the scene, which shows the part is not seen there either.
     front = telling & (d < zs - tolerance)
     if exclude is not None and front.any():
-        ray = np.column_stack(
-            [(us[front] - K[0, 2]) / K[0, 0], (vs[front] - K[1, 2]) / K[1, 1], np.ones(front.sum())]
-        )
-        seen_W = (ray * d[front][:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
         idx = np.flatnonzero(front)
-        front[idx[exclude(seen_W)]] = False
+        front[idx[exclude(_seen_points(us[idx], vs[idx], d[idx], K, X_WC))]] = False
     n = int(agree.sum() + free.sum() + front.sum())
     if n < min_points:
         return None

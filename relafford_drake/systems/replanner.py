@@ -517,21 +517,14 @@ class Replanner(LeafSystem):
         # Only there: a hand that lags for another reason (a jam, a slow arm) is not helped by
         # a new grasp, and reaching again next to a stuck part risks knocking it.
         if can_regrasp and limited:
-            return replace(
-                current,
-                regrasp=True,
-                regrasps=current.regrasps + 1,
-                stalled_since=None,
-                q_achieved=round(float(q_done), 4),
-            )
+            return _regrasp(current, q_done)
         if not waited:
             return replace(current, stalled_since=since)
         if current.stall_replans < self._max_stall_replans:
             # Plan the remainder from where the hand is (the next update fills the IK path);
             # stuck from the start, the other way round.
             axis = None
-            prismatic = plan.axis.joint == JointType.PRISMATIC
-            if abs(achieved_coordinate(plan, X_WA, X_WE)) < self._reverse_below[prismatic]:
+            if abs(q_done) < self._reverse_below[prismatic]:
                 axis = replace(plan.axis, u_A=-np.asarray(plan.axis.u_A))
             return replace(
                 current,
@@ -545,13 +538,7 @@ class Replanner(LeafSystem):
             # Stalled again after the replan, with the part well on its way: the arm cannot
             # take it further from this grasp (its reach, the part's weight on the cup):
             # grasp it again where it now is.
-            return replace(
-                current,
-                regrasp=True,
-                regrasps=current.regrasps + 1,
-                stalled_since=None,
-                q_achieved=round(float(q_done), 4),
-            )
+            return _regrasp(current, q_done)
         return replace(
             current,
             stalled_since=since,
@@ -572,3 +559,14 @@ class Replanner(LeafSystem):
             return current
         plan = replan(current.plan, X_WA, X_WE, q_target, t)
         return replace(current, plan=plan, completions=current.completions + 1, stalled_since=None)
+
+
+def _regrasp(current: ReplannerState, q_done: float) -> ReplannerState:
+    """``current`` asking the sequencer for a regrasp, with the coordinate achieved so far."""
+    return replace(
+        current,
+        regrasp=True,
+        regrasps=current.regrasps + 1,
+        stalled_since=None,
+        q_achieved=round(float(q_done), 4),
+    )
