@@ -77,6 +77,10 @@ class GeometricParams:
     # Regions: the smallest kept; "horizontal" within this of up; joined across a boundary
     # when their points there are this close.
     min_region_px: int = 30
+    # A region is split into its horizontal and other faces when each holds at least this
+    # fraction of it and this many pixels.
+    mixed_fraction: float = 0.15
+    mixed_min_px: int = 300
     horizontal_deg: float = 20.0
     join_distance: float = 0.03
     # Handles: at most this fraction of the object's pixels; standing out of the surface by
@@ -190,6 +194,23 @@ def decompose(
     edges = cv2.dilate(edges.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
     free = (valid & ~edges).astype(np.uint8)
     count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
+    # A region that holds a sizable horizontal face and a sizable face that is not (a
+    # counter's top and its front, joined where the rounded edge between them turns less
+    # than ``normal_edge_deg`` per step) is split where its normals change kind: a pixel
+    # whose 4-neighbour is of the other kind is a boundary there.
+    level_px = np.nan_to_num(N[..., 2], nan=0.0) >= np.cos(np.radians(p.horizontal_deg))
+    area_px = np.bincount(regions.ravel(), minlength=count)
+    level_count = np.bincount(regions.ravel(), level_px.ravel().astype(float), minlength=count)
+    least = np.maximum(p.mixed_fraction * area_px, p.mixed_min_px)
+    mixed = (level_count >= least) & (area_px - level_count >= least)
+    mixed[0] = False
+    if mixed.any():
+        turn = np.zeros((h, w), bool)
+        for dy, dx in ((0, 1), (1, 0), (0, -1), (-1, 0)):
+            other = shifted(level_px.astype(np.float32), dy, dx)
+            turn |= np.isfinite(other) & ((other > 0.5) != level_px)
+        free &= ~(turn & mixed[regions]).astype(np.uint8)
+        count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
 
     # 2. Per-region figures.
     flat = regions.ravel()
