@@ -107,6 +107,9 @@ class KinematicRelation:
     close_target: float = 0.0
     # Words that name this category or part in instructions ("fridge", "tap").
     synonyms: tuple[str, ...] = ()
+    # Which edge of its front a door hinges on, where K knows ("vertical": a side edge, as a
+    # fridge's; "bottom": a drop-down door, as an oven's); "" where it may be any.
+    hinge: str = ""
 
 
 @dataclass(frozen=True)
@@ -131,6 +134,8 @@ class Topology:
     # Where the topology came from ("rules", "smollm", ...) and its confidence in [0, 1].
     source: str = "rules"
     confidence: float = 1.0
+    # K's hinge prior for a door (KinematicRelation.hinge): "vertical", "bottom" or "".
+    hinge: str = ""
 
     def to_dict(self) -> dict:
         """Plain JSON-ready values (enums as their strings)."""

@@ -275,6 +275,40 @@ def test_a_centred_round_door_without_a_handle_hinges_on_a_vertical_edge():
         assert np.cross(u, c - p) @ front_W > 0
 
 
+def _microwave_front_without_a_handle():
+    """A microwave whose door (no handle: the primary is the panel) spans the front's width
+    and its upper 80 %: off-centre towards the top, as a door over a strip of the body."""
+    X_WO = RigidTransform(RollPitchYaw(0, 0, np.pi + 0.1), [0.8, 0.0, 0.3])
+    D, W, H = 0.35, 0.50, 0.30
+    body = box_points((D, W, H), X_WO @ RigidTransform([0, 0, H / 2]), 6000, (0, 2, 3, 4))
+    door = box_points(
+        (0.02, 0.48, 0.24), X_WO @ RigidTransform([D / 2 + 0.01, 0.0, 0.17]), 3000, (0, 2, 3, 4)
+    )
+    primary = observe_part("door handle", door)
+    return X_WO, primary, observe_anchor("microwave body", body, primary, floor_z=0.3)
+
+
+def test_the_hinge_prior_of_k_turns_a_door_about_a_side_edge_or_its_bottom():
+    # By shape alone the panel, off-centre upwards, hinges on its top edge (a flap). K says a
+    # microwave's door turns about a side edge: vertical, with the other side a hypothesis;
+    # an oven's drops about its bottom edge, with none.
+    X_WO, primary, anchor = _microwave_front_without_a_handle()
+    rule, rev = AxisRule.FAR_EDGE_OF_FRONT, JointType.REVOLUTE
+    u_W, _ = in_world(anchor, estimate_axis(rule, primary, anchor, rev))
+    assert abs(u_W[2]) < 1e-6  # the shape's guess: a horizontal edge
+    axis, others = estimate_axes(rule, primary, anchor, rev, hinge="vertical")
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(u_W[2]) > 1.0 - 1e-6 and len(others) == 1
+    v_W, q_W = in_world(anchor, others[0])
+    assert abs(v_W[2]) > 1.0 - 1e-6 and np.linalg.norm((p_W - q_W)[:2]) > 0.4
+    axis, others = estimate_axes(rule, primary, anchor, rev, hinge="bottom")
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(u_W[2]) < 1e-6 and not others
+    assert abs(p_W[2] - 0.35) < 0.015  # the door's bottom edge
+    c = primary.X_WB.translation()
+    assert moved_by(anchor, axis, 0.3, c)[2] < c[2]  # it drops
+
+
 def closed_box_with_lid(hinge_side: str, knuckles: bool = True, deck: float = 0.0, seed: int = 0):
     """A 30 × 40 × 20 cm body at x = 0.6 with a 2 cm lid lying closed on its top, hinged at
     its ``hinge_side`` ("+y" or "-y": to the robot's left or right) edge: with two 3 cm hinge

@@ -123,6 +123,7 @@ def far_edge_of_front_hypotheses(
     anchor: PartObservation,
     joint: JointType,
     panel: PartObservation | None = None,
+    hinge: str = "",
 ) -> tuple[ScrewAxis, tuple[ScrewAxis, ...]]:
     """Hinged door: u ∥ a front-face edge; p on the hinge side.
 
@@ -143,7 +144,9 @@ def far_edge_of_front_hypotheses(
     edge parallel to the primary's long axis, or, for a primary with none (round, square), to
     the vertical edge. Where the position did not decide the side (not off-centre enough
     across the chosen edge), the opposite edge is returned as a hypothesis too, for the held
-    door's own turn to decide.
+    door's own turn to decide. ``hinge`` (K's prior, ``Topology.hinge``) fixes the edge's
+    direction on a vertical front: "vertical" (then the rules above pick the side only) or
+    "bottom" (one edge, no hypothesis).
     """
     half = 0.5 * np.asarray(anchor.box.extents, float)
     n, offset = nearest_face(anchor, primary.X_WB.translation())
@@ -169,7 +172,18 @@ def far_edge_of_front_hypotheses(
     k_off = max(in_face, key=lambda k: off[k])
     k_other = next(k for k in in_face if k != k_off)
     decisive = off[k_off] >= max(OFF_CENTRE_MIN, OFF_CENTRE_RATIO * off[k_other])
-    if bar or not decisive:
+    if hinge in ("vertical", "bottom") and 2 in in_face:
+        # K knows the edge's direction (a fridge's door turns about a side edge, an oven's
+        # about its bottom one): the shape only picks the side, and a bottom hinge has one.
+        k_edge = 2 if hinge == "vertical" else next(k for k in in_face if k != 2)
+        k_across = next(k for k in in_face if k != k_edge)
+        decisive = decisive and k_off == k_across
+        if hinge == "bottom":
+            # At the bottom whatever the primary's place (its centre is above the edge).
+            centre = centre.copy()
+            centre[2] = -1.0 if is_panel else 1.0
+            decisive, k_off = True, 2
+    elif bar or not decisive:
         if not bar and spans[1] < SQUARE_ASPECT * max(spans[0], 1e-9) and 2 in in_face:
             k_edge = 2  # no long axis: the vertical edge (A's z is up)
         else:
@@ -443,6 +457,7 @@ def estimate_axes(
     anchor: PartObservation,
     joint: JointType,
     panel: PartObservation | None = None,
+    hinge: str = "",
 ) -> tuple[ScrewAxis, tuple[ScrewAxis, ...]]:
     """:func:`estimate_axis`'s axis, and the other axes the observation could not rule out
     (the hypotheses a held part's motion decides between: a cue-less lid's other top edges,
@@ -452,5 +467,5 @@ def estimate_axes(
     if rule == AxisRule.SHARED_EDGE:
         return shared_edge_hypotheses(primary, anchor, joint)
     if rule == AxisRule.FAR_EDGE_OF_FRONT:
-        return far_edge_of_front_hypotheses(primary, anchor, joint, panel=panel)
+        return far_edge_of_front_hypotheses(primary, anchor, joint, panel=panel, hinge=hinge)
     return _RULES[rule](primary, anchor, joint), ()

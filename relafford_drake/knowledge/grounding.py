@@ -53,6 +53,7 @@ def _as_topology(topology: Topology, r) -> Topology:
         action=r.action,
         joint=r.joint,
         axis_rule=r.axis_rule,
+        hinge=r.hinge,
         q_target=round(magnitude if topology.direction is Direction.OPEN else -magnitude, 6),
         source=f"{topology.source}+hypothesis",
     )

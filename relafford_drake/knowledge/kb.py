@@ -211,6 +211,7 @@ def _build(doc: dict) -> list[Category]:
                 open_target=round(rel["open"] * scale, 6),
                 close_target=round(rel.get("close", 0.0) * scale, 6),
                 synonyms=synonyms,
+                hinge=rel.get("hinge", ""),
             )
             entries.append(
                 RelationEntry(

@@ -109,6 +109,7 @@ def make_topology(entry: RelationEntry, step: Step, source: str, confidence: flo
         action=r.action,
         joint=r.joint,
         axis_rule=r.axis_rule,
+        hinge=r.hinge,
         direction=direction,
         q_target=round(q, 6),
         source=source,

@@ -130,7 +130,7 @@ def build_relational_graph(
         topology, segmenter, color, depth, label, K, X_WC, support
     )
     axis, hypotheses = estimate_axes(
-        topology.axis_rule, primary, anchor, topology.joint, panel=panel
+        topology.axis_rule, primary, anchor, topology.joint, panel=panel, hinge=topology.hinge
     )
     return graph_with_axis(topology, primary, anchor, axis, hypotheses, time)
 

@@ -23,6 +23,9 @@
 #   open        default opening change: degrees for revolute/helical, metres for prismatic
 #   close       closed position in the same unit (default 0)
 #   pitch       helical only: advance along the axis per radian (m/rad)
+#   hinge       far_edge_of_front only, optional: vertical (a side edge: fridges, microwaves,
+#               safes, cabinets) | bottom (a drop-down door: ovens, dishwashers); without it
+#               the door's shape and position choose the edge
 #   words       phrases that name this part in instructions ("door", "tap handle")
 #   sources     evidence tags from the tables: OBJ, MS, RG, A3
 #   common_sense  true where the anchor, action or target was completed from common sense
@@ -130,7 +133,7 @@ categories:
     prior: 42
     synonyms: [dishwasher, dish washer, dishwashing machine]
     relations:
-      - {primary: door handle, anchor: dishwasher body, partnet_label: rotation_door, action: pull, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, handle, front door], sources: [OBJ], note: "door hinged at the bottom (the front edge farthest from the horizontal handle); the tables give 0..90 deg"}
+      - {primary: door handle, anchor: dishwasher body, partnet_label: rotation_door, action: pull, joint: revolute, axis_rule: far_edge_of_front, hinge: bottom, open: 70, words: [door, door handle, handle, front door], sources: [OBJ], note: "door hinged at the bottom (the front edge farthest from the horizontal handle); the tables give 0..90 deg"}
       - {primary: shelf, anchor: dishwasher body, partnet_label: shelf, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.30, words: [shelf, rack, dish rack, basket, tray], sources: [OBJ]}
       - {primary: button, anchor: dishwasher body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, start button, power button], sources: [OBJ]}
       - {primary: knob, anchor: dishwasher body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, program dial], sources: [A3], common_sense: true}
@@ -159,7 +162,7 @@ categories:
     prior: 35
     synonyms: [door, room door, front door, entrance door, doorway]
     relations:
-      - {primary: door handle, anchor: door frame, partnet_label: rotation_door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, handle, doorknob, door knob, door leaf], sources: [OBJ], note: "one RoboGen example hinges a second leaf on the first (bifold door)"}
+      - {primary: door handle, anchor: door frame, partnet_label: rotation_door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 70, words: [door, door handle, handle, doorknob, door knob, door leaf], sources: [OBJ], note: "one RoboGen example hinges a second leaf on the first (bifold door)"}
       - {primary: sliding door, anchor: door frame, partnet_label: translation_door, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.5, words: [sliding door, slider door, pocket door, barn door], sources: [A3], common_sense: true}
   - name: eyeglasses
     partnet: Eyeglasses
@@ -276,7 +279,7 @@ categories:
     prior: 13
     synonyms: [microwave, microwave oven, microwaves]
     relations:
-      - {primary: door handle, anchor: microwave body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 60, words: [door, door handle, handle, front door, glass door], sources: [OBJ], note: "tables: 0..90 deg (span 90-110); 60 deg default"}
+      - {primary: door handle, anchor: microwave body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 60, words: [door, door handle, handle, front door, glass door], sources: [OBJ], note: "tables: 0..90 deg (span 90-110); 60 deg default"}
       - {primary: button, anchor: microwave body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, start button, door button, release button, keypad], sources: [OBJ]}
       - {primary: knob, anchor: microwave body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, timer knob, timer dial, timer], sources: [OBJ]}
       - {primary: tray, anchor: microwave body, partnet_label: rotation_tray, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [tray, turntable, glass tray, rotating plate, plate], sources: [OBJ]}
@@ -295,7 +298,7 @@ categories:
     prior: 27
     synonyms: [oven, stove, range, cooker, toaster oven, wall oven]
     relations:
-      - {primary: door handle, anchor: oven body, partnet_label: door, action: pull, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, handle, oven door], sources: [OBJ], note: "horizontal hinge at the bottom (the front edge farthest from the horizontal handle); tables 0..90 deg"}
+      - {primary: door handle, anchor: oven body, partnet_label: door, action: pull, joint: revolute, axis_rule: far_edge_of_front, hinge: bottom, open: 70, words: [door, door handle, handle, oven door], sources: [OBJ], note: "horizontal hinge at the bottom (the front edge farthest from the horizontal handle); tables 0..90 deg"}
       - {primary: tray, anchor: oven body, partnet_label: translation_tray, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.25, words: [tray, rack, baking tray, oven rack, shelf, baking sheet], sources: [OBJ]}
       - {primary: knob, anchor: oven body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, burner knob, temperature knob, stove knob], sources: [RG]}
       - {primary: button, anchor: oven body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.004, words: [button, start button, power button], sources: [A3], common_sense: true}
@@ -343,7 +346,7 @@ categories:
     prior: 43
     synonyms: [refrigerator, fridge, freezer, icebox, fridge-freezer, refridgerator]
     relations:
-      - {primary: door handle, anchor: refrigerator body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 80, words: [door, door handle, handle, freezer door, fridge door], sources: [OBJ], note: "tables: 0..180 deg; 80 deg default"}
+      - {primary: door handle, anchor: refrigerator body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 80, words: [door, door handle, handle, freezer door, fridge door], sources: [OBJ], note: "tables: 0..180 deg; 80 deg default"}
   - name: remote
     partnet: Remote
     evidence: thin
@@ -359,7 +362,7 @@ categories:
     prior: 30
     synonyms: [safe, strongbox, vault, safe box, lockbox]
     relations:
-      - {primary: door handle, anchor: safe body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, safe door, front door], sources: [OBJ], note: "tables: 0..170 deg (span 159-190)"}
+      - {primary: door handle, anchor: safe body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 70, words: [door, door handle, safe door, front door], sources: [OBJ], note: "tables: 0..170 deg (span 159-190)"}
       - {primary: handle, anchor: door, partnet_label: handle, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [handle, lever, lock handle, handle wheel, spoke wheel, bolt handle], sources: [OBJ], note: "turns on the door to retract the bolts"}
       - {primary: knob, anchor: door, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, combination dial, combination lock, lock dial], sources: [OBJ]}
       - {primary: button, anchor: door, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.003, words: [button, keypad, key, keypad button], sources: [OBJ]}
@@ -384,7 +387,7 @@ categories:
     prior: 345
     synonyms: [cabinet, storagefurniture, storage furniture, cupboard, wardrobe, closet, dresser, sideboard, chest of drawers, bookcase, bookshelf, nightstand, locker, filing cabinet, armoire, credenza, commode]
     relations:
-      - {primary: door handle, anchor: cabinet body, partnet_label: rotation_door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, handle, cabinet door, cupboard door, doors, hinged door], sources: [OBJ], note: "tables: 0..91 deg (span 90-95)"}
+      - {primary: door handle, anchor: cabinet body, partnet_label: rotation_door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 70, words: [door, door handle, handle, cabinet door, cupboard door, doors, hinged door], sources: [OBJ], note: "tables: 0..91 deg (span 90-95)"}
       - {primary: drawer handle, anchor: cabinet body, partnet_label: drawer, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.20, words: [drawer, drawer handle, drawers, top drawer, bottom drawer, middle drawer, drawer pull, drawer front], sources: [OBJ]}
       - {primary: sliding door, anchor: cabinet body, partnet_label: translation_door, action: slide, joint: prismatic, axis_rule: shared_edge, open: 0.30, words: [sliding door, slider door, sliding panel, glass slider], sources: [A3], common_sense: true}
       - {primary: board, anchor: cabinet body, partnet_label: board, action: lift, joint: revolute, axis_rule: shared_edge, open: 90, words: [board, flap, fold-down flap, drop-down board, desk flap, fall front], sources: [A3], common_sense: true}
@@ -421,7 +424,7 @@ categories:
     synonyms: [table, desk, workbench, writing desk, coffee table, side table, dining table, bench]
     relations:
       - {primary: drawer handle, anchor: table top, partnet_label: drawer, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.15, words: [drawer, drawer handle, drawers, desk drawer, table drawer, handle, drawer pull], sources: [OBJ]}
-      - {primary: door handle, anchor: table top, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 70, words: [door, door handle, cabinet door, side door], sources: [OBJ]}
+      - {primary: door handle, anchor: table top, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 70, words: [door, door handle, cabinet door, side door], sources: [OBJ]}
       - {primary: rotating board, anchor: table top, partnet_label: board, action: lift, joint: revolute, axis_rule: shared_edge, open: 90, words: [rotating board, drop leaf, leaf, flap, folding leaf, hinged board, board], sources: [OBJ]}
       - {primary: sliding board, anchor: table top, partnet_label: board, action: pull, joint: prismatic, axis_rule: front_normal, open: 0.20, words: [sliding board, pull-out board, pull-out shelf, keyboard tray, extension, slide-out shelf], sources: [A3], common_sense: true}
       - {primary: handle, anchor: table top, partnet_label: handle, action: rotate, joint: revolute, axis_rule: shared_edge, open: 45, words: [hinged handle, folding handle, crank, crank handle], sources: [A3], common_sense: true}
@@ -478,7 +481,7 @@ categories:
     prior: 17
     synonyms: [washing machine, washer, washingmachine, laundry machine, clothes washer, front loader, washer-dryer]
     relations:
-      - {primary: door handle, anchor: washing machine body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, open: 90, words: [door, door handle, handle, porthole, porthole door, drum door, lid], sources: [OBJ], note: "tables: 0..103 deg (span 98-108)"}
+      - {primary: door handle, anchor: washing machine body, partnet_label: door, action: rotate, joint: revolute, axis_rule: far_edge_of_front, hinge: vertical, open: 90, words: [door, door handle, handle, porthole, porthole door, drum door, lid], sources: [OBJ], note: "tables: 0..103 deg (span 98-108)"}
       - {primary: knob, anchor: washing machine body, partnet_label: knob, action: rotate, joint: revolute, axis_rule: own_axis, open: 90, words: [knob, dial, program dial, program knob, selector], sources: [OBJ]}
       - {primary: button, anchor: washing machine body, partnet_label: button, action: press, joint: prismatic, axis_rule: front_normal, open: 0.003, words: [button, start button, power button], sources: [OBJ]}
   - name: window
