@@ -474,3 +474,34 @@ def test_a_drawer_front_under_a_tables_overhang_is_the_tables():
     obj, panel = dec.mask("object"), dec.mask("panel")
     assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
     assert (panel & (label == 5)).sum() > 0.5 * (label == 5).sum()
+
+
+def test_a_table_top_that_its_drawer_hangs_from_is_the_tables_when_the_drawer_is_the_seed():
+    # The image centre falls on the drawer's front, 2 cm behind the edge of the table's top
+    # and not joined to it in 3D; the top's own cluster is not large enough to take over the
+    # seed (cluster_switch off). The drawer hangs from the top inside its outline: the top is
+    # the object's, so that the anchor's box has its top (else the drawer's nearest face of
+    # the box is the top, and the slide turns vertical).
+    from synthetic_rgbd import Box, calibration, render
+
+    from relafford_drake.perception.geometric_segmentation import GeometricParams
+
+    calib = calibration()
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    top = Box(np.array([0.6, -0.3, 0.34]), np.array([0.85, 0.3, 0.355]), 4)
+    drawer = Box(np.array([0.62, -0.22, 0.2]), np.array([0.63, 0.22, 0.34]), 5)
+    legs = [
+        Box(np.array([x, y, 0.0]), np.array([x + 0.03, y + 0.03, 0.34]), 6)
+        for x in (0.62, 0.80)
+        for y in (-0.26, 0.23)
+    ]
+    depth, label = render([floor, top, drawer, *legs], calib)
+    h, w = label.shape
+    assert label[h // 2, w // 2] == 5
+    color = np.full(depth.shape + (4,), 150, np.uint8)
+    color[label == 5, :3] = 90
+    params = GeometricParams(cluster_switch=1e9)
+    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC, params)
+    obj, panel = dec.mask("object"), dec.mask("panel")
+    assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
+    assert (panel & (label == 5)).sum() > 0.5 * (label == 5).sum()

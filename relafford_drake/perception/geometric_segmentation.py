@@ -310,6 +310,23 @@ def decompose(
         members |= _hanging_under(
             P, regions, seed, members, candidate & ~horizontal, mean_p, z_min, z_max, p
         )
+    if not support and not any(horizontal[r] and level[r] >= z_max[seed] for r in members):
+        # The object hangs under a top it is not joined to in 3D (a table's apron and drawer
+        # fronts under the overhang of its top, the seed one of them): the horizontal region
+        # above that a sizable member hangs from (as ``_hanging_under`` says) is the object's,
+        # with what is joined to it and what else hangs from it.
+        hangers = candidate & ~horizontal
+        above = [
+            int(r)
+            for r in np.nonzero(candidate & horizontal & ~border)[0]
+            if r not in members and level[r] >= z_max[seed] - 0.005
+        ]
+        for top in sorted(above, key=lambda r: -area[r]):
+            hung = _hanging_under(P, regions, top, set(), hangers, mean_p, z_min, z_max, p)
+            if any(sizable[r] for r in hung & members):
+                joined = next(cl for cl in clusters if top in cl)
+                members |= joined | hung
+                break
     if support and seed not in support:
         # What the support carries is the object: the support, and what is below it, go.
         top_of_support = max(level[r] for r in support)
