@@ -136,8 +136,14 @@ def make_pipeline(
     if "perception" in stages:
         perception = stages["perception"](calibration, segmenter, scenario.perception, latency)
     else:
-        perception = PerceptionSystem(
-            calibration, segmenter, scenario.perception, latency, hypotheses=hypotheses
+        perception = PerceptionSystem(  # with the arm's model: a self-filter of the robot
+            calibration,
+            segmenter,
+            scenario.perception,
+            latency,
+            hypotheses=hypotheses,
+            robot=robot,
+            ee_frame=ee,
         )
     perception = add("perception", perception)
     if "pose_tracker" in stages:
@@ -200,6 +206,11 @@ def make_pipeline(
             diff_ik.GetInputPort("robot_state"),
             compliance.GetInputPort("robot_state"),
             *([tracker.GetInputPort("robot_state")] if tracker.HasInputPort("robot_state") else []),
+            *(
+                [perception.GetInputPort("robot_state")]
+                if perception.HasInputPort("robot_state")
+                else []
+            ),
         ],
         "suction.vacuum": [
             tracker.GetInputPort("vacuum"),

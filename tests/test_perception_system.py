@@ -117,3 +117,42 @@ def test_a_part_missing_from_the_images_fails_after_max_attempts(calib, segmente
     assert topology.primary in state.failure
     # Given up: further updates change nothing.
     assert force_update(system, context).attempts == 3
+
+
+def test_the_robots_own_pixels_are_taken_out_of_the_depth_before_segmenting():
+    # The station's static frame with the arm at home in view: with the arm's model and the
+    # measured joints, the pixels on the robot read no return, and the object's keep theirs
+    # (the label image scores it here; the system never reads it for this).
+    from relafford_drake.scenes.robots import home_positions, make_robot_plant
+    from relafford_drake.scenes.scenario import load_scenario
+    from relafford_drake.scenes.station import make_station
+
+    station = make_station(load_scenario("microwave_noisy_geometric", seed=0))
+    context = station.diagram.CreateDefaultContext()
+
+    def image(kind):
+        return station.diagram.GetOutputPort(f"static_camera.{kind}").Eval(context)
+
+    robot, handles = make_robot_plant(station.robot_spec)
+    calib = station.calibrations["static_camera"]
+    system = PerceptionSystem(
+        calib, LabelImageSegmenter(station.part_labels), robot=robot,
+        ee_frame=handles.ee_frame(robot),
+    )  # fmt: skip
+    ctx = system.CreateDefaultContext()
+    for kind in ("color_image", "depth_image_32f", "label_image"):
+        system.GetInputPort(kind).FixValue(ctx, image(kind))
+    q = home_positions(station.robot_spec)
+    system.GetInputPort("robot_state").FixValue(ctx, np.concatenate([q, np.zeros(len(q))]))
+    depth = np.array(image("depth_image_32f").data)[..., 0]
+    label = np.array(image("label_image").data)[..., 0]
+    plant = station.plant
+    arm = np.isin(
+        label,
+        [int(plant.get_body(b).index()) for b in plant.GetBodyIndices(station.robot.instance)],
+    ) & np.isfinite(depth) & (depth > 0)
+    obj = np.isin(label, [v for ids in station.part_labels.values() for v in ids])
+    filtered = np.asarray(system.frame(ctx)[1]).reshape(depth.shape)
+    assert arm.sum() > 1000  # the arm is in view
+    assert (filtered[arm] == 0).mean() > 0.9
+    assert (filtered[obj] == depth[obj]).mean() > 0.99

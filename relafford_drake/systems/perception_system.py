@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 
@@ -11,6 +12,7 @@ from relafford_drake.config import PerceptionConfig
 from relafford_drake.errors import PerceptionError
 from relafford_drake.graph import PerceptionState, RelationalGraph, Topology
 from relafford_drake.perception.relational import build_relational_graph
+from relafford_drake.perception.tracking import arm_exclusion, hand_exclusion
 from relafford_drake.perception.segmentation import PartSegmenter
 from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
@@ -33,6 +35,7 @@ class PerceptionSystem(LeafSystem):
         - depth_image_32f
         - label_image
         - topology
+        - robot_state (with the arm's model)
         output_ports:
         - perception
     """
@@ -44,9 +47,17 @@ class PerceptionSystem(LeafSystem):
         config: PerceptionConfig | None = None,
         latency: LatencyLog | None = None,
         hypotheses: tuple[Topology, ...] = (),
+        robot=None,
+        ee_frame=None,
     ):
         super().__init__()
         config = config or PerceptionConfig()
+        # The controller's model of the arm (a MultibodyPlant of the arm alone) and its
+        # end-effector frame: with them, the pixels on the robot itself, from its measured
+        # joints, are taken out of the depth image before anything is segmented (a robot
+        # self-filter: the arm is no object, and no seed for one).
+        self._robot, self._ee_frame = robot, ee_frame
+        self._robot_context = robot.CreateDefaultContext() if robot is not None else None
         self._hypotheses = tuple(hypotheses)
         self._calibration = calibration
         self._K = calibration.intrinsics()
@@ -57,6 +68,11 @@ class PerceptionSystem(LeafSystem):
         self._topology = self.DeclareAbstractInputPort(
             "topology", AbstractValue.Make(_placeholder_topology())
         )
+        self._robot_state = None
+        if robot is not None:
+            n = robot.num_positions() + robot.num_velocities()
+            self._robot_state = self.DeclareVectorInputPort("robot_state", n)
+            self._links = [robot.get_body(BodyIndex(i)) for i in range(1, robot.num_bodies())]
         self._state = self.DeclareAbstractState(AbstractValue.Make(PerceptionState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -78,14 +94,42 @@ class PerceptionSystem(LeafSystem):
         state.get_mutable_abstract_state(self._state).set_value(new)
 
     def frame(self, context) -> tuple:
-        """This frame's (colour, depth, label, K, X_WC): what perception reads."""
+        """This frame's (colour, depth, label, K, X_WC): what perception reads; with the
+        arm's model, the depth reads no return (0) on the robot's own pixels."""
+        depth = np.array(self._depth.Eval(context).data, copy=False)
+        if self._robot_state is not None:
+            depth = self._self_filtered(context, depth)
         return (
             self._color.Eval(context).data,
-            np.array(self._depth.Eval(context).data, copy=False),
+            depth,
             self._label.Eval(context).data,
             self._K,
             self._calibration.X_PC,
         )
+
+    def _self_filtered(self, context, depth: np.ndarray) -> np.ndarray:
+        """``depth`` with the pixels whose points lie on the robot (its links at the measured
+        joints, and its hand: ``perception/tracking.arm_exclusion``) set to no return."""
+        q = self._robot_state.Eval(context)[: self._robot.num_positions()]
+        self._robot.SetPositions(self._robot_context, q)
+        origins = np.array(
+            [b.body_frame().CalcPoseInWorld(self._robot_context).translation() for b in self._links]
+        )
+        hand = hand_exclusion(self._ee_frame.CalcPoseInWorld(self._robot_context))
+        on_robot = arm_exclusion(origins, hand)
+        d = depth.reshape(depth.shape[0], depth.shape[1])
+        ok = np.isfinite(d) & (d > 0)
+        v, u = np.nonzero(ok)
+        x = np.stack([(u - self._K[0, 2]) / self._K[0, 0], (v - self._K[1, 2]) / self._K[1, 1]])
+        p_C = np.column_stack([x[0] * d[v, u], x[1] * d[v, u], d[v, u]])
+        X_WC = self._calibration.X_PC
+        p_W = p_C @ X_WC.rotation().matrix().T + X_WC.translation()
+        robot = on_robot(p_W)
+        if not robot.any():
+            return depth
+        out = np.array(depth, copy=True)
+        out.reshape(d.shape)[v[robot], u[robot]] = 0.0
+        return out
 
     def build_graph(self, context, topology: Topology) -> RelationalGraph:
         """Ψ from this frame's images for ``topology``, else for the first of the hypotheses
