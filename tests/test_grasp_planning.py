@@ -130,3 +130,31 @@ def test_a_low_grasp_square_out_of_reach_is_taken_tilted_within_the_cone(robot):
     plant.SetPositions(context, q_pre)
     back = X_WE.translation() - ee.CalcPoseInWorld(context).translation()
     assert np.allclose(back, PREGRASP * z_E, atol=0.01)
+
+
+def test_a_grasp_over_a_hole_in_the_lid_gives_way_to_one_the_cup_can_seal_on():
+    # A closed box's lid (20 × 16 cm, seen from above, 3 mm point spacing) with a round hole
+    # 3 cm across at its centre: the surface-centre grasp sits over the hole, where the cup's
+    # lip meets nothing; a grasp on the solid lid goes first, and the centre one stays last.
+    from relafford_drake.graph import AxisRule, Action, Direction, Topology
+    from relafford_drake.perception.parts import observe_anchor, observe_part, seal_cover
+    from relafford_drake.perception.relational import graph_with_axis
+    from relafford_drake.kinematics.axis_rules import estimate_axes
+
+    xs, ys = np.meshgrid(np.arange(0.6, 0.8, 0.003), np.arange(-0.08, 0.08, 0.003))
+    lid = np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.2)])
+    lid = lid[np.hypot(lid[:, 0] - 0.7, lid[:, 1]) > 0.015]
+    walls = np.array([[x, y, z] for x in (0.6, 0.8) for y in np.arange(-0.08, 0.08, 0.005)
+                      for z in np.arange(0.0, 0.19, 0.005)])  # fmt: skip
+    topology = Topology(
+        "box", "lid", "box body", Action.LIFT, JointType.REVOLUTE, AxisRule.SHARED_EDGE,
+        Direction.OPEN, 1.4,
+    )  # fmt: skip
+    primary = observe_part("lid", lid)
+    anchor = observe_anchor("box body", walls, primary, floor_z=0.0)
+    axis, hypotheses = estimate_axes(topology.axis_rule, primary, anchor, topology.joint)
+    graph = graph_with_axis(topology, primary, anchor, axis, hypotheses)
+    centre = [X for X in graph.grasps if np.hypot(*(X.translation()[:2] - [0.7, 0.0])) < 0.01]
+    assert centre and seal_cover(lid, centre[0]) == 0.0
+    assert graph.grasps[-1] is centre[0]
+    assert seal_cover(lid, graph.X_WG) == 1.0

@@ -278,3 +278,40 @@ def grasp_alternatives(
         if len(out) > 2:
             out = out[:-1]
     return tuple(out)
+
+
+# A suction cup seals where its lip meets the surface all round: a grasp is sealable when the
+# part's points fill the disc under the lip (SEAL_RADIUS) within SEAL_BAND of the grasp's
+# plane, in at least SEAL_SECTORS_MIN of SEAL_SECTORS sectors around its centre, and at its
+# centre (within SEAL_CENTRE).
+SEAL_RADIUS = 0.015
+SEAL_BAND = 0.005
+SEAL_CENTRE = 0.006
+SEAL_SECTORS = 8
+SEAL_SECTORS_MIN = 6
+
+
+def seal_cover(points_W: np.ndarray, X_WG: RigidTransform) -> float:
+    """The fraction (0..1) of the cup's footprint at ``X_WG`` that the part's seen points
+    fill: the share of SEAL_SECTORS sectors of the lip's disc with a point within SEAL_BAND
+    of the grasp's plane; 0 when the centre has none (a hole, a knob's gap, a slot)."""
+    X_GW = X_WG.inverse()
+    q = np.asarray(points_W, float) @ X_GW.rotation().matrix().T + X_GW.translation()
+    r = np.hypot(q[:, 0], q[:, 1])
+    on = (np.abs(q[:, 2]) <= SEAL_BAND) & (r <= SEAL_RADIUS)
+    if not np.any(on & (r <= SEAL_CENTRE)):
+        return 0.0
+    ring = on & (r > SEAL_CENTRE)
+    sectors = np.floor(
+        (np.arctan2(q[ring, 1], q[ring, 0]) + np.pi) / (2 * np.pi) * SEAL_SECTORS
+    ).astype(int)
+    return len(np.unique(np.clip(sectors, 0, SEAL_SECTORS - 1))) / SEAL_SECTORS
+
+
+def sealable_first(points_W: np.ndarray, grasps: tuple) -> tuple:
+    """``grasps`` with those whose footprint the points fill (:func:`seal_cover`, at least
+    SEAL_SECTORS_MIN sectors) first, each group in its given order: a cup placed over a
+    hole or across a slot does not seal, however good the pose's lever."""
+    full = SEAL_SECTORS_MIN / SEAL_SECTORS
+    good = [X for X in grasps if seal_cover(points_W, X) >= full]
+    return (*good, *(X for X in grasps if not any(X is g for g in good)))

@@ -33,6 +33,7 @@ from relafford_drake.perception.parts import (
     lever_arm,
     observe_anchor,
     observe_part,
+    sealable_first,
 )
 from relafford_drake.perception.pointcloud import depth_to_points, largest_cluster
 from relafford_drake.perception.segmentation import PartSegmenter, instance_masks
@@ -238,6 +239,9 @@ def graph_with_axis(
     alternatives = grasp_alternatives(primary, X_WG, hinge_W)
     if hinge_W is not None and alternatives:
         X_WG, alternatives = lever_first(X_WG, alternatives, hinge_W)
+    # Of those, where the cup's lip meets the part all round first (no hole under it).
+    X_WG, *rest = sealable_first(primary.points_W, (X_WG, *alternatives))
+    alternatives = tuple(rest)
     return RelationalGraph(
         topology=topology,
         primary=primary,
