@@ -511,3 +511,21 @@ def test_a_table_top_that_its_drawer_hangs_from_is_the_tables_when_the_drawer_is
     obj, panel = dec.mask("object"), dec.mask("panel")
     assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
     assert (panel & (label == 5)).sum() > 0.5 * (label == 5).sum()
+
+
+def test_the_lid_overhanging_a_bins_walls_is_the_bins():
+    # A bin 40 cm tall (the image centre on its front wall) under a lid that overhangs it by
+    # 1.5 cm all round: the lid's top is not joined to the walls in 3D, and the walls reach
+    # far deeper than a table's apron. The lid the seed hangs from is the object's, and the
+    # lid (the part to lift), not the wall's rim.
+    from synthetic_rgbd import Box
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    body = Box(np.array([0.62, -0.15, 0.0]), np.array([0.85, 0.15, 0.40]), 4)
+    lid = Box(np.array([0.605, -0.165, 0.415]), np.array([0.865, 0.165, 0.43]), 5)
+    hinge = Box(np.array([0.84, -0.15, 0.40]), np.array([0.85, 0.15, 0.415]), 4)
+    dec, label = _decomposed([floor, body, lid, hinge])
+    h, w = label.shape
+    assert label[h // 2, w // 2] == 4
+    assert (dec.mask("lid") & (label == 5)).sum() > 0.5 * (label == 5).sum()
+    assert (dec.mask("body") & (label == 4)).sum() > 0.5 * (label == 4).sum()

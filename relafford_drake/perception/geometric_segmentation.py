@@ -312,18 +312,24 @@ def decompose(
         )
     if not support and not any(horizontal[r] and level[r] >= z_max[seed] for r in members):
         # The object hangs under a top it is not joined to in 3D (a table's apron and drawer
-        # fronts under the overhang of its top, the seed one of them): the horizontal region
-        # above that a sizable member hangs from (as ``_hanging_under`` says) is the object's,
-        # with what is joined to it and what else hangs from it.
+        # fronts under the overhang of its top, the seed one of them; a bin's walls under
+        # its overhanging lid): the horizontal region above that a sizable member hangs from
+        # (as ``_hanging_under`` says; the seed whatever its height) is the object's, with
+        # what is joined to it and what else hangs from it.
         hangers = candidate & ~horizontal
         above = [
             int(r)
             for r in np.nonzero(candidate & horizontal & ~border)[0]
             if r not in members and level[r] >= z_max[seed] - 0.005
         ]
+        only_seed = np.zeros(count, bool)
+        only_seed[seed] = True
         for top in sorted(above, key=lambda r: -area[r]):
             hung = _hanging_under(P, regions, top, set(), hangers, mean_p, z_min, z_max, p)
-            if any(sizable[r] for r in hung & members):
+            hung_seed = _hanging_under(
+                P, regions, top, set(), only_seed, mean_p, z_min, z_max, p, deep=True
+            )
+            if any(sizable[r] for r in hung & members) or seed in hung_seed:
                 joined = next(cl for cl in clusters if top in cl)
                 members |= joined | hung
                 break
@@ -480,13 +486,14 @@ def decompose(
     return Decomposition(regions, roles, pixels)
 
 
-def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, p):
+def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, p, deep=False):
     """Candidate regions outside ``members`` that hang from the horizontal region ``top``:
     their centre under its outline (its points' convex hull in the horizontal plane,
     ``join_distance`` wider), their top edge within ``hang_top`` under its level and their
     bottom at most ``hang`` under it (an apron, a drawer's front; not what the object stands
-    on, whose top is the object's bottom)."""
-    margin, hang = p.join_distance, p.hang
+    on, whose top is the object's bottom); with ``deep``, whatever their bottom (the walls
+    of a bin under its overhanging lid)."""
+    margin, hang = p.join_distance, (np.inf if deep else p.hang)
     pts = P[regions == top]
     pts = pts[np.isfinite(pts).all(axis=1)]
     if len(pts) < 3:
