@@ -529,3 +529,22 @@ def test_the_lid_overhanging_a_bins_walls_is_the_bins():
     assert label[h // 2, w // 2] == 4
     assert (dec.mask("lid") & (label == 5)).sum() > 0.5 * (label == 5).sum()
     assert (dec.mask("body") & (label == 4)).sum() > 0.5 * (label == 4).sum()
+
+
+def test_a_pedestal_on_a_counter_gives_way_to_the_larger_object_above_it():
+    # A toilet's pedestal (the image centre on it) stands on a counter, joined to it in 3D;
+    # the bowl above overhangs it, 6 cm higher, joined to neither. Scored with the counter,
+    # the pedestal's cluster would outweigh the bowl's; a cluster is scored off its support,
+    # so the bowl's, much larger, is the object.
+    from synthetic_rgbd import Box
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    counter = Box(np.array([0.45, -0.45, 0.0]), np.array([1.1, 0.45, 0.14]), 4)
+    pedestal = Box(np.array([0.64, -0.16, 0.14]), np.array([0.70, -0.06, 0.30]), 5)
+    bowl = Box(np.array([0.60, -0.25, 0.36]), np.array([0.92, 0.12, 0.46]), 6)
+    dec, label = _decomposed([floor, counter, pedestal, bowl])
+    h, w = label.shape
+    assert label[h // 2, w // 2] == 5
+    obj = dec.mask("object")
+    assert (obj & (label == 6)).sum() > 0.5 * (label == 6).sum()
+    assert not (obj & (label == 4)).any()

@@ -275,7 +275,29 @@ def decompose(
     np.minimum.at(near, flat, dist)
     scale = 0.25 * np.hypot(h, w)
 
+    def off_support(members: set) -> set:
+        """``members`` less the lowest horizontal member that the others stand on and rise
+        from, with nothing that rises above it reaching below it (an object's walls do not
+        pass through its support: a box's deck, a cabinet's inner floor are not one), and
+        less what is below it (a counter's front)."""
+        for r in sorted((r for r in members if horizontal[r]), key=lambda r: level[r]):
+            lv = level[r]
+            rising = [s for s in members if s != r and z_max[s] > lv + p.stands_above]
+            standing = [
+                s
+                for s in adjacency.get(r, ())
+                if s in members and not horizontal[s] and abs(z_min[s] - lv) < 0.02
+            ]
+            if any(z_max[s] > lv + p.stands_above for s in standing) and all(
+                z_min[s] > lv - 0.02 for s in rising
+            ):
+                return {s for s in members if s != r and z_max[s] > lv + 0.01}
+        return set(members)
+
     def score(cl):
+        # A cluster is scored by what it holds off its support (a counter joined to the
+        # pedestal standing on it is no part of the object's size).
+        cl = off_support(cl) or cl
         return sum(area[r] for r in cl) * np.exp(-((min(near[r] for r in cl) / scale) ** 2))
 
     mine = next(cl for cl in clusters if seed in cl)
@@ -337,23 +359,9 @@ def decompose(
         # What the support carries is the object: the support, and what is below it, go.
         top_of_support = max(level[r] for r in support)
         members = {r for r in members if r not in support and z_max[r] > top_of_support + 0.01}
-    # The support: the lowest horizontal member that members stand on and rise from, with
-    # nothing that rises above it reaching below it (an object's walls do not pass through
-    # its support: a box's deck, a cabinet's inner floor are not one). It and what is below
-    # it (a counter's front) go.
-    for r in sorted((r for r in members if horizontal[r]), key=lambda r: level[r]):
-        lv = level[r]
-        rising = [s for s in members if s != r and z_max[s] > lv + p.stands_above]
-        standing = [
-            s
-            for s in adjacency.get(r, ())
-            if s in members and not horizontal[s] and abs(z_min[s] - lv) < 0.02
-        ]
-        if any(z_max[s] > lv + p.stands_above for s in standing) and all(
-            z_min[s] > lv - 0.02 for s in rising
-        ):
-            members = {s for s in members if s != r and z_max[s] > lv + 0.01}
-            break
+    # The support (the lowest horizontal member that members stand on and rise from) and what
+    # is below it go.
+    members = off_support(members)
     if not members:
         return Decomposition(regions, {})
     ids = sorted(members)
