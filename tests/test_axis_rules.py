@@ -379,3 +379,40 @@ def test_a_closed_lid_with_no_hinge_cue_leaves_its_other_top_edges_as_hypotheses
     # A cue decides: no hypotheses left.
     primary, anchor, _ = closed_box_with_lid("+y")
     assert estimate_axes(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)[1] == ()
+
+
+def test_a_closed_laptops_base_seen_as_a_strip_spans_its_screen_and_hinges_at_the_back():
+    # A closed laptop (screen 25 × 30 cm) whose base shows only as the strip of its front
+    # side under the screen: the base's box is that strip unless the base is taken to lie
+    # under the whole screen (``under_lid``); then the hinge is the back edge (farthest from
+    # the robot), not an edge a few centimetres behind the front.
+    from relafford_drake.graph import Action, Direction, Topology
+    from relafford_drake.perception.relational import under_lid
+
+    rng = np.random.default_rng(0)
+    screen = np.column_stack(
+        [rng.uniform(0.45, 0.70, 3000), rng.uniform(-0.15, 0.15, 3000), np.full(3000, 0.2)]
+    )
+    strip = np.column_stack(
+        [
+            rng.uniform(0.45, 0.455, 800),
+            rng.uniform(-0.15, 0.15, 800),
+            rng.uniform(0.18, 0.195, 800),
+        ]
+    )
+    topology = Topology(
+        "laptop", "screen", "base", Action.LIFT, JointType.REVOLUTE, AxisRule.SHARED_EDGE,
+        Direction.OPEN, 1.05,
+    )  # fmt: skip
+    primary = observe_part("screen", screen)
+    hidden = under_lid(topology, primary, strip)
+    assert hidden is not None
+    anchor = observe_anchor("base", strip, primary, floor_z=0.18, hidden_W=hidden)
+    axis = estimate_axis(AxisRule.SHARED_EDGE, primary, anchor, JointType.REVOLUTE)
+    u_W, p_W = in_world(anchor, axis)
+    assert abs(u_W[1]) > 1.0 - 1e-6  # along the back edge (y)
+    assert abs(p_W[0] - 0.70) < 0.02
+    # Without it the base is the strip, and the hinge sits by the front.
+    bare = observe_anchor("base", strip, primary, floor_z=0.18)
+    _, q_W = in_world(bare, estimate_axis(AxisRule.SHARED_EDGE, primary, bare, JointType.REVOLUTE))
+    assert q_W[0] < 0.5

@@ -136,10 +136,10 @@ def test_a_grasp_over_a_hole_in_the_lid_gives_way_to_one_the_cup_can_seal_on():
     # A closed box's lid (20 × 16 cm, seen from above, 3 mm point spacing) with a round hole
     # 3 cm across at its centre: the surface-centre grasp sits over the hole, where the cup's
     # lip meets nothing; a grasp on the solid lid goes first, and the centre one stays last.
-    from relafford_drake.graph import AxisRule, Action, Direction, Topology
+    from relafford_drake.graph import Action, AxisRule, Direction, Topology
+    from relafford_drake.kinematics.axis_rules import estimate_axes
     from relafford_drake.perception.parts import observe_anchor, observe_part, seal_cover
     from relafford_drake.perception.relational import graph_with_axis
-    from relafford_drake.kinematics.axis_rules import estimate_axes
 
     xs, ys = np.meshgrid(np.arange(0.6, 0.8, 0.003), np.arange(-0.08, 0.08, 0.003))
     lid = np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, 0.2)])

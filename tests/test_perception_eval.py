@@ -447,7 +447,8 @@ def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_it
     depth, label = render([floor, stand, Box(slab_lo, slab_hi, 5)], calib)
     color = np.full(depth.shape + (4,), 160, np.uint8)
     color[label == 5, :3] = 60
-    params = GeometricParams() if joined else GeometricParams(join_distance=0.012, cluster_switch=1e9)
+    loose = GeometricParams(join_distance=0.012, cluster_switch=1e9)
+    params = GeometricParams() if joined else loose
     dec = decompose(color, depth, calib.intrinsics(), calib.X_PC, params)
     lid, body = dec.mask("lid"), dec.mask("body")
     assert (lid & (label == 5)).sum() > 0.5 * (label == 5).sum()

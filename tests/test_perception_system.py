@@ -147,10 +147,14 @@ def test_the_robots_own_pixels_are_taken_out_of_the_depth_before_segmenting():
     depth = np.array(image("depth_image_32f").data)[..., 0]
     label = np.array(image("label_image").data)[..., 0]
     plant = station.plant
-    arm = np.isin(
-        label,
-        [int(plant.get_body(b).index()) for b in plant.GetBodyIndices(station.robot.instance)],
-    ) & np.isfinite(depth) & (depth > 0)
+    arm = (
+        np.isin(
+            label,
+            [int(plant.get_body(b).index()) for b in plant.GetBodyIndices(station.robot.instance)],
+        )
+        & np.isfinite(depth)
+        & (depth > 0)
+    )
     obj = np.isin(label, [v for ids in station.part_labels.values() for v in ids])
     filtered = np.asarray(system.frame(ctx)[1]).reshape(depth.shape)
     assert arm.sum() > 1000  # the arm is in view

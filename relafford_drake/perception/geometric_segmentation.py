@@ -79,7 +79,7 @@ class GeometricParams:
     min_region_px: int = 30
     # A region is split into its horizontal and other faces when each holds at least this
     # fraction of it and this many pixels.
-    mixed_fraction: float = 0.15
+    mixed_fraction: float = 0.05
     mixed_min_px: int = 300
     horizontal_deg: float = 20.0
     join_distance: float = 0.03

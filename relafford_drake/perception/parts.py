@@ -157,16 +157,19 @@ def observe_anchor(
     min_points: int = 100,
     up_W: np.ndarray | None = None,
     yaw_points_W: np.ndarray | None = None,
+    hidden_W: np.ndarray | None = None,
 ) -> PartObservation:
     """The anchor part: box about ``up_W`` (None: gravity) down to ``floor_z`` (the surface it
     stands on, as its height along up; the table by default, its lowest point for None),
-    turned to the footprint of ``yaw_points_W`` when given, framed to face the primary."""
+    turned to the footprint of ``yaw_points_W`` when given, framed to face the primary. The
+    box also holds ``hidden_W``, where the anchor must be but is not seen (under a lid)."""
     if len(points_W) < min_points:
         raise PerceptionError(
             f"anchor part {name!r} not found in the image ({len(points_W)} points)"
         )
+    box_points = points_W if hidden_W is None else np.vstack([points_W, hidden_W])
     box = anchor_frame_facing(
-        support_aligned_box(points_W, up_W, floor_z, yaw_points_W), primary.X_WB.translation()
+        support_aligned_box(box_points, up_W, floor_z, yaw_points_W), primary.X_WB.translation()
     )
     return PartObservation(
         name=name, X_WB=box.X_WB, box=box, points_W=points_W, long_axis_W=principal_axis(points_W)

@@ -196,7 +196,13 @@ def observe_parts(
     whole = np.vstack([anchor_pts, primary_pts]) if len(anchor_pts) else None
     primary = observe_part(topology.primary, primary_pts, up_W=up_W, mounted_on_W=whole)
     anchor = observe_anchor(
-        topology.anchor, anchor_pts, primary, floor_z=floor, up_W=up_W, yaw_points_W=whole
+        topology.anchor,
+        anchor_pts,
+        primary,
+        floor_z=floor,
+        up_W=up_W,
+        yaw_points_W=whole,
+        hidden_W=under_lid(topology, primary, anchor_pts) if up_W is None else None,
     )
     panel = None
     if AxisRule(topology.axis_rule) == AxisRule.FAR_EDGE_OF_FRONT:
@@ -204,6 +210,36 @@ def observe_parts(
             topology, segmenter, color, depth, label, K, X_WC, primary_mask, up_W=up_W
         )
     return primary, anchor, panel
+
+
+# A lid lies on its body when its lowest points are no more than LID_ON_TOP under the body's
+# top (its 98th-percentile height) and it is flat (thinner than LID_FLAT of its width).
+LID_ON_TOP = 0.02
+LID_FLAT = 0.3
+
+
+def under_lid(
+    topology: Topology, primary: PartObservation, anchor_pts: np.ndarray
+) -> np.ndarray | None:
+    """Where a closed lid's body must be though it is not seen: under the whole lid (a
+    closed laptop's base under its screen, seen only as a strip of its front; a box's walls
+    seen on two sides). The lid's points a few millimetres under its lowest, when the
+    primary is a flat lid lying on the anchor's top (a shared-edge relation); else None.
+    The body's box, and with it the hinge's top edges, then spans the lid's footprint."""
+    if AxisRule(topology.axis_rule) != AxisRule.SHARED_EDGE or topology.joint != JointType.REVOLUTE:
+        return None
+    if len(anchor_pts) == 0 or len(primary.points_W) == 0:
+        return None
+    ext = np.asarray(primary.box.extents, float)
+    if ext[2] >= LID_FLAT * max(ext[0], ext[1]):
+        return None
+    lid = primary.points_W
+    bottom = float(np.percentile(lid[:, 2], 2.0))
+    if bottom < float(np.percentile(anchor_pts[:, 2], 98.0)) - LID_ON_TOP:
+        return None
+    under = lid[::4].copy()
+    under[:, 2] = bottom - 0.005
+    return under
 
 
 def graph_with_axis(

@@ -12,8 +12,8 @@ from relafford_drake.config import PerceptionConfig
 from relafford_drake.errors import PerceptionError
 from relafford_drake.graph import PerceptionState, RelationalGraph, Topology
 from relafford_drake.perception.relational import build_relational_graph
-from relafford_drake.perception.tracking import arm_exclusion, hand_exclusion
 from relafford_drake.perception.segmentation import PartSegmenter
+from relafford_drake.perception.tracking import arm_exclusion, hand_exclusion
 from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
 
