@@ -425,19 +425,14 @@ def test_an_object_too_large_for_the_view_is_still_the_object():
     assert (obj & (label == 4)).sum() > 0.7 * (label == 4).sum()
 
 
-@pytest.mark.parametrize("joined", [True, False])
-def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_its_body(joined):
+def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_its_body():
     # A closed laptop 1.6 cm thick (darker than its stand) on a stand, the image's centre on
     # the laptop: its sides are too low to stand on the stand, so the stand is joined to it in
     # 3D; the stand carries it (the laptop's top is inside the stand's outline and above it)
     # and is its support, not its lid. The laptop shows no base apart from its lid: the
     # stand's ring around the lid stands in for the body (the anchor to track and hinge on).
-    # Where the stand is not joined to it (its edge lost to dropouts: here a join distance
-    # too short to reach it, and the stand not taking over the seed), the surface around it,
-    # the support plane, gives the ring.
     from synthetic_rgbd import Box, calibration, render
 
-    from relafford_drake.perception.geometric_segmentation import GeometricParams
     from relafford_drake.perception.pointcloud import depth_to_points
 
     calib = calibration()
@@ -447,9 +442,7 @@ def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_it
     depth, label = render([floor, stand, Box(slab_lo, slab_hi, 5)], calib)
     color = np.full(depth.shape + (4,), 160, np.uint8)
     color[label == 5, :3] = 60
-    loose = GeometricParams(join_distance=0.012, cluster_switch=1e9)
-    params = GeometricParams() if joined else loose
-    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC, params)
+    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC)
     lid, body = dec.mask("lid"), dec.mask("body")
     assert (lid & (label == 5)).sum() > 0.5 * (label == 5).sum()
     assert (lid & (label == 5)).sum() > 0.95 * lid.sum()  # none of the stand

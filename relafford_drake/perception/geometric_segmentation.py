@@ -475,22 +475,14 @@ def decompose(
     roles["body"] = [r for r in ids if r not in taken]
     roles["object"] = ids + handle_ids
     pixels = {}
-    if roles["lid"] and not roles["body"] and (support or plane is not None):
+    if support and roles["lid"] and not roles["body"]:
         # The whole object is its lid (a closed laptop on a stand: its base is hidden under
         # the screen): the body the lid closes on stands on the support right under it, so
         # the support's ring around the lid's outline stands in for it (to track, and to
-        # hold the hinge's edges, a ring's width beyond the lid's). The support is the
-        # horizontal regions found carrying the object, else the surface seen around it
-        # (the plane ``support.py`` fits there: a stand not joined to the object in 3D).
-        if support:
-            under = np.isin(regions, list(support))
-        else:
-            height = np.nan_to_num(P @ plane.normal_W + plane.offset, nan=1.0)
-            facing = np.nan_to_num(N @ plane.normal_W, nan=0.0) >= np.cos(
-                np.radians(p.horizontal_deg)
-            )
-            under = valid & ~member_mask & (np.abs(height) < 0.01) & facing
-        pixels["body"] = _ring_around(P, np.isin(regions, roles["lid"]), under, p.body_ring)
+        # hold the hinge's edges, a ring's width beyond the lid's).
+        pixels["body"] = _ring_around(
+            P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
+        )
     return Decomposition(regions, roles, pixels)
 
 
