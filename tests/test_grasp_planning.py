@@ -158,3 +158,43 @@ def test_a_grasp_over_a_hole_in_the_lid_gives_way_to_one_the_cup_can_seal_on():
     assert centre and seal_cover(lid, centre[0]) == 0.0
     assert graph.grasps[-1] is centre[0]
     assert seal_cover(lid, graph.X_WG) == 1.0
+
+
+def test_a_sash_set_back_behind_its_frames_centre_is_grasped_on_the_side_the_camera_saw():
+    # A window's frame 12 cm deep (its front at x = 0.55, facing the robot) and the sash's
+    # glass set back at x = 0.64, behind the frame's centre: the frame's face nearest the
+    # sash is its back one, but the camera saw the sash from the front, and the cup goes
+    # there: its axis points away from the camera, into the sash.
+    from relafford_drake.graph import Action, AxisRule, Direction, Topology
+    from relafford_drake.kinematics.axis_rules import estimate_axes
+    from relafford_drake.perception.parts import observe_anchor, observe_part
+    from relafford_drake.perception.relational import graph_with_axis
+
+    rng = np.random.default_rng(0)
+    n = 3000
+    sash = np.column_stack(
+        [rng.uniform(0.638, 0.642, n), rng.uniform(-0.25, 0.0, n), rng.uniform(0.45, 0.85, n)]
+    )
+    posts = [
+        np.column_stack([rng.uniform(0.55, 0.67, n), np.full(n, y), rng.uniform(0.4, 0.9, n)])
+        for y in (-0.3, 0.3)
+    ]
+    front = np.column_stack(
+        [rng.uniform(0.548, 0.552, n), rng.uniform(-0.3, 0.3, n), rng.uniform(0.4, 0.9, n)]
+    )
+    frame = np.vstack([*posts, front[(front[:, 1] > 0.02) | (front[:, 2] < 0.43)]])
+    topology = Topology(
+        "window", "rotating window", "window frame", Action.ROTATE, JointType.REVOLUTE,
+        AxisRule.FAR_EDGE_OF_FRONT, Direction.OPEN, 1.0,
+    )  # fmt: skip
+    primary = observe_part("rotating window", sash)
+    anchor = observe_anchor("window frame", frame, primary, floor_z=0.4)
+    axis, hypotheses = estimate_axes(topology.axis_rule, primary, anchor, topology.joint)
+    camera = np.array([0.05, -0.6, 0.9])
+    graph = graph_with_axis(topology, primary, anchor, axis, hypotheses, camera_W=camera)
+    z = graph.X_WG.rotation().matrix()[:, 2]
+    assert z @ (camera - graph.X_WG.translation()) < 0.0
+    assert z[0] > 0.9  # into the sash, away from the robot
+    # Without the camera the cup would come from behind the frame.
+    blind = graph_with_axis(topology, primary, anchor, axis, hypotheses)
+    assert blind.X_WG.rotation().matrix()[0, 2] < -0.9

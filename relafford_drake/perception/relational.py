@@ -133,7 +133,9 @@ def build_relational_graph(
     axis, hypotheses = estimate_axes(
         topology.axis_rule, primary, anchor, topology.joint, panel=panel, hinge=topology.hinge
     )
-    return graph_with_axis(topology, primary, anchor, axis, hypotheses, time)
+    return graph_with_axis(
+        topology, primary, anchor, axis, hypotheses, time, camera_W=X_WC.translation()
+    )
 
 
 def observe_parts(
@@ -249,10 +251,12 @@ def graph_with_axis(
     axis: ScrewAxis,
     hypotheses: tuple[ScrewAxis, ...] = (),
     time: float = 0.0,
+    camera_W: np.ndarray | None = None,
 ) -> RelationalGraph:
     """The graph of the observed ``primary`` and ``anchor`` with joint ``axis`` (in A): a
     lift's target past its hinge's vertical, the grasp on the primary's face towards the
-    anchor's nearest face and its alternatives, levered about the hinge when it is decided."""
+    anchor's nearest face (the side seen from ``camera_W``, where given) and its
+    alternatives, levered about the hinge when it is decided."""
     if topology.action == Action.LIFT:
         # A lifted part is let go where it stays open, past its hinge's vertical (the task's
         # target is what the evaluation judges, at least; this is how far the hand takes it).
@@ -266,6 +270,10 @@ def graph_with_axis(
             topology = dataclasses.replace(topology, q_target=round(q, 6))
     n_A, _ = nearest_face(anchor, primary.X_WB.translation())
     approach_W = anchor.X_WB.rotation() @ n_A
+    if camera_W is not None and approach_W @ (camera_W - primary.X_WB.translation()) < 0.0:
+        # The part was seen from the camera, so the face the cup goes to faces it: a sash
+        # or a panel set back behind its frame's centre is nearer the frame's back face.
+        approach_W = -approach_W
     X_WG = grasp_pose(primary, approach_W)
     hinge_W = None
     # With the hinge undecided among hypotheses, the surface centre (a lever about every
