@@ -37,7 +37,8 @@ The front is the side facing the robot's base (at the world origin, the robot's 
 not anything read from the simulator. What the priors get wrong is measured (``relafford eval
 perception --segmenter geometric``: mask IoU against the oracle), not hidden: today handles are
 mostly missed (a thin bar is nearly all boundary at 640×480), and the seed's image-centre
-prior stands in for a robot self-filter. It is a first frame's segmenter; the tracker still
+prior assumes the object is set up in view (the robot's own pixels are taken out of the depth
+before, by ``PerceptionSystem``'s self-filter). It is a first frame's segmenter; the tracker still
 segments with the scenario's oracle.
 
 The rigid tasks' prompts ("red cube", "green cube", "goal") are answered by colour and known
@@ -248,7 +249,7 @@ def decompose(
     # joins an object it touches in 3D (the side of a cabinet too large for the view).
     sizable = candidate & ~border & (area >= max(p.min_region_px, 0.002 * h * w))
     # The seed is the region nearest the image's centre: the object is set up in view, the
-    # arm at home is at the image's edge (a stand-in for a self-filter; see the limits).
+    # arm, where not filtered out of the depth by the caller, is at the image's edge).
     ys, xs = np.nonzero(sizable[regions])
     if len(ys) == 0:
         return Decomposition(regions, {})  # nothing in view but the table and the border
