@@ -25,7 +25,12 @@ from relafford_drake.graph import (
     ScrewAxis,
     Topology,
 )
-from relafford_drake.kinematics.axis_rules import estimate_axes, nearest_face
+from relafford_drake.kinematics.axis_rules import (
+    KNUCKLE_BEYOND,
+    estimate_axes,
+    nearest_face,
+    transform_points,
+)
 from relafford_drake.kinematics.manifolds import stay_open_target
 from relafford_drake.perception.parts import (
     grasp_alternatives,
@@ -218,6 +223,9 @@ def observe_parts(
 # top (its 98th-percentile height) and it is flat (thinner than LID_FLAT of its width).
 LID_ON_TOP = 0.02
 LID_FLAT = 0.3
+# How far inside the lid's outline the hidden body is taken to end (m): beyond the reach of a
+# hinge's knuckles (axis_rules.KNUCKLE_BEYOND), so that they still stand out past it.
+UNDER_LID_INSET = KNUCKLE_BEYOND[1] + 0.005
 
 
 def under_lid(
@@ -239,7 +247,17 @@ def under_lid(
     bottom = float(np.percentile(lid[:, 2], 2.0))
     if bottom < float(np.percentile(anchor_pts[:, 2], 98.0)) - LID_ON_TOP:
         return None
-    under = lid[::4].copy()
+    # Inset from the lid's outline by more than hinge hardware stands out: a body side the
+    # camera did not see stays short of the lid there, as ``lid_hinge_edge`` reads a hidden
+    # side (its knuckles and deck cues are measured from the lid's own edge).
+    q = transform_points(primary.box.X_WB.inverse(), lid)
+    half = 0.5 * ext[:2] - UNDER_LID_INSET
+    if np.any(half <= 0.01):
+        return None
+    inside = (np.abs(q[:, 0]) <= half[0]) & (np.abs(q[:, 1]) <= half[1])
+    under = lid[inside][::4].copy()
+    if len(under) == 0:
+        return None
     under[:, 2] = bottom - 0.005
     return under
 
