@@ -22,7 +22,6 @@ anything is simulated; an episode that fails still exits 0 and says why in its r
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import json
 import os
@@ -35,23 +34,11 @@ os.environ.setdefault("HF_HUB_DISABLE_PROGRESS_BARS", "1")
 os.environ.setdefault("TRANSFORMERS_VERBOSITY", "error")
 
 from relafford_drake.config import SEGMENTERS
-from relafford_drake.errors import RelaffordError
+from relafford_drake.errors import ArgumentParser, CommandLineError, RelaffordError, one_line
 
 # Meshcat serves its page (and accepts scene edits from it) on this address unless told
 # otherwise: Drake's own default, "*", would expose it to every network the machine is on.
 DEFAULT_MESHCAT_HOST = "localhost"
-
-
-class CommandLineError(RelaffordError):
-    """A command-line argument the parser or the run's set-up refuses (not a scenario field)."""
-
-
-class ArgumentParser(argparse.ArgumentParser):
-    """argparse, but a bad command line raises CommandLineError (one line, exit code 2 in
-    :func:`main`) instead of printing the usage block and exiting; ``--help`` is unchanged."""
-
-    def error(self, message: str):
-        raise CommandLineError(f"{message} (see '{self.prog} --help')")
 
 
 def make_meshcat(host: str = DEFAULT_MESHCAT_HOST):
@@ -504,12 +491,6 @@ _COMMANDS = {
     "eval": _cmd_eval,
     "bench": _cmd_bench,
 }
-
-
-def one_line(error: BaseException) -> str:
-    """An error message folded onto one line (Drake's messages can span several)."""
-    text = "; ".join(line.strip() for line in str(error).splitlines() if line.strip())
-    return text or type(error).__name__
 
 
 def main(argv: list[str] | None = None) -> int:

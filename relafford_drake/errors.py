@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 
 class RelaffordError(Exception):
     """Base class of every error this package raises on purpose."""
@@ -55,3 +57,23 @@ class ScenarioError(RelaffordError):
 class PlanningError(RelaffordError):
     """No collision-free path: the start or goal configuration is in collision, or the
     motion planner found no path in its time limit."""
+
+
+class CommandLineError(RelaffordError):
+    """A command-line argument the parser or the run's set-up refuses (not a scenario field)."""
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse, but a bad command line raises CommandLineError (one line, exit code 2 in the
+    CLI's ``main``) instead of printing the usage block and exiting; ``--help`` is unchanged.
+    Here, not in the CLI, so that the bench's own entry points use it without importing the
+    CLI (no package below the CLI imports it)."""
+
+    def error(self, message: str):
+        raise CommandLineError(f"{message} (see '{self.prog} --help')")
+
+
+def one_line(error: BaseException) -> str:
+    """An error message folded onto one line (Drake's messages can span several)."""
+    text = "; ".join(line.strip() for line in str(error).splitlines() if line.strip())
+    return text or type(error).__name__

@@ -27,7 +27,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from relafford_drake.errors import RelaffordError
+from relafford_drake.errors import ArgumentParser, RelaffordError, one_line
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -285,8 +285,6 @@ def summarize(rows: list[dict]) -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from relafford_drake.cli import ArgumentParser
-
     p = ArgumentParser(prog="relafford-bench", description=__doc__.split("\n")[0])
     p.add_argument("--seeds", default="0-9", help="e.g. 0-9 or 0,3,5-7")
     p.add_argument("--instruction", default=None, help="the instruction (default: the scenario's)")
@@ -303,8 +301,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     import logging
-
-    from relafford_drake.cli import one_line
 
     logging.getLogger("drake").setLevel(logging.ERROR)
     try:
