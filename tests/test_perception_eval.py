@@ -542,3 +542,24 @@ def test_a_pedestal_on_a_counter_gives_way_to_the_larger_object_above_it():
     obj = dec.mask("object")
     assert (obj & (label == 6)).sum() > 0.5 * (label == 6).sum()
     assert not (obj & (label == 4)).any()
+
+
+def test_a_region_holding_a_top_and_a_front_is_split_where_its_normals_change_kind():
+    # One region (no boundary found between them: a stand's rounded edge) whose upper 40 %
+    # of pixels have horizontal normals (the top) and the rest not (the front): two regions
+    # after the split. A region with only a sprinkle (3 %) of horizontal pixels is not split.
+    import cv2
+
+    from relafford_drake.perception.geometric_segmentation import split_mixed
+
+    free = np.ones((60, 80), np.uint8)
+    count, regions = cv2.connectedComponents(free, connectivity=4)
+    assert count == 2
+    level = np.zeros(free.shape, bool)
+    level[:24] = True
+    split = split_mixed(free, regions, count, level, 0.05, 300)
+    n_after, _ = cv2.connectedComponents(split, connectivity=4)
+    assert n_after - 1 == 2
+    sprinkle = np.zeros(free.shape, bool)
+    sprinkle[::6, ::6] = True
+    assert split_mixed(free, regions, count, sprinkle, 0.05, 300) is None

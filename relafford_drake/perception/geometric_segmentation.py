@@ -197,20 +197,11 @@ def decompose(
     count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
     # A region that holds a sizable horizontal face and a sizable face that is not (a
     # counter's top and its front, joined where the rounded edge between them turns less
-    # than ``normal_edge_deg`` per step) is split where its normals change kind: a pixel
-    # whose 4-neighbour is of the other kind is a boundary there.
+    # than ``normal_edge_deg`` per step) is split where its normals change kind.
     level_px = np.nan_to_num(N[..., 2], nan=0.0) >= np.cos(np.radians(p.horizontal_deg))
-    area_px = np.bincount(regions.ravel(), minlength=count)
-    level_count = np.bincount(regions.ravel(), level_px.ravel().astype(float), minlength=count)
-    least = np.maximum(p.mixed_fraction * area_px, p.mixed_min_px)
-    mixed = (level_count >= least) & (area_px - level_count >= least)
-    mixed[0] = False
-    if mixed.any():
-        turn = np.zeros((h, w), bool)
-        for dy, dx in ((0, 1), (1, 0), (0, -1), (-1, 0)):
-            other = shifted(level_px.astype(np.float32), dy, dx)
-            turn |= np.isfinite(other) & ((other > 0.5) != level_px)
-        free &= ~(turn & mixed[regions]).astype(np.uint8)
+    split = split_mixed(free, regions, count, level_px, p.mixed_fraction, p.mixed_min_px)
+    if split is not None:
+        free = split
         count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
 
     # 2. Per-region figures.
@@ -485,6 +476,32 @@ def decompose(
             P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
         )
     return Decomposition(regions, roles, pixels)
+
+
+def split_mixed(
+    free: np.ndarray,
+    regions: np.ndarray,
+    count: int,
+    level_px: np.ndarray,
+    fraction: float,
+    min_px: int,
+) -> np.ndarray | None:
+    """``free`` (the non-boundary pixels, uint8) with a boundary added inside each region of
+    ``regions`` that holds both kinds of pixel of ``level_px`` (horizontal or not), each at
+    least ``fraction`` of it and ``min_px``: a pixel whose 4-neighbour is of the other kind
+    is a boundary there. None when no region is mixed."""
+    area_px = np.bincount(regions.ravel(), minlength=count)
+    level_count = np.bincount(regions.ravel(), level_px.ravel().astype(float), minlength=count)
+    least = np.maximum(fraction * area_px, min_px)
+    mixed = (level_count >= least) & (area_px - level_count >= least)
+    mixed[0] = False
+    if not mixed.any():
+        return None
+    turn = np.zeros(level_px.shape, bool)
+    for dy, dx in ((0, 1), (1, 0), (0, -1), (-1, 0)):
+        other = shifted(level_px.astype(np.float32), dy, dx)
+        turn |= np.isfinite(other) & ((other > 0.5) != level_px)
+    return free & ~(turn & mixed[regions]).astype(np.uint8)
 
 
 def _hanging_under(P, regions, top, members, candidate, mean_p, z_min, z_max, p, deep=False):
