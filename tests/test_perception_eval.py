@@ -452,25 +452,41 @@ def test_a_thin_slab_on_a_stand_is_the_lid_and_the_stand_around_it_stands_for_it
     assert np.all(beyond < 0.03)  # a ring around the lid's outline, not the whole stand
 
 
-def test_a_drawer_front_under_a_tables_overhang_is_the_tables():
-    # A table's top (seen from above, the seed) overhangs its drawer's front by 2.5 cm, too
-    # far to be joined to it in 3D; the front hangs from the top inside its outline, and is
-    # the object's (the panel to open), with the top.
+def _table_scene(top, drawer, legs_x, legs_y, params=None):
+    """A table on the floor: its top and drawer front (``(lo, hi)`` corners), four legs 3 cm
+    square at ``legs_x`` × ``legs_y`` up to the top's underside, the drawer's front darker
+    than the table. Returns the decomposition and the label image (top 4, drawer 5)."""
     from synthetic_rgbd import Box, calibration, render
 
     calib = calibration()
     floor = Box(*map(np.asarray, FLOOR[:2]), 3)
-    top = Box(np.array([0.6, -0.3, 0.415]), np.array([1.0, 0.3, 0.43]), 4)
-    drawer = Box(np.array([0.625, -0.22, 0.25]), np.array([0.635, 0.22, 0.415]), 5)
-    legs = [
-        Box(np.array([x, y, 0.0]), np.array([x + 0.03, y + 0.03, 0.415]), 6)
-        for x in (0.62, 0.95)
-        for y in (-0.28, 0.25)
+    under = top[0][2]
+    boxes = [
+        floor,
+        Box(np.asarray(top[0]), np.asarray(top[1]), 4),
+        Box(np.asarray(drawer[0]), np.asarray(drawer[1]), 5),
+        *(
+            Box(np.array([x, y, 0.0]), np.array([x + 0.03, y + 0.03, under]), 6)
+            for x in legs_x
+            for y in legs_y
+        ),
     ]
-    depth, label = render([floor, top, drawer, *legs], calib)
+    depth, label = render(boxes, calib)
     color = np.full(depth.shape + (4,), 150, np.uint8)
     color[label == 5, :3] = 90  # the drawer's front is darker than the table
-    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC)
+    return decompose(color, depth, calib.intrinsics(), calib.X_PC, params), label
+
+
+def test_a_drawer_front_under_a_tables_overhang_is_the_tables():
+    # A table's top (seen from above, the seed) overhangs its drawer's front by 2.5 cm, too
+    # far to be joined to it in 3D; the front hangs from the top inside its outline, and is
+    # the object's (the panel to open), with the top.
+    dec, label = _table_scene(
+        ([0.6, -0.3, 0.415], [1.0, 0.3, 0.43]),
+        ([0.625, -0.22, 0.25], [0.635, 0.22, 0.415]),
+        (0.62, 0.95),
+        (-0.28, 0.25),
+    )
     obj, panel = dec.mask("object"), dec.mask("panel")
     assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
     assert (panel & (label == 5)).sum() > 0.5 * (label == 5).sum()
@@ -482,26 +498,17 @@ def test_a_table_top_that_its_drawer_hangs_from_is_the_tables_when_the_drawer_is
     # seed (cluster_switch off). The drawer hangs from the top inside its outline: the top is
     # the object's, so that the anchor's box has its top (else the drawer's nearest face of
     # the box is the top, and the slide turns vertical).
-    from synthetic_rgbd import Box, calibration, render
-
     from relafford_drake.perception.geometric_segmentation import GeometricParams
 
-    calib = calibration()
-    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
-    top = Box(np.array([0.6, -0.3, 0.34]), np.array([0.85, 0.3, 0.355]), 4)
-    drawer = Box(np.array([0.62, -0.22, 0.2]), np.array([0.63, 0.22, 0.34]), 5)
-    legs = [
-        Box(np.array([x, y, 0.0]), np.array([x + 0.03, y + 0.03, 0.34]), 6)
-        for x in (0.62, 0.80)
-        for y in (-0.26, 0.23)
-    ]
-    depth, label = render([floor, top, drawer, *legs], calib)
+    dec, label = _table_scene(
+        ([0.6, -0.3, 0.34], [0.85, 0.3, 0.355]),
+        ([0.62, -0.22, 0.2], [0.63, 0.22, 0.34]),
+        (0.62, 0.80),
+        (-0.26, 0.23),
+        GeometricParams(cluster_switch=1e9),
+    )
     h, w = label.shape
     assert label[h // 2, w // 2] == 5
-    color = np.full(depth.shape + (4,), 150, np.uint8)
-    color[label == 5, :3] = 90
-    params = GeometricParams(cluster_switch=1e9)
-    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC, params)
     obj, panel = dec.mask("object"), dec.mask("panel")
     assert (obj & (label == 4)).sum() > 0.5 * (label == 4).sum()
     assert (panel & (label == 5)).sum() > 0.5 * (label == 5).sum()

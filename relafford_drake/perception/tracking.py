@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform
+from pydrake.multibody.tree import BodyIndex
 
 from relafford_drake.graph import SharedWhenCopied
 from relafford_drake.perception.pointcloud import to_open3d, voxel_downsample
@@ -285,7 +286,7 @@ def _pixels(points_W: np.ndarray, K: np.ndarray, X_WC: RigidTransform, shape):
     return u, v, z, ok
 
 
-def _seen_points(u, v, d, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
+def seen_points(u, v, d, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
     """The world points the camera measured at pixels (``u``, ``v``) with depths ``d``."""
     ray = np.column_stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(len(u))])
     return (ray * np.asarray(d)[:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
@@ -326,7 +327,7 @@ def hidden_in_place(
     front = judged & (d < z - tolerance)
     if occluders is not None and front.any():
         idx = np.flatnonzero(front)
-        gone[idx[~occluders(_seen_points(u[idx], v[idx], d[idx], K, X_WC))]] = True
+        gone[idx[~occluders(seen_points(u[idx], v[idx], d[idx], K, X_WC))]] = True
     return float(gone.sum()) <= gone_above * float(judged.sum())
 
 
@@ -389,7 +390,7 @@ def held_part_follows(
     front = telling & (d < zs - tolerance)
     if exclude is not None and front.any():
         idx = np.flatnonzero(front)
-        front[idx[exclude(_seen_points(us[idx], vs[idx], d[idx], K, X_WC))]] = False
+        front[idx[exclude(seen_points(us[idx], vs[idx], d[idx], K, X_WC))]] = False
     n = int(agree.sum() + free.sum() + front.sum())
     if n < min_points:
         return None
@@ -399,6 +400,20 @@ def held_part_follows(
     if stayed < left_below:
         return True
     return None
+
+
+def link_origins(robot, robot_context, q: np.ndarray) -> np.ndarray:
+    """The world origins (k, 3) of the arm's bodies, base to hand (the world body excluded,
+    in index order), at joint positions ``q``: the forward kinematics of the controller's own
+    model (``robot``, a plant of the arm alone; ``robot_context`` its context, set to ``q``),
+    for :func:`arm_exclusion`."""
+    robot.SetPositions(robot_context, q)
+    return np.array(
+        [
+            robot.get_body(BodyIndex(i)).body_frame().CalcPoseInWorld(robot_context).translation()
+            for i in range(1, robot.num_bodies())
+        ]
+    )
 
 
 def arm_exclusion(link_origins_W: np.ndarray, hand, radius: float = 0.08):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I, ImageRgba8U
 
@@ -13,7 +12,12 @@ from relafford_drake.errors import PerceptionError
 from relafford_drake.graph import PerceptionState, RelationalGraph, Topology
 from relafford_drake.perception.relational import build_relational_graph
 from relafford_drake.perception.segmentation import PartSegmenter
-from relafford_drake.perception.tracking import arm_exclusion, hand_exclusion
+from relafford_drake.perception.tracking import (
+    arm_exclusion,
+    hand_exclusion,
+    link_origins,
+    seen_points,
+)
 from relafford_drake.sensors import CameraCalibration
 from relafford_drake.systems.latency import LatencyLog
 
@@ -72,7 +76,6 @@ class PerceptionSystem(LeafSystem):
         if robot is not None:
             n = robot.num_positions() + robot.num_velocities()
             self._robot_state = self.DeclareVectorInputPort("robot_state", n)
-            self._links = [robot.get_body(BodyIndex(i)) for i in range(1, robot.num_bodies())]
         self._state = self.DeclareAbstractState(AbstractValue.Make(PerceptionState()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -111,19 +114,12 @@ class PerceptionSystem(LeafSystem):
         """``depth`` with the pixels whose points lie on the robot (its links at the measured
         joints, and its hand: ``perception/tracking.arm_exclusion``) set to no return."""
         q = self._robot_state.Eval(context)[: self._robot.num_positions()]
-        self._robot.SetPositions(self._robot_context, q)
-        origins = np.array(
-            [b.body_frame().CalcPoseInWorld(self._robot_context).translation() for b in self._links]
-        )
+        origins = link_origins(self._robot, self._robot_context, q)
         hand = hand_exclusion(self._ee_frame.CalcPoseInWorld(self._robot_context))
         on_robot = arm_exclusion(origins, hand)
         d = depth.reshape(depth.shape[0], depth.shape[1])
-        ok = np.isfinite(d) & (d > 0)
-        v, u = np.nonzero(ok)
-        x = np.stack([(u - self._K[0, 2]) / self._K[0, 0], (v - self._K[1, 2]) / self._K[1, 1]])
-        p_C = np.column_stack([x[0] * d[v, u], x[1] * d[v, u], d[v, u]])
-        X_WC = self._calibration.X_PC
-        p_W = p_C @ X_WC.rotation().matrix().T + X_WC.translation()
+        v, u = np.nonzero(np.isfinite(d) & (d > 0))
+        p_W = seen_points(u, v, d[v, u], self._K, self._calibration.X_PC)
         robot = on_robot(p_W)
         if not robot.any():
             return depth

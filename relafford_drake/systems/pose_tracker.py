@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import ImageDepth32F, ImageLabel16I
 from scipy.spatial import cKDTree
@@ -20,6 +19,7 @@ from relafford_drake.perception.tracking import (
     hand_exclusion,
     held_part_follows,
     hidden_in_place,
+    link_origins,
     plausible_step,
     predicted_part_points,
 )
@@ -107,8 +107,6 @@ class PoseTracker(LeafSystem):
         if robot is not None:
             n = robot.num_positions() + robot.num_velocities()
             self._robot_state = self.DeclareVectorInputPort("robot_state", n)
-            # The arm's bodies, base to hand (the world body excluded), in index order.
-            self._links = [robot.get_body(BodyIndex(i)) for i in range(1, robot.num_bodies())]
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
         # (primary, anchor) ICP templates; None until perception has found the graph.
         self._templates = self.DeclareAbstractState(AbstractValue.Make(None))
@@ -308,8 +306,4 @@ class PoseTracker(LeafSystem):
         if self._robot is None:
             return hand
         q = self._robot_state.Eval(context)[: self._robot.num_positions()]
-        self._robot.SetPositions(self._robot_context, q)
-        origins = np.array(
-            [b.body_frame().CalcPoseInWorld(self._robot_context).translation() for b in self._links]
-        )
-        return arm_exclusion(origins, hand)
+        return arm_exclusion(link_origins(self._robot, self._robot_context, q), hand)
