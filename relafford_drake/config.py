@@ -55,6 +55,10 @@ class TrackerConfig:
     # judged on something else after this many frames in a row show the part where it was.
     held_test_motion: float = 0.04
     held_doubts: int = 2
+    # The question is asked of the part's points within this radius (m) of where the cup
+    # sealed: a mask that merged a static surface with the part (a sash and its frame's
+    # coplanar front) would otherwise answer "stayed" from the static surface.
+    held_test_radius: float = 0.15
 
 
 @dataclass

@@ -99,3 +99,23 @@ def test_icp_does_not_slide_along_what_the_template_does_not_constrain():
     lifted = top + [0.0, 0.0, 0.01]
     reg = tracker.register(lifted + rng.normal(0.0, 0.001, lifted.shape), RigidTransform())
     assert abs(reg.T.translation()[2] - 0.01) < 0.002
+
+
+def _window(sash_offset=(0.0, 0.0, 0.0)):
+    """A window unit facing the robot: a frame box with a 40 × 30 cm sash 1 cm in front of
+    it, slid along its own plane (y) by ``sash_offset``."""
+    floor = Box(np.array([-2.0, -2.0, -0.05]), np.array([3.0, 2.0, 0.0]), 3)
+    frame = Box(np.array([0.62, -0.45, 0.05]), np.array([0.68, 0.45, 0.45]), 1)
+    sash = Box(np.array([0.60, -0.40, 0.10]), np.array([0.61, 0.0, 0.40]), 2)
+    return [floor, frame, sash.moved(sash_offset)]
+
+
+def test_a_sash_slid_along_its_own_plane_is_seen_to_follow_the_hand():
+    """An in-plane slide leaves most of the sash's old pixels on the sash: only the strip it
+    uncovered tells, and the moved sash must cover its old place without resampling holes."""
+    depth, label = render(_window(), CALIB)
+    # Perception keeps a subsample of the part's pixels (a voxel grid): every third one here.
+    pts = depth_to_points(depth, K, X_WC, label == 2)[::3]
+    slide = RigidTransform([0.0, 0.04, 0.0])  # the hand slid 4 cm along the frame
+    assert held_part_follows(render(_window([0.0, 0.04, 0.0]), CALIB)[0], K, X_WC, pts, slide)
+    assert held_part_follows(depth, K, X_WC, pts, slide) is False

@@ -362,6 +362,26 @@ def test_a_held_part_that_stays_where_it_was_is_seen_to_stay(calib, segmenter, p
     assert np.linalg.norm(d) < 1e-6  # reported where it stayed, not in the hand
 
 
+def test_a_mask_that_merged_a_static_surface_is_judged_around_the_seal(
+    calib, segmenter, perception
+):
+    """The primary's mask also holds a stretch of the body's front far from the handle (a
+    sash merged with its frame's coplanar front): that stays put as the handle leaves with the
+    hand, and must not outvote the points around the seal."""
+    import dataclasses
+
+    body = _body_template(calib)
+    far = body[(body[:, 0] < BODY_LO[0] + 1e-3) & (body[:, 1] > 0.05)]  # > 20 cm from the cup
+    graph = perception.graph
+    primary = dataclasses.replace(graph.primary, points_W=np.vstack([graph.primary.points_W, far]))
+    assert len(far) > 3 * len(graph.primary.points_W)
+    merged = PerceptionState(graph=dataclasses.replace(graph, primary=primary), attempts=1)
+    _, states = _held_run(calib, segmenter, merged, handle_goes_with_hand=True)
+    assert states[-1].held_follows is True
+    _, states = _held_run(calib, segmenter, merged, handle_goes_with_hand=False)
+    assert states[-1].held_follows is False
+
+
 def _body_template(calib):
     from relafford_drake.perception.pointcloud import depth_to_points
 

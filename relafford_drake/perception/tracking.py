@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import BodyIndex
+from scipy.spatial import cKDTree
 
 from relafford_drake.graph import SharedWhenCopied
 from relafford_drake.perception.pointcloud import to_open3d, voxel_downsample
@@ -338,7 +339,7 @@ def held_part_follows(
     points_W: np.ndarray,
     T_hand: RigidTransform,
     min_points: int = 30,
-    stayed_above: float = 0.6,
+    stayed_above: float = 0.8,
     left_below: float = 0.3,
     tolerance: float = 0.01,
     exclude=None,
@@ -369,13 +370,21 @@ def held_part_follows(
     if len(pts) < min_points:
         return None
     us, vs, zs, oks = _pixels(pts, K, X_WC, depth.shape)
-    um, vm, zm, okm = _pixels(moved, K, X_WC, depth.shape)
-    # The depth the moved part would show at each pixel it covers (its nearest point).
-    cover = np.full(depth.shape, np.inf)
-    np.minimum.at(cover, (vm[okm], um[okm]), zm[okm])
+    um, vm, zm, _ = _pixels(moved, K, X_WC, depth.shape)
     d = depth[vs, us]
-    with np.errstate(invalid="ignore"):  # inf - inf where neither covers the pixel
-        explained = np.abs(cover[vs, us] - d) <= tolerance
+    # A point is explained by the moved part when the surface its pixel shows now lies on
+    # the moved part (within ``tolerance``, in 3D): the points are a subsample of the part's
+    # pixels (a voxel grid), and a part slid along its own plane (a sash) still covers most
+    # of its old pixels, which a per-pixel image of the moved points, full of gaps between
+    # its samples, would take for "stayed".
+    seen = np.isfinite(d) & (d > 0.0)
+    explained = np.zeros(len(pts), bool)
+    if seen.any() and len(moved):
+        idx = np.flatnonzero(seen & oks)
+        gap, _ = cKDTree(moved).query(
+            seen_points(us[idx], vs[idx], d[idx], K, X_WC), distance_upper_bound=tolerance
+        )
+        explained[idx] = np.isfinite(gap)
     telling = (
         oks
         & np.isfinite(d)

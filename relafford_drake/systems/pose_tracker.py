@@ -89,6 +89,7 @@ class PoseTracker(LeafSystem):
         self._max_jump_deg = config.max_jump_deg
         self._held_test_motion = config.held_test_motion
         self._doubts_needed = config.held_doubts
+        self._held_test_radius = config.held_test_radius
         self._latency = latency or LatencyLog()
         self._depth = self.DeclareAbstractInputPort(
             "depth_image_32f", AbstractValue.Make(ImageDepth32F())
@@ -282,6 +283,9 @@ class PoseTracker(LeafSystem):
         if np.linalg.norm(T_hand @ centre - centre) < self._held_test_motion:
             return None
         points = graph.primary.points_W @ T_sealed.rotation().matrix().T + T_sealed.translation()
+        # The cup holds what lies under it: the points around the seal, not a mask's far reach.
+        near = np.linalg.norm(points - X_WE_sealed.translation(), axis=1) <= self._held_test_radius
+        points = points[near]
         return held_part_follows(
             depth, self._K, self._calibration.X_PC, points, T_hand, exclude=on_robot
         )
