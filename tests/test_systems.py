@@ -1146,3 +1146,26 @@ def test_an_opening_starts_with_a_probe_that_picks_the_hinge_the_part_turns_abou
         system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
         s = system.GetOutputPort("replanner_status").Eval(context)
         assert not s.probing and np.allclose(s.plan.axis.u_A, perceived.u_A)
+
+
+def test_a_slider_is_not_probed_off_its_face_but_doors_lids_and_drawers_are():
+    from relafford_drake.knowledge import resolve_topology
+    from relafford_drake.systems.replanner import probe_first
+
+    probed = {
+        text: probe_first(resolve_topology(text)[0])
+        for text in (
+            "open the microwave door",
+            "open the laptop",
+            "pull out the drawer",
+            "slide the window open",
+            "close the microwave door",
+        )
+    }
+    assert probed == {
+        "open the microwave door": True,
+        "open the laptop": True,
+        "pull out the drawer": True,
+        "slide the window open": False,
+        "close the microwave door": False,
+    }

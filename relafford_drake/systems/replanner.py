@@ -51,6 +51,20 @@ from relafford_drake.planning.replanning import (
 from relafford_drake.systems.latency import LatencyLog
 
 
+def probe_first(topology) -> bool:
+    """Whether a probe can tell this relation's joint: a door, lid or drawer being opened,
+    the axis rules whose part's first motion is along its face's normal (the probe's straight
+    pull). Not a slider (prismatic on ``shared_edge``: a sash moves in its own plane, and a
+    pull off its face only strains the seal)."""
+    rule = AxisRule(topology.axis_rule)
+    return (
+        topology.direction is Direction.OPEN
+        and topology.action is not Action.PRESS
+        and rule in (AxisRule.FAR_EDGE_OF_FRONT, AxisRule.SHARED_EDGE, AxisRule.FRONT_NORMAL)
+        and not (rule is AxisRule.SHARED_EDGE and topology.joint == JointType.PRISMATIC)
+    )
+
+
 class Replanner(LeafSystem):
     """Plan v0 when execution starts; v1, v2… whenever the anchor drifts past δ or δ_R
     (RelAfford6D §3.3), and beyond the paper: at most ``max_refinements`` times when the screw
@@ -280,16 +294,8 @@ class Replanner(LeafSystem):
         state.get_mutable_abstract_state(self._state).set_value(new)
 
     def _probes(self, graph) -> bool:
-        """Whether this execution starts with a probe: a door, lid or drawer (the axis
-        rules whose part's first motion is along its face's normal) being opened."""
-        topology = graph.topology
-        return bool(
-            self._probe
-            and topology.direction is Direction.OPEN
-            and topology.action is not Action.PRESS
-            and AxisRule(topology.axis_rule)
-            in (AxisRule.FAR_EDGE_OF_FRONT, AxisRule.SHARED_EDGE, AxisRule.FRONT_NORMAL)
-        )
+        """Whether this execution starts with a probe (``probe_first``)."""
+        return bool(self._probe and probe_first(graph.topology))
 
     def _probe_step(self, context, graph, current, X_WA, X_WE, q_target, t) -> ReplannerState:
         """While the probe pulls: once its traversal is done, or the hand stalls behind it
