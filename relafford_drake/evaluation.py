@@ -42,29 +42,34 @@ class InitialTruth:
 
 
 class HeldMotion:
-    """The true joint coordinate when execution (the part held by the sealed cup) begins and
-    ends, observed by the simulator's monitor: a joint that moved by itself (gravity, a
-    knock) before or without a grasp is no success of the robot."""
+    """The true joint coordinate's change while the robot executes (the part held by the
+    sealed cup), summed over every EXECUTE phase of the episode (a regrasp continues the
+    motion), observed by the simulator's monitor: a joint that moved by itself (gravity, a
+    knock, a door swinging on after it was let go) outside them is no success of the robot."""
 
     def __init__(self, station):
         self._gt = station.ground_truth
-        self.q_start: float | None = None
-        self.q_end: float | None = None
+        self._total = 0.0
+        self._q_in: float | None = None  # the coordinate where the current EXECUTE began
+        self.executed = False
 
     def observe(self, phase, root_context) -> None:
         if self._gt is None:
             return
-        if phase == Phase.EXECUTE and self.q_start is None:
-            self.q_start = self._gt.joint_position(root_context)
-        elif phase != Phase.EXECUTE and self.q_start is not None and self.q_end is None:
-            self.q_end = self._gt.joint_position(root_context)
+        if phase == Phase.EXECUTE and self._q_in is None:
+            self._q_in = self._gt.joint_position(root_context)
+            self.executed = True
+        elif phase != Phase.EXECUTE and self._q_in is not None:
+            self._total += self._gt.joint_position(root_context) - self._q_in
+            self._q_in = None
 
     def delta(self, root_context) -> float | None:
         """Joint change while held; None when execution never began."""
-        if self.q_start is None:
+        if not self.executed:
             return None
-        end = self.q_end if self.q_end is not None else self._gt.joint_position(root_context)
-        return end - self.q_start
+        if self._q_in is None:
+            return self._total
+        return self._total + self._gt.joint_position(root_context) - self._q_in
 
 
 def probe_record(probe) -> dict | None:

@@ -76,6 +76,17 @@ def test_held_motion_records_the_joint_across_execution():
         q["value"] = value
         held.observe(phase, None)
     assert held.delta(None) == pytest.approx(0.7)
+    # A regrasp: let go, reach and seal again, execute on; only the executions count.
+    for phase, value in [
+        (Phase.REACH, 1.5),
+        (Phase.GRASP, 1.5),
+        (Phase.EXECUTE, 1.5),
+        (Phase.EXECUTE, 1.8),
+        (Phase.RELEASE, 1.9),
+    ]:
+        q["value"] = value
+        held.observe(phase, None)
+    assert held.delta(None) == pytest.approx(0.7 + 0.4)
     never = HeldMotion(SimpleNamespace(ground_truth=gt))
     never.observe(Phase.GRASP, None)
     assert never.delta(None) is None
