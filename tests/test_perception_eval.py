@@ -51,7 +51,7 @@ def test_corrupted_masks():
 
 def test_parts_are_named_by_role():
     assert role_of("door handle") == "handle"
-    assert role_of("drawer") == "panel" and role_of("sliding window") == "panel"
+    assert role_of("drawer") == "panel" and role_of("sliding window") == "pane"
     assert role_of("seat lid") == "lid" and role_of("screen") == "lid"
     assert role_of("microwave body") == "body" and role_of("table top") == "body"
 
@@ -570,3 +570,52 @@ def test_a_region_holding_a_top_and_a_front_is_split_where_its_normals_change_ki
     sprinkle = np.zeros(free.shape, bool)
     sprinkle[::6, ::6] = True
     assert split_mixed(free, regions, count, sprinkle, 0.05, 300) is None
+
+
+def _window_scene(sash_y):
+    """A slider window facing the robot on a sill block: a frame of four 4 cm bars (its front
+    at x = 0.60), a sash flush with that front over the half ``sash_y`` (+1 or -1) and the
+    fixed pane 2 cm behind it over the other half, each a glass slab inside 2 cm stiles
+    coplanar with its own front (labels: frame 1, sash glass 2 and stiles 5, pane 6 and 7)."""
+    from synthetic_rgbd import Box
+
+    def box(lo, hi, label):
+        return Box(np.asarray(lo, float), np.asarray(hi, float), label)
+
+    z0, z1, w = 0.25, 0.60, 0.40
+    parts = [
+        box(FLOOR[0], FLOOR[1], 3),
+        box([0.66, -0.5, 0.0], [0.90, 0.5, z0], 4),  # the sill block, behind the frame
+        box([0.60, -w, z1 - 0.04], [0.66, w, z1], 1),
+        box([0.60, -w, z0], [0.66, w, z0 + 0.04], 1),
+        box([0.60, -w, z0], [0.66, -w + 0.04, z1], 1),
+        box([0.60, w - 0.04, z0], [0.66, w, z1], 1),
+    ]
+    for side, x, glass, stile in ((sash_y, 0.60, 2, 5), (-sash_y, 0.62, 6, 7)):
+        y0, y1 = sorted((0.0, side * (w - 0.04)))
+        a, b = z0 + 0.04, z1 - 0.04
+        parts += [
+            box([x + 0.005, y0 + 0.02, a + 0.02], [x + 0.01, y1 - 0.02, b - 0.02], glass),
+            box([x, y0, a], [x + 0.015, y0 + 0.02, b], stile),
+            box([x, y1 - 0.02, a], [x + 0.015, y1, b], stile),
+            box([x, y0, a], [x + 0.015, y1, a + 0.02], stile),
+            box([x, y0, b - 0.02], [x + 0.015, y1, b], stile),
+        ]
+    return parts
+
+
+@pytest.mark.parametrize("sash_y", [1.0, -1.0])
+def test_a_windows_sash_is_the_front_glass_its_frame_surrounds(sash_y):
+    """The frame and the sash's stiles are one plane facing the robot, the largest region:
+    the sash is the glass that frame encloses nearest the robot, not the fixed pane behind."""
+    from synthetic_rgbd import calibration, render
+
+    calib = calibration()
+    depth, label = render(_window_scene(sash_y), calib)
+    # Glass is its own colour; the frame, the stiles and the sill are painted alike.
+    palette = np.array([[200, 200, 200, 255], [90, 60, 40, 255], [150, 200, 220, 255]], np.uint8)
+    color = palette[np.select([np.isin(label, [2, 6]), np.isin(label, [1, 4, 5, 7])], [2, 1], 0)]
+    dec = decompose(color, depth, calib.intrinsics(), calib.X_PC)
+    sash = dec.mask(role_of("sliding window"))
+    assert (sash & (label == 2)).sum() > 0.7 * (label == 2).sum()
+    assert not (sash & np.isin(label, [1, 6])).any()

@@ -60,7 +60,8 @@ from relafford_drake.perception.support import estimate_support_from_depth
 
 HANDLE_WORDS = {"handle", "knob", "lever", "button"}
 LID_WORDS = {"lid", "screen", "seat", "cover", "flap"}
-PANEL_WORDS = {"door", "drawer", "window", "sash", "panel"}
+PANEL_WORDS = {"door", "drawer", "panel"}
+WINDOW_WORDS = {"window", "sash", "pane", "windowpane", "casement", "skylight"}
 
 
 @dataclass(frozen=True)
@@ -139,7 +140,7 @@ class Decomposition:
 
 
 def role_of(part: str) -> str:
-    """The prior that answers a prompt: handle, lid, panel, else body."""
+    """The prior that answers a prompt: handle, lid, panel, pane (a window's), else body."""
     words = set(part.lower().replace("_", " ").split())
     last = part.lower().split()[-1] if part.split() else ""
     if last in HANDLE_WORDS:
@@ -148,6 +149,8 @@ def role_of(part: str) -> str:
         return "lid"
     if last in PANEL_WORDS:
         return "panel"
+    if last in WINDOW_WORDS:
+        return "pane"
     return "body"
 
 
@@ -456,6 +459,9 @@ def decompose(
         facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
         if facing:
             roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
+    # A window's sash (see _pane); the regions split off a panel above have no figures.
+    facing = [r for r in ids if r < len(mean_n) and mean_n[r] @ front3 > np.cos(np.radians(50))]
+    roles["pane"] = _pane(regions, facing, mean_p, front3) or roles.get("panel", [])
     # The lid: a slab on top of the body, from its face up (see _lid).
     obj_pts = P[np.isin(regions, ids)]
     obj_pts = obj_pts[np.isfinite(obj_pts).all(axis=1)]
@@ -476,6 +482,44 @@ def decompose(
             P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
         )
     return Decomposition(regions, roles, pixels)
+
+
+def _pane(regions, facing, mean_p, front, fill_below=0.5, enclosed_fraction=0.05):
+    """A window's sash: when the widest region facing the robot (by its image bounding box) is
+    a frame (it fills less than ``fill_below`` of that box, and other facing regions of at least
+    ``enclosed_fraction`` of its area lie inside that box: its glass), the enclosed region
+    nearest the robot (along ``front``) of those at least a quarter of the largest one's area: a
+    slider's sash runs in the front track, its fixed pane behind. Its frame and a sash's stiles
+    are one plane of one colour, which the glass is not. None without such a frame."""
+    if len(facing) < 2:
+        return None
+    boxes, area = {}, {}
+    for r in facing:
+        vs, us = np.nonzero(regions == r)
+        boxes[r] = (us.min(), us.max(), vs.min(), vs.max())
+        area[r] = len(us)
+
+    def box_area(r):
+        a0, a1, b0, b1 = boxes[r]
+        return (a1 - a0 + 1) * (b1 - b0 + 1)
+
+    frame = max(facing, key=box_area)
+    u0, u1, v0, v1 = boxes[frame]
+    if area[frame] >= fill_below * (u1 - u0 + 1) * (v1 - v0 + 1):
+        return None
+
+    def inside(r):
+        a0, a1, b0, b1 = boxes[r]
+        return a0 >= u0 and a1 <= u1 and b0 >= v0 and b1 <= v1
+
+    enclosed = [
+        r for r in facing if r != frame and inside(r) and area[r] >= enclosed_fraction * area[frame]
+    ]
+    if not enclosed:
+        return None
+    largest = max(area[r] for r in enclosed)
+    panes = [r for r in enclosed if area[r] >= 0.25 * largest]  # seen in perspective
+    return [max(panes, key=lambda r: float(mean_p[r] @ front))]
 
 
 def split_mixed(
