@@ -461,7 +461,7 @@ def decompose(
             roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
     # A window's sash (see _pane); the regions split off a panel above have no figures.
     facing = [r for r in ids if r < len(mean_n) and mean_n[r] @ front3 > np.cos(np.radians(50))]
-    roles["pane"] = _pane(regions, facing, mean_p, front3) or roles.get("panel", [])
+    roles["pane"] = _pane(regions, facing, mean_p, mean_n, front3) or roles.get("panel", [])
     # The lid: a slab on top of the body, from its face up (see _lid).
     obj_pts = P[np.isin(regions, ids)]
     obj_pts = obj_pts[np.isfinite(obj_pts).all(axis=1)]
@@ -484,13 +484,15 @@ def decompose(
     return Decomposition(regions, roles, pixels)
 
 
-def _pane(regions, facing, mean_p, front, fill_below=0.5, enclosed_fraction=0.05):
+def _pane(regions, facing, mean_p, mean_n, front, fill_below=0.5, enclosed_fraction=0.05):
     """A window's sash: when the widest region facing the robot (by its image bounding box) is
     a frame (it fills less than ``fill_below`` of that box, and other facing regions of at least
     ``enclosed_fraction`` of its area lie inside that box: its glass), the enclosed region
-    nearest the robot (along ``front``) of those at least a quarter of the largest one's area: a
-    slider's sash runs in the front track, its fixed pane behind. Its frame and a sash's stiles
-    are one plane of one colour, which the glass is not. None without such a frame."""
+    nearest the robot along the panes' normal (``mean_n``, turned to ``front``; not along
+    ``front`` itself, which a window set at a slant tilts) of those at least a quarter of the
+    largest one's area: a slider's sash runs in the front track, its fixed pane behind. Its
+    frame and a sash's stiles are one plane of one colour, which the glass is not. None
+    without such a frame."""
     if len(facing) < 2:
         return None
     boxes, area = {}, {}
@@ -519,7 +521,10 @@ def _pane(regions, facing, mean_p, front, fill_below=0.5, enclosed_fraction=0.05
         return None
     largest = max(area[r] for r in enclosed)
     panes = [r for r in enclosed if area[r] >= 0.25 * largest]  # seen in perspective
-    return [max(panes, key=lambda r: float(mean_p[r] @ front))]
+    # The panes' own normal (flat glass; the frame's region also holds some of its sides).
+    n = sum(area[r] * mean_n[r] for r in panes)
+    n = n if n @ front >= 0.0 else -n
+    return [max(panes, key=lambda r: float(mean_p[r] @ n) / np.linalg.norm(n))]
 
 
 def split_mixed(
