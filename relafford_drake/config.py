@@ -122,6 +122,11 @@ class ReplannerConfig:
     # Distrust a fit whose observed positions lie further than this (m, RMS) from its arc or
     # line (the hand slipped, the anchor track jumped).
     refine_max_residual: float = 0.01
+    # ... and only when the hand's path lies this far (m, RMS) from the plan's own arc or line,
+    # and twice as far as from the fit's: a hand that already follows the plan says nothing
+    # against it (on the suction cup's compliance a fit of a few degrees' arc wanders off a
+    # right axis by more than refine_angle_deg). 0 turns the check off.
+    refine_plan_residual: float = 0.004
     # Hand poses are recorded for the fit only while the tracked anchor is within this (m) of
     # where the plan has it; a knock restarts the record (it would fit the knock, not the joint).
     refine_anchor_quiet: float = 0.01

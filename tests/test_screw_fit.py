@@ -189,3 +189,23 @@ def test_compliant_fit_is_exact_on_exact_data_and_undoes_a_twisting_grasp():
     assert line_distance(rigid.u, rigid.p, axis.u_A, axis.p_A, near) > 0.06
     assert line_distance(compliant.u, compliant.p, axis.u_A, axis.p_A, near) < 0.015
     assert compliant.twist_residual > np.radians(1.0)  # the fit saw the grasp twist
+
+
+def test_path_residual_is_the_hands_distance_from_an_axis_own_arc_or_line():
+    from relafford_drake.graph import JointType
+    from relafford_drake.kinematics.screw_fit import path_residual
+
+    u, p = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.3, 0.0])
+    start = np.array([-0.3, 0.0, 0.2])
+    on_arc = [
+        RigidTransform(
+            RotationMatrix.MakeZRotation(q), p + RotationMatrix.MakeZRotation(q) @ (start - p)
+        )
+        for q in np.radians(np.arange(0.0, 20.0, 2.0))
+    ]
+    assert path_residual(JointType.REVOLUTE, u, p, on_arc) < 1e-9
+    # The same arc seen from a hinge 5 cm further out: the hand leaves that circle.
+    assert path_residual(JointType.REVOLUTE, u, p + [0.0, 0.05, 0.0], on_arc) > 0.003
+    line = [RigidTransform(start + [0.0, 0.0, s]) for s in np.linspace(0.0, 0.1, 6)]
+    assert path_residual(JointType.PRISMATIC, u, p, line) < 1e-12
+    assert path_residual(JointType.PRISMATIC, [1.0, 0.0, 0.0], p, line) > 0.02

@@ -1169,3 +1169,27 @@ def test_a_slider_is_not_probed_off_its_face_but_doors_lids_and_drawers_are():
         "slide the window open": False,
         "close the microwave door": False,
     }
+
+
+def test_a_hand_that_follows_the_plans_arc_keeps_the_plan_whatever_its_wrist_does(robot):
+    """On the suction cup's compliance the hand's orientation wanders off the part's (here
+    it tilts by an eighth of the door's turn about its own x axis) while its position stays on
+    the plan's arc: the fit's direction departs, but the hand's path says nothing against
+    the plan, which is kept. The check is off with ``refine_plan_residual`` 0."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    def statuses(config):
+        system, context, X_WA, X_WE0 = _executing_replanner(robot, config)
+        out = []
+        for k, q in enumerate(np.radians(np.arange(0.0, 25.0, 1.0))):
+            context.SetTime(0.1 * k)
+            X_WE = manifold_pose(X_WA, _plan().axis, X_WE0, q)
+            X_WE = X_WE @ RigidTransform(RotationMatrix.MakeXRotation(q / 8.0))
+            system.GetInputPort("X_WE_measured").FixValue(context, X_WE)
+            system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(q, 0.5))
+            system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+            out.append(system.GetOutputPort("replanner_status").Eval(context))
+        return out
+
+    assert statuses(ReplannerConfig(probe=False))[-1].refinements == 0
+    assert statuses(ReplannerConfig(probe=False, refine_plan_residual=0.0))[-1].refinements > 0

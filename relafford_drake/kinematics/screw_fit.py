@@ -278,6 +278,27 @@ def fit_prismatic(
     )
 
 
+def path_residual(
+    joint, u: np.ndarray, p_axis: np.ndarray, poses: Sequence[RigidTransform]
+) -> float:
+    """RMS distance (m) of the body's positions from the path a given axis takes its first
+    one along: the circle about the line (``u``, ``p_axis``) through it (revolute, whatever
+    the angle each pose is at), or the line along ``u`` through it (prismatic). What a fitted
+    axis's ``position_residual`` is for the fit, for an axis already planned on."""
+    _, p = _split(poses)
+    u = np.asarray(u, float) / np.linalg.norm(u)
+    d = p - p[0]
+    if getattr(joint, "value", joint) == "prismatic":
+        return _rms(np.linalg.norm(d - np.outer(d @ u, u), axis=1)[1:])
+    r0 = p[0] - np.asarray(p_axis, float)
+    centre = np.asarray(p_axis, float) + (r0 @ u) * u
+    radius = np.linalg.norm(r0 - (r0 @ u) * u)
+    rel = p - centre
+    axial = rel @ u
+    radial = np.linalg.norm(rel - np.outer(axial, u), axis=1)
+    return _rms(np.hypot(axial, radial - radius)[1:])
+
+
 def direction_angle(u_a: np.ndarray, u_b: np.ndarray) -> float:
     """The angle (rad, in [0, π]) between two directions, signs included."""
     u_a = np.asarray(u_a, float) / np.linalg.norm(u_a)

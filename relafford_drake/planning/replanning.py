@@ -25,6 +25,7 @@ from relafford_drake.kinematics.screw_fit import (
     fit_prismatic,
     fit_revolute,
     line_distance,
+    path_residual,
 )
 from relafford_drake.planning.reach import path_command
 
@@ -222,6 +223,8 @@ class ScrewRefinement:
     # from the plan's where the plan's passes the grasp (m; 0 for prismatic).
     angle: float
     distance: float
+    # The RMS distance (m) of the same positions from the plan's own arc or line.
+    plan_residual: float = 0.0
 
 
 def refine_screw(
@@ -245,13 +248,23 @@ def refine_screw(
         fit = fit_prismatic(X_AE, u_prior=sign * u_plan)
         refined = ScrewAxis(JointType.PRISMATIC, sign * fit.u, np.asarray(axis.p_A, float))
         return ScrewRefinement(
-            refined, fit.span, fit.position_residual, direction_angle(u_plan, refined.u_A), 0.0
+            refined,
+            fit.span,
+            fit.position_residual,
+            direction_angle(u_plan, refined.u_A),
+            0.0,
+            path_residual(axis.joint, u_plan, axis.p_A, X_AE),
         )
     fit = fit_revolute(X_AE, p_prior=axis.p_A, u_prior=sign * u_plan, rotation_sigma=twist)
     refined = ScrewAxis(JointType.REVOLUTE, sign * fit.u, fit.p)
     distance = line_distance(u_plan, axis.p_A, refined.u_A, refined.p_A, X_AE[0].translation())
     return ScrewRefinement(
-        refined, fit.span, fit.position_residual, direction_angle(u_plan, refined.u_A), distance
+        refined,
+        fit.span,
+        fit.position_residual,
+        direction_angle(u_plan, refined.u_A),
+        distance,
+        path_residual(axis.joint, u_plan, axis.p_A, X_AE),
     )
 
 

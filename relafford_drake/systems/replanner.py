@@ -145,6 +145,7 @@ class Replanner(LeafSystem):
         self._refine_angle = np.radians(config.refine_angle_deg)
         self._refine_distance = config.refine_distance
         self._refine_residual = config.refine_max_residual
+        self._refine_plan_residual = config.refine_plan_residual
         self._refine_anchor_quiet = config.refine_anchor_quiet
         self._max_anchor_replans = config.max_anchor_replans
         self._refine_twist = np.radians(config.refine_twist_deg)
@@ -461,6 +462,10 @@ class Replanner(LeafSystem):
             fit is not None
             and fit.motion >= least
             and fit.residual <= self._refine_residual
+            and (
+                self._refine_plan_residual <= 0.0
+                or fit.plan_residual >= max(self._refine_plan_residual, 2.0 * fit.residual)
+            )
             and (
                 fit.angle > self._refine_angle
                 or (not prismatic and fit.distance > self._refine_distance)
