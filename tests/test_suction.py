@@ -44,12 +44,16 @@ def test_the_cup_seals_pressed_into_a_face_near_its_edge():
     assert not seals([0.0, 0.0, -0.0189])  # inside, pressed in from the far (bottom) face
 
 
-def _slab(body: int):
+def _slab(body: int, half_z: float = 0.02):
+    """Body ``body`` as a 20 × 20 cm slab, ``2 half_z`` thick, centred on its frame."""
     from relafford_drake.scenes.hardware import SealableBody
     from relafford_drake.scenes.scenario import SuctionConfig
 
+    corners = CORNERS * [1.0, 1.0, half_z / 0.02]
+    hull = ConvexHull(corners)
+    faces = ((hull.equations[:, :3], hull.equations[:, 3]),)
     return SealableBody(
-        body, tuple(FACES), np.zeros(3), float(np.linalg.norm(CORNERS[0])), SuctionConfig()
+        body, faces, np.zeros(3), float(np.linalg.norm(corners[0])), SuctionConfig()
     )
 
 
@@ -125,3 +129,19 @@ def test_the_station_cup_seals_on_every_body_but_the_robot():
     table = plant.GetBodyByName("table")
     # The light handle's gains are capped for stability; the welded table keeps the configured.
     assert station.suction.gains(handle.index()).d <= station.suction.gains(table.index()).d
+
+
+def test_a_tip_carried_through_a_thin_part_seals_on_it_not_on_what_lies_behind():
+    """A laptop's 1 cm screen closed on its base: the approach overshot and carried the tip
+    (the lip has no collision geometry) 8 mm into the screen, 2 mm over the base's top face,
+    which it touches from outside. A real lip would have met the screen's face and sealed
+    there. Pushed deeper into a part than the lip's travel (``max_press_depth``), nothing."""
+    tip = RigidTransform(DOWN, [0.5, 0.0, 0.202])
+    # Body 2, the base: top at z = 0.20; body 3, the screen: z 0.20..0.21.
+    poses = [RigidTransform(), tip, RigidTransform([0.5, 0, 0.18]), RigidTransform([0.5, 0, 0.205])]
+    system, context = _cup_over([_slab(2), _slab(3, half_z=0.005)], poses)
+    assert system.GetOutputPort("vacuum").Eval(context)[0] == 1.0
+    assert system.state(context).body == 3
+    deep = [RigidTransform(), RigidTransform(DOWN, [0.5, 0.0, 0.2]), RigidTransform([0.5, 0, 0.2])]
+    system, context = _cup_over([_slab(2, half_z=0.05)], deep)
+    assert system.GetOutputPort("vacuum").Eval(context)[0] == 0.0

@@ -60,16 +60,17 @@ class SealableBody:
     params: SuctionConfig
 
 
-def seal_gap(
+def seal_contact(
     X_WT: RigidTransform,
     X_WP: RigidTransform,
     faces,
     max_distance: float,
     max_tilt: float,
+    max_depth: float = 0.0,
     inside_tolerance: float = 0.002,
-) -> float | None:
-    """How far (m) the cup tip T is from the face of the part P it would seal on, or None
-    where it touches no face square enough to seal.
+) -> tuple[bool, float] | None:
+    """Where the cup tip T meets the part P: (pressed in, distance m), or None where it
+    touches no face square enough to seal.
 
     ``faces``: per convex hull of the part, its facets in P (outward unit normals N (m, 3),
     offsets d (m,) with N·p + d ≤ 0 inside). The tip touches a hull when it is within
@@ -80,7 +81,12 @@ def seal_gap(
     Any facet qualifies, not only the nearest plane: a compliant lip pressed a millimetre into
     a face near its edge is closer to the side face's plane than to the face it presses on
     (both within a millimetre), and it is still square on, and touching, the face it pressed.
-    The foot test keeps it honest: a tip beyond an edge has its foot off the hull."""
+    The foot test keeps it honest: a tip beyond an edge has its foot off the hull.
+
+    A tip inside a hull, up to ``max_depth`` behind a facet square to the cup, is pressed into
+    that face (``pressed in`` true): the lip has no collision geometry, and an approach that
+    overshoots a thin part (a laptop's screen) carries the tip through it, where a real lip
+    would have met its face and sealed there, not on what lies behind it."""
     X_PT = X_WP.inverse() @ X_WT
     p = X_PT.translation()
     z = X_PT.rotation().matrix()[:, 2]
@@ -88,11 +94,30 @@ def seal_gap(
     best = None
     for N, d in faces:
         s = N @ p + d
-        for k in np.flatnonzero((np.abs(s) <= max_distance) & (-(N @ z) >= cos_tilt)):
+        inside = bool(np.max(s) < 0.0)
+        low = -max(max_depth, max_distance) if inside else -max_distance
+        for k in np.flatnonzero((s >= low) & (s <= max_distance) & (-(N @ z) >= cos_tilt)):
             foot = p - s[k] * N[k]
-            if np.max(N @ foot + d) <= inside_tolerance and (best is None or abs(s[k]) < best):
-                best = float(abs(s[k]))
+            if np.max(N @ foot + d) > inside_tolerance:
+                continue
+            found = (inside and s[k] < -max_distance, float(abs(s[k])))
+            if best is None or (not found[0], found[1]) < (not best[0], best[1]):
+                best = found
     return best
+
+
+def seal_gap(
+    X_WT: RigidTransform,
+    X_WP: RigidTransform,
+    faces,
+    max_distance: float,
+    max_tilt: float,
+    inside_tolerance: float = 0.002,
+) -> float | None:
+    """How far (m) the cup tip T is from the face of the part P it would seal on, or None
+    where it touches no face square enough to seal (:func:`seal_contact` without pressing)."""
+    found = seal_contact(X_WT, X_WP, faces, max_distance, max_tilt, 0.0, inside_tolerance)
+    return None if found is None else found[1]
 
 
 def can_seal_on_faces(
@@ -138,19 +163,20 @@ def suction_wrench(
 class SuctionCup(LeafSystem):
     """The simulated suction cup and its vacuum switch.
 
-    Seals when commanded on with its lip on a surface: within ``contact_distance`` of a facet
-    of a body's convex hulls, square within ``max_tilt_deg`` to the facet it touches, anywhere
-    on the body and at any roll. Like a real cup it seals on whatever it touches: the part the
+    Seals when commanded on with its lip on a surface: within ``contact_distance`` of a facet of
+    a body's convex hulls, square within ``max_tilt_deg`` to the facet it touches, anywhere on
+    the body and at any roll. Like a real cup it seals on whatever it touches: the part the
     pipeline meant, the body that part hinges on, another door, a distractor, the table
     (``sealable``: every body of the world but the robot's own, scenes/station.py). Where
-    several are touched, on the nearest. It captures that body's pose in the tip frame at that
-    instant, the contact pose; then a stiff spring-damper (the cup's bellows), with the gains
-    that are stable for that body, holds it there, with equal and opposite wrenches on cup and
-    body, until the command goes off or the pull exceeds ``max_force`` (the seal tears: vacuum
-    drops). Modelling the seal as a compliant wrench rather than a weld constraint means no
-    snap when the cup seals a few millimetres off where the planner aimed. Nothing tells the
-    pipeline which body it sealed on: a grasp on the wrong part is found, as on a robot, from
-    what the camera sees move (systems/pose_tracker.py).
+    several are touched, on the nearest; a face the tip was carried through (the lip has no
+    collision geometry) before any other (``seal_contact``). It captures that body's pose in the
+    tip frame at that instant, the contact pose; then a stiff spring-damper (the cup's bellows),
+    with the gains that are stable for that body, holds it there, with equal and opposite
+    wrenches on cup and body, until the command goes off or the pull exceeds ``max_force`` (the
+    seal tears: vacuum drops). Modelling the seal as a compliant wrench rather than a weld
+    constraint means no snap when the cup seals a few millimetres off where the planner aimed.
+    Nothing tells the pipeline which body it sealed on: a grasp on the wrong part is found, as
+    on a robot, from what the camera sees move (systems/pose_tracker.py).
 
     This is hardware simulation: it reads the bodies' true poses and velocities. The pipeline
     sees only ``vacuum``.
@@ -260,14 +286,17 @@ class SuctionCup(LeafSystem):
             X_WT = poses[int(self._cup)] @ self._X_CupTip
             p_WT = X_WT.translation()
             reach = self._params.contact_distance
-            best, nearest = None, np.inf
+            best, nearest = None, (True, np.inf)
             for b in self._sealable:
                 X_WB = poses[b.body]
                 if np.linalg.norm(X_WB @ b.centre - p_WT) > b.radius + reach:
                     continue  # nowhere near this body
-                gap = seal_gap(X_WT, X_WB, b.faces, reach, self._max_tilt)
-                if gap is not None and gap < nearest:
-                    best, nearest = b.body, gap
+                found = seal_contact(
+                    X_WT, X_WB, b.faces, reach, self._max_tilt, self._params.max_press_depth
+                )
+                # A face the lip was pushed through comes first, then the nearest touched.
+                if found is not None and (not found[0], found[1]) < nearest:
+                    best, nearest = b.body, (not found[0], found[1])
             if best is not None:
                 new = SuctionState(sealed=True, X_TP=X_WT.inverse() @ poses[best], body=best)
         if new is not current:

@@ -137,6 +137,9 @@ class SuctionConfig:
     contact_distance: float = 0.005
     # A bellows cup seals on surfaces up to this far from square (deg).
     max_tilt_deg: float = 30.0
+    # A tip carried this far (m) through a face square to it (an overshooting approach: the
+    # lip has no collision geometry) seals on that face, as the lip would have on meeting it.
+    max_press_depth: float = 0.03
     # Translational (N/m, N·s/m) and rotational (N·m/rad, N·m·s/rad) bellows stiffness, damping.
     k: float = 15000.0
     d: float = 150.0
