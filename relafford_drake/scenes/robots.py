@@ -216,7 +216,9 @@ def register_robot_packages(parser: Parser, spec: RobotSpec | None = None) -> No
 
 
 def suction_cup_sdf() -> str:
-    """A 13 cm suction tool: a rod and a cup, visual only (the weld constraint does the holding)."""
+    """A 13 cm suction tool: a rod (visual only) and a cup whose 3.2 cm disc collides: the lip
+    meets a face instead of passing through it (a tip sagging 2 cm below its target went
+    through a laptop's screen). The seal itself is SuctionCup's wrench."""
     rod = Shape(
         "rod",
         "cylinder",
@@ -231,7 +233,6 @@ def suction_cup_sdf() -> str:
         (0.016, 0.012),
         (0, 0, SUCTION_TIP_Z - 0.006),
         rgba=(0.1, 0.35, 0.8, 1.0),
-        collision=False,
     )
     return model_text("suction_cup", [Link("cup", 0.05, (0.02, 0.02, 0.1), shapes=[rod, cup])], [])
 
