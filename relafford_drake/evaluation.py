@@ -109,8 +109,8 @@ class ReachContacts:
     only: the simulator's contact results), sampled every ``period`` s by the monitor.
 
     ``object_s`` and ``table_s`` are how long (s) some arm link touched the object or the
-    table in the REACH phase; the suction cup's lip has no collision geometry, so the grasp
-    contact itself is not counted."""
+    table in the REACH phase; the suction cup's own contact (its lip meeting the face at the
+    end of the approach) is the grasp, not counted."""
 
     def __init__(self, station, period: float = 0.02):
         self._station = station
@@ -126,8 +126,11 @@ class ReachContacts:
             self._robot = {
                 int(plant.get_body(b).index())
                 for m in robot.instances
+                if m != getattr(robot, "cup_instance", None)
                 for b in plant.GetBodyIndices(m)
             }
+            cup = getattr(robot, "cup_instance", None)
+            self._cup = {int(b) for b in plant.GetBodyIndices(cup)} if cup is not None else set()
             self._object = {int(b) for b in plant.GetBodyIndices(gt.object_instance)}
 
     def observe(self, phase, root_context) -> None:
@@ -136,7 +139,11 @@ class ReachContacts:
             return
         self._next = t + self._period
         pairs = contact_body_pairs(self._station, root_context)
-        kinds = [{self._classify(a), self._classify(b)} for a, b in pairs]
+        kinds = [
+            {self._classify(a), self._classify(b)}
+            for a, b in pairs
+            if int(a.index()) not in self._cup and int(b.index()) not in self._cup
+        ]
         touched_object = {"robot", "object"} in kinds
         touched_table = {"robot", "other"} in kinds
         self.object_s += self._period * touched_object

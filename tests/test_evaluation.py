@@ -114,10 +114,10 @@ def test_axis_errors_angle_and_line_distance():
     assert axis_errors(None, joint, X_WO) == (None, None)
 
 
-@pytest.mark.parametrize("target", ["table", "object", "free"])
-def test_reach_contacts_count_arm_contacts_only_in_the_reach(target):
-    """An arm pressed into the table, or onto the object, touches it; one held in free space
-    does not; nothing is counted outside the reach."""
+@pytest.mark.parametrize("target", ["lid", "free"])
+def test_reach_contacts_do_not_count_the_cups_own_touch_nor_free_space(target):
+    """The cup pressed onto the box's lid (the grasp's own contact at the end of the approach),
+    or the arm held in free space: no arm contact; nothing is counted outside the reach."""
 
     from relafford_drake.evaluation import ReachContacts
     from relafford_drake.graph import Phase
@@ -130,17 +130,12 @@ def test_reach_contacts_count_arm_contacts_only_in_the_reach(target):
     robot, handles = make_robot_plant(station.robot_spec)
     q_home = home_positions(station.robot_spec)
     obj = station.object
-    # 8 cm under the middle of the box's lid (the cup has no collision shape: the hand must
-    # press on it).
+    # 3 cm under the middle of the box's lid: the cup meets the lid and presses on it.
     top = obj.X_WO.translation()[2] + obj.params["height"]
     inside = obj.X_WO @ np.array([0.0, 0.0, 0.0])
-    inside[2] = top - 0.08
+    inside[2] = top - 0.03
     down = RotationMatrix.MakeYRotation(np.pi)
-    aim = {
-        "table": [0.3, -0.35, -0.04],  # beside the object, 4 cm into the table
-        "object": inside,
-        "free": [0.3, -0.3, 0.4],
-    }[target]
+    aim = {"lid": inside, "free": [0.3, -0.3, 0.4]}[target]
     q = solve_pose_ik(robot, handles.ee_frame(robot), RigidTransform(down, aim), q_home)
     simulator, _ = held_simulator(station, q)
     context = simulator.get_mutable_context()
@@ -152,8 +147,37 @@ def test_reach_contacts_count_arm_contacts_only_in_the_reach(target):
     for t in np.arange(2.0, 2.5, 0.05):
         simulator.AdvanceTo(t)
         contacts.observe(Phase.REACH, context)
-    touched = {"table": contacts.table_s, "object": contacts.object_s}
-    if target == "free":
-        assert touched == {"table": 0.0, "object": 0.0}
-    else:
-        assert touched[target] > 0.2, touched
+    assert (contacts.table_s, contacts.object_s) == (0.0, 0.0)
+    if target == "lid":
+        from relafford_drake.evaluation import contact_body_pairs
+
+        cup = set(station.plant.GetBodyIndices(station.robot.cup_instance))
+        assert any(
+            a.index() in cup or b.index() in cup for a, b in contact_body_pairs(station, context)
+        )
+
+
+def test_reach_contacts_count_an_arm_link_on_the_object_or_the_table(monkeypatch):
+    """Any contact of an arm link (not the cup) with the object, or with the table, is counted
+    for as long as it lasts in the reach."""
+    from relafford_drake import evaluation
+    from relafford_drake.graph import Phase
+    from relafford_drake.scenes.scenario import Scenario
+    from relafford_drake.scenes.station import make_station
+
+    station = make_station(Scenario(object="box"))
+    plant = station.plant
+    hand = plant.GetBodyByName("panda_hand") if plant.HasBodyNamed("panda_hand") else None
+    link = hand or plant.get_body(plant.GetBodyIndices(station.robot.instance)[-1])
+    lid = plant.get_body(plant.GetBodyIndices(station.ground_truth.object_instance)[-1])
+    table = plant.GetBodyByName("table")
+    cup = plant.get_body(plant.GetBodyIndices(station.robot.cup_instance)[0])
+    touching = {"pairs": []}
+    monkeypatch.setattr(evaluation, "contact_body_pairs", lambda s, c: touching["pairs"])
+    contacts = evaluation.ReachContacts(station, period=0.1)
+    context = station.diagram.CreateDefaultContext()
+    for k, pairs in enumerate([[(cup, lid)], [(link, lid)], [(table, link)], [(cup, table)]]):
+        touching["pairs"] = pairs
+        context.SetTime(0.1 * k)
+        contacts.observe(Phase.REACH, context)
+    assert contacts.object_s == pytest.approx(0.1) and contacts.table_s == pytest.approx(0.1)
