@@ -84,9 +84,9 @@ def seal_contact(
     The foot test keeps it honest: a tip beyond an edge has its foot off the hull.
 
     A tip inside a hull, up to ``max_depth`` behind a facet square to the cup, is pressed into
-    that face (``pressed in`` true): the lip has no collision geometry, and an approach that
-    overshoots a thin part (a laptop's screen) carries the tip through it, where a real lip
-    would have met its face and sealed there, not on what lies behind it."""
+    that face (``pressed in`` true): the cup's contact is compliant, and a hard press can sink
+    the tip through a thin part (a laptop's screen, before the cup's disc collided it went
+    right through), where a real lip meets its face and seals there, not on what lies behind."""
     X_PT = X_WP.inverse() @ X_WT
     p = X_PT.translation()
     z = X_PT.rotation().matrix()[:, 2]
@@ -168,8 +168,8 @@ class SuctionCup(LeafSystem):
     the body and at any roll. Like a real cup it seals on whatever it touches: the part the
     pipeline meant, the body that part hinges on, another door, a distractor, the table
     (``sealable``: every body of the world but the robot's own, scenes/station.py). Where
-    several are touched, on the nearest; a face the tip was carried through (the lip has no
-    collision geometry) before any other (``seal_contact``). It captures that body's pose in the
+    several are touched, on the nearest; a face the tip was pressed into before any other
+    (``seal_contact``). It captures that body's pose in the
     tip frame at that instant, the contact pose; then a stiff spring-damper (the cup's bellows),
     with the gains that are stable for that body, holds it there, with equal and opposite
     wrenches on cup and body, until the command goes off or the pull exceeds ``max_force`` (the

@@ -2,8 +2,8 @@
 
 The Franka Panda comes from the ``pybullet`` wheel (``pybullet_data/franka_panda``, Apache-2.0);
 its URDF declares no transmissions, so Drake creates no actuators and we add one per joint with
-the Panda's effort limits. A suction cup (a rod with a tip frame, visual only) is welded to the
-hand; its tip frame is the end-effector frame E of the controller.
+the Panda's effort limits. A suction tool (a rod, and a cup whose disc collides) is welded to
+the hand; its tip frame is the end-effector frame E of the controller.
 
 The Realman RM75-B is the project's own model (``scenes/rm75.py``, ``models/rm75/rm75.urdf``),
 written from its DH table; the suction cup sits on its flange. Any other arm comes from a file:

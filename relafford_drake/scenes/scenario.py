@@ -137,8 +137,8 @@ class SuctionConfig:
     contact_distance: float = 0.005
     # A bellows cup seals on surfaces up to this far from square (deg).
     max_tilt_deg: float = 30.0
-    # A tip carried this far (m) through a face square to it (an overshooting approach: the
-    # lip has no collision geometry) seals on that face, as the lip would have on meeting it.
+    # A tip pushed this far (m) into a face square to it (the cup's contact is compliant, and
+    # a hard press sinks it into a thin part) seals on that face, as a lip does on meeting it.
     max_press_depth: float = 0.03
     # Translational (N/m, N·s/m) and rotational (N·m/rad, N·m·s/rad) bellows stiffness, damping.
     k: float = 15000.0
