@@ -216,9 +216,9 @@ def register_robot_packages(parser: Parser, spec: RobotSpec | None = None) -> No
 
 
 def suction_cup_sdf() -> str:
-    """A 13 cm suction tool: a rod (visual only) and a cup whose 3.2 cm disc collides: the lip
-    meets a face instead of passing through it (a tip sagging 2 cm below its target went
-    through a laptop's screen). The seal itself is SuctionCup's wrench."""
+    """A 13 cm suction tool: a rod (visual only) and a cup whose core collides: the lip meets
+    a face instead of passing through it (a tip sagging 2 cm below its target went through a
+    laptop's screen). The seal itself is SuctionCup's wrench."""
     rod = Shape(
         "rod",
         "cylinder",
@@ -233,8 +233,21 @@ def suction_cup_sdf() -> str:
         (0.016, 0.012),
         (0, 0, SUCTION_TIP_Z - 0.006),
         rgba=(0.1, 0.35, 0.8, 1.0),
+        collision=False,
     )
-    return model_text("suction_cup", [Link("cup", 0.05, (0.02, 0.02, 0.1), shapes=[rod, cup])], [])
+    # What collides: the cup's stiff core, 1 cm in radius and 3 mm behind the lip, so that
+    # the lip meets a face it is tilted to by up to 30 degrees within SuctionConfig's 5 mm
+    # contact distance (a rigid 1.6 cm disc's rim held it 8 mm off at 30 degrees).
+    core = Shape(
+        "cup_core",
+        "cylinder",
+        (0.010, 0.009),
+        (0, 0, SUCTION_TIP_Z - 0.003 - 0.0045),
+        rgba=(0.1, 0.35, 0.8, 1.0),
+    )
+    return model_text(
+        "suction_cup", [Link("cup", 0.05, (0.02, 0.02, 0.1), shapes=[rod, cup, core])], []
+    )
 
 
 @dataclass(frozen=True)
