@@ -619,3 +619,19 @@ def test_a_windows_sash_is_the_front_glass_its_frame_surrounds(sash_y):
     sash = dec.mask(role_of("sliding window"))
     assert (sash & (label == 2)).sum() > 0.7 * (label == 2).sum()
     assert not (sash & np.isin(label, [1, 6])).any()
+
+
+def test_a_facing_region_left_without_pixels_is_no_pane():
+    """A region id whose pixels a handle or a panel split took (cabinet seed 34 crashed on
+    it) is skipped, not measured."""
+    from relafford_drake.perception.geometric_segmentation import _pane
+
+    regions = np.zeros((40, 60), int)
+    regions[5:35, 5:55] = 1
+    regions[10:30, 10:50] = 2
+    mean_p = np.zeros((4, 3))
+    mean_n = np.tile([-1.0, 0.0, 0.0], (4, 1))
+    front = np.array([-1.0, 0.0, 0.0])
+    # 1 is a frame round 2 (it fills 47 % of its box); 3 has no pixels.
+    assert _pane(regions, [1, 2, 3], mean_p, mean_n, front) == [2]
+    assert _pane(regions, [3, 1], mean_p, mean_n, front) is None

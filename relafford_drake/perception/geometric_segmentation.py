@@ -498,8 +498,12 @@ def _pane(regions, facing, mean_p, mean_n, front, fill_below=0.5, enclosed_fract
     boxes, area = {}, {}
     for r in facing:
         vs, us = np.nonzero(regions == r)
-        boxes[r] = (us.min(), us.max(), vs.min(), vs.max())
-        area[r] = len(us)
+        if len(us):  # a region whose pixels a handle or a panel split took has none left
+            boxes[r] = (us.min(), us.max(), vs.min(), vs.max())
+            area[r] = len(us)
+    facing = list(boxes)
+    if len(facing) < 2:
+        return None
 
     def box_area(r):
         a0, a1, b0, b1 = boxes[r]
