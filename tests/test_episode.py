@@ -110,7 +110,8 @@ def test_a_fast_moved_base_tears_the_seal_off_a_stiff_arm(compliant):
     """The compliance while held (systems/compliance.py): the base moves the microwave 9 cm
     in 0.5 s (seed 32). The compliant arm is dragged along, the seal holds and the door
     reaches 60°; the joint PD alone holds the hand back, the cup's pull passes 150 N and the
-    seal tears (then the door swings on by itself, which is no success of the robot's)."""
+    seal tears within the shove (what the door does by itself then is no success of the
+    robot's; a second grasp's execution is)."""
     # Without the probe and with the label oracle's masks, as above: a test of compliance.
     text = (
         "{disturbance: {duration: 0.5}, compliance: {enabled: %s}, replanner: {probe: false}, "
@@ -121,12 +122,14 @@ def test_a_fast_moved_base_tears_the_seal_off_a_stiff_arm(compliant):
     if compliant:
         assert r.success and r.reached_target, (r.failure_reason, r.joint_delta)
     else:
-        # The seal tears; far from the target, the next candidate is tried (on the door where
-        # it went), but what opened it was the tear, not the robot: no success.
-        assert not r.success, r.failure_reason
+        # The seal tears within the shove, far from the target; the next candidate is tried
+        # on the door where it went, and what that second execution opens counts (the joint
+        # change while held sums the executions, not what moved between them).
         phases = [p["phase"] for p in r.phases]
         assert phases[:5] == ["perceive", "reach", "grasp", "execute", "release"], phases
-        assert r.failure_reason.startswith("grasp_lost") or abs(r.joint_delta_held) < 0.1
+        assert r.phases[4]["t"] - r.phases[3]["t"] < 1.5, r.phases
+        assert "execute" in phases[5:] or not r.success, phases
+        assert r.joint_delta_held is not None and r.joint_delta_held <= r.joint_delta + 0.02
 
 
 def _cli(*args):
