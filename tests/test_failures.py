@@ -48,7 +48,7 @@ def test_timeout_names_the_phase_it_was_in():
 
 def test_grasp_failed_when_the_cup_cannot_seal():
     # Each grasp candidate is reached for and pressed on in turn, then the episode fails.
-    _, r = _run("{suction: {contact_distance: 0.0}}")
+    _, r = _run("{suction: {contact_distance: 0.0, max_press_depth: 0.0}}")
     assert r.failure_reason.startswith("grasp_failed")
     tries = _phases(r).count("grasp")
     assert tries >= 2 and f"({tries} grasp candidates)" in r.failure_reason
