@@ -123,13 +123,13 @@ class ReachContacts:
         robot, plant = getattr(station, "robot", None), getattr(station, "plant", None)
         self._ok = gt is not None and robot is not None and plant is not None
         if self._ok:
+            cup = getattr(robot, "cup_instance", None)
             self._robot = {
                 int(plant.get_body(b).index())
                 for m in robot.instances
-                if m != getattr(robot, "cup_instance", None)
+                if m != cup
                 for b in plant.GetBodyIndices(m)
             }
-            cup = getattr(robot, "cup_instance", None)
             self._cup = {int(b) for b in plant.GetBodyIndices(cup)} if cup is not None else set()
             self._object = {int(b) for b in plant.GetBodyIndices(gt.object_instance)}
 

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.math import RigidTransform
 
+from relafford_drake.graph import JointType
 from relafford_drake.kinematics.se3 import hat, so3_log
 
 
@@ -279,7 +280,7 @@ def fit_prismatic(
 
 
 def path_residual(
-    joint, u: np.ndarray, p_axis: np.ndarray, poses: Sequence[RigidTransform]
+    joint: JointType, u: np.ndarray, p_axis: np.ndarray, poses: Sequence[RigidTransform]
 ) -> float:
     """RMS distance (m) of the body's positions from the path a given axis takes its first
     one along: the circle about the line (``u``, ``p_axis``) through it (revolute, whatever
@@ -288,7 +289,7 @@ def path_residual(
     _, p = _split(poses)
     u = np.asarray(u, float) / np.linalg.norm(u)
     d = p - p[0]
-    if getattr(joint, "value", joint) == "prismatic":
+    if joint == JointType.PRISMATIC:
         return _rms(np.linalg.norm(d - np.outer(d @ u, u), axis=1)[1:])
     r0 = p[0] - np.asarray(p_axis, float)
     centre = np.asarray(p_axis, float) + (r0 @ u) * u

@@ -453,14 +453,13 @@ def decompose(
                     z_min[next_id + 1], z_max[next_id + 1] = q[:, 2].min(), q[:, 2].max()
         panel = best
     roles["handle"] = handle_ids
+    # The regions facing the robot (those split off a panel above have no figures).
+    facing = [r for r in ids if r < len(mean_n) and mean_n[r] @ front3 > np.cos(np.radians(50))]
     if panel is not None:
         roles["panel"] = [panel]
-    else:
-        facing = [r for r in ids if mean_n[r] @ front3 > np.cos(np.radians(50))]
-        if facing:
-            roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
-    # A window's sash (see _pane); the regions split off a panel above have no figures.
-    facing = [r for r in ids if r < len(mean_n) and mean_n[r] @ front3 > np.cos(np.radians(50))]
+    elif facing:
+        roles["panel"] = [max(facing, key=lambda r: area[r] * (mean_n[r] @ front3) ** 2)]
+    # A window's sash (see _pane).
     roles["pane"] = _pane(regions, facing, mean_p, mean_n, front3) or roles.get("panel", [])
     # The lid: a slab on top of the body, from its face up (see _lid).
     obj_pts = P[np.isin(regions, ids)]

@@ -387,8 +387,7 @@ def held_part_follows(
         explained[idx] = np.isfinite(gap)
     telling = (
         oks
-        & np.isfinite(d)
-        & (d > 0.0)
+        & seen
         & ~((np.abs(us - um) + np.abs(vs - vm) <= 2) & (np.abs(zs - zm) < 2 * tolerance))
         & ~explained
     )

@@ -244,6 +244,7 @@ def refine_screw(
         return None
     sign = -1.0 if commanded_sign < 0 else 1.0
     u_plan = np.asarray(axis.u_A, float) / np.linalg.norm(axis.u_A)
+    plan_residual = path_residual(axis.joint, u_plan, axis.p_A, X_AE)
     if axis.joint == JointType.PRISMATIC:
         fit = fit_prismatic(X_AE, u_prior=sign * u_plan)
         refined = ScrewAxis(JointType.PRISMATIC, sign * fit.u, np.asarray(axis.p_A, float))
@@ -253,7 +254,7 @@ def refine_screw(
             fit.position_residual,
             direction_angle(u_plan, refined.u_A),
             0.0,
-            path_residual(axis.joint, u_plan, axis.p_A, X_AE),
+            plan_residual,
         )
     fit = fit_revolute(X_AE, p_prior=axis.p_A, u_prior=sign * u_plan, rotation_sigma=twist)
     refined = ScrewAxis(JointType.REVOLUTE, sign * fit.u, fit.p)
@@ -264,7 +265,7 @@ def refine_screw(
         fit.position_residual,
         direction_angle(u_plan, refined.u_A),
         distance,
-        path_residual(axis.joint, u_plan, axis.p_A, X_AE),
+        plan_residual,
     )
 
 
