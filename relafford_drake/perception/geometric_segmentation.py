@@ -87,8 +87,9 @@ class GeometricParams:
     join_distance: float = 0.03
     # Handles: at most this fraction of the object's pixels; standing out of the surface by
     # protrusion..max_standoff (the black-hat over a handle_kernel_px disc), peaking at least
-    # handle_min_peak; this fraction of its ring on the object; this fraction of its rim a
-    # depth step (not a crease). The panel: the ring's region within panel_plane_band of the
+    # handle_min_peak; this fraction of its ring on the object or a boundary, and of the
+    # ring's region pixels (the surface it stands out of) on the object; this fraction of its
+    # rim a depth step (not a crease). The panel: the ring's region within panel_plane_band of the
     # handle's plane.
     handle_max_fraction: float = 0.12
     handle_protrusion: float = 0.012
@@ -406,6 +407,9 @@ def decompose(
             labels_around
         ) == 0:
             continue  # not in front of the object's surface: an edge of its silhouette
+        seen_around = ring & (regions != 0)
+        if (seen_around & member_mask).sum() < p.handle_on_object * seen_around.sum():
+            continue  # what it stands out of is not the object (a table's leg before a wall)
         rim = (cv2.dilate(own.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~own
         if depth_steps[rim].mean() < p.handle_step_fraction:
             continue  # bounded by a crease, not a step: a convex edge of the object

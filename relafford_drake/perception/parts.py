@@ -105,10 +105,14 @@ def principal_axis(points_W: np.ndarray) -> np.ndarray:
 SMALL_FOOTPRINT = 0.06
 
 
+# The fewest points a part is made from (fewer are noise, or a sliver of it).
+MIN_PART_POINTS = 20
+
+
 def observe_part(
     name: str,
     points_W: np.ndarray,
-    min_points: int = 20,
+    min_points: int = MIN_PART_POINTS,
     up_W: np.ndarray | None = None,
     mounted_on_W: np.ndarray | None = None,
 ) -> PartObservation:

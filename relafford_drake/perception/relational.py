@@ -33,6 +33,7 @@ from relafford_drake.kinematics.axis_rules import (
 )
 from relafford_drake.kinematics.manifolds import stay_open_target
 from relafford_drake.perception.parts import (
+    MIN_PART_POINTS,
     grasp_alternatives,
     grasp_pose,
     lever_arm,
@@ -168,15 +169,17 @@ def observe_parts(
     panel_name = panel_part_name(topology.primary)
     prompts = tuple(p for p in (topology.primary, topology.anchor, panel_name) if p)
     frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": prompts}
-    primary_mask = segmenter.mask(topology.primary, color, label, **frame)
-    if panel_name and not np.asarray(primary_mask, bool).any():
-        # No handle stands off the panel (many real doors and drawer fronts have none): the
-        # cup holds the panel itself, as a person pulls a handleless door by its edge.
-        primary_mask = segmenter.mask(panel_name, color, label, **frame)
-    anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
     # The primary's mask may spill over its edge onto the surface behind (the door around a
     # handle): its points are the largest cluster of what the mask covers.
+    primary_mask = segmenter.mask(topology.primary, color, label, **frame)
     primary_pts = largest_cluster(depth_to_points(depth, K, X_WC, primary_mask))
+    if panel_name and len(primary_pts) < MIN_PART_POINTS:
+        # No handle stands off the panel (many real doors and drawer fronts have none), or too
+        # little of one to make a part (a flush pull, seen as a few pixels): the cup holds the
+        # panel itself, as a person pulls a handleless door by its edge.
+        primary_mask = segmenter.mask(panel_name, color, label, **frame)
+        primary_pts = largest_cluster(depth_to_points(depth, K, X_WC, primary_mask))
+    anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
     anchor_pts = depth_to_points(depth, K, X_WC, anchor_mask)
     plane = None
     if len(anchor_pts):
