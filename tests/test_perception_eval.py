@@ -635,3 +635,45 @@ def test_a_facing_region_left_without_pixels_is_no_pane():
     # 1 is a frame round 2 (it fills 47 % of its box); 3 has no pixels.
     assert _pane(regions, [1, 2, 3], mean_p, mean_n, front) == [2]
     assert _pane(regions, [3, 1], mean_p, mean_n, front) is None
+
+
+def test_a_blob_stands_out_of_the_object_only_where_the_surface_around_it_is_the_objects():
+    # A table leg's foot seen before the counter it stands on: its ring is mostly the
+    # boundaries around the thin leg (region 0), the rest the counter (region 2, not the
+    # object's); a handle's ring is the door (region 1) with its outline's boundaries.
+    from relafford_drake.perception.geometric_segmentation import on_object
+
+    ring = np.ones((10, 10), bool)
+    member = np.zeros((10, 10), bool)
+    leg = np.zeros((10, 10), np.int32)
+    leg[:, 8:] = 2  # the counter behind: a fifth of the ring
+    leg[0, :3] = 1  # a sliver of the table's own leg
+    member[leg == 1] = True
+    assert not on_object(ring, leg, member, 0.6)
+    handle = np.zeros((10, 10), np.int32)
+    handle[:, 3:] = 1  # the door, its outline's boundaries the rest
+    assert on_object(ring, handle, handle == 1, 0.6)
+    # Mostly a region that is not the object's: an edge of the silhouette.
+    edge = np.full((10, 10), 2, np.int32)
+    edge[:, :3] = 1
+    assert not on_object(ring, edge, edge == 1, 0.6)
+
+
+def test_a_handle_seen_as_a_few_pixels_falls_back_to_its_panel(monkeypatch):
+    # A flush pull seen as a sliver (fewer points than a part is made from): the graph is
+    # built on the door panel, not refused as "handle not found".
+    from relafford_drake.perception import segmentation
+
+    class Sliver(LabelImageSegmenter):
+        def mask(self, part, color, label, **frame):
+            m = super().mask(part, color, label, **frame)
+            if part.endswith("handle"):
+                keep = np.zeros_like(m)
+                ys, xs = np.nonzero(m)
+                keep[ys[:8], xs[:8]] = True
+                return keep
+            return m
+
+    monkeypatch.setattr(segmentation, "make_segmenter", lambda name, labels: Sliver(labels))
+    _, noisy = evaluate_scene("microwave", 0, "sliver", ("clean", "depth_noise"))
+    assert noisy["primary_fallback"] == "door" and noisy["registered"]

@@ -635,10 +635,10 @@ def test_replanner_gives_up_when_the_anchor_keeps_moving(robot):
     assert status.replans == 2 and status.failure.startswith("unstable")
 
 
-def _stuck_replanner(robot, q_hand, updates=16):
+def _stuck_replanner(robot, q_hand, updates=16, fraction=0.5):
     """A Replanner whose hand stays at ``q_hand`` along the plan while the command runs 0.3
-    rad ahead (a lag of ~10 cm), for ``updates`` updates 0.1 s apart; returns the last
-    status."""
+    rad ahead (a lag of ~10 cm), ``fraction`` of the way through its traversal, for
+    ``updates`` updates 0.1 s apart; returns the last status."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
     system, context, X_WA, X_WE0 = _executing_replanner(robot, ReplannerConfig(probe=False))
@@ -650,7 +650,7 @@ def _stuck_replanner(robot, q_hand, updates=16):
             context, manifold_pose(X_WA, axis, X_WE0, q_hand if k else 0.0)
         )
         system.GetInputPort("manifold_progress").FixValue(
-            context, ManifoldProgress(q_hand + 0.3 if k else 0.0, 0.5)
+            context, ManifoldProgress(q_hand + 0.3 if k else 0.0, fraction if k else 0.0)
         )
         system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
         status = system.GetOutputPort("replanner_status").Eval(context)
@@ -836,6 +836,16 @@ def test_a_second_stall_after_motion_asks_for_a_regrasp_and_before_it_fails(robo
     # Stuck from the start (both senses tried): a new grasp would not help; it fails.
     status, _ = _stuck_replanner(robot, 0.0, updates=32)
     assert not status.regrasp and status.failure.startswith("stalled")
+
+
+def test_a_traversal_that_ends_with_the_hand_far_behind_is_a_stall_not_a_short_traversal(robot):
+    # The command reached the traversal's end, the hand stuck 0.3 rad behind it (a laptop's
+    # screen past the arm's reach): not planned again as a traversal that ended short (that
+    # hid the stall, and the episode ended "done" at 0.69 of 1.05 rad), but the stall's
+    # course: its replan, then a regrasp.
+    status, _ = _stuck_replanner(robot, 0.2, updates=32, fraction=1.0)
+    assert status.completions == 0
+    assert status.stall_replans == 1 and status.regrasp and status.regrasps == 1
 
 
 def test_a_stall_at_a_joint_limit_before_the_part_moved_is_not_a_regrasp(robot):

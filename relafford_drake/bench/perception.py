@@ -248,7 +248,11 @@ def evaluate_scene(
 
     from relafford_drake.knowledge.grounding import ground_topology
     from relafford_drake.perception.pointcloud import depth_to_points
-    from relafford_drake.perception.relational import build_relational_graph, panel_part_name
+    from relafford_drake.perception.relational import (
+        build_relational_graph,
+        panel_part_name,
+        primary_mask_or_panel,
+    )
     from relafford_drake.perception.segmentation import LabelImageSegmenter, make_segmenter
     from relafford_drake.perception.tracking import TemplateTracker, predicted_part_points
     from relafford_drake.scenes.depth_sensor import (
@@ -345,14 +349,15 @@ def evaluate_scene(
             for p in truth
         }
         task = topology
-        if panel_name and not masks["primary"].any() and condition != "missed_part":
-            # No handle stands off the panel (a real door's handle is often part of the door's
-            # own mesh): the primary is the panel itself, as the caller falls back.
-            panel_mask = seg.mask(panel_name, rgb, label, **frame_args, prompts=prompts)
-            if panel_mask.any():
-                task = dataclasses.replace(topology, primary=panel_name)
-                masks["primary"] = panel_mask
-                row["primary_fallback"] = panel_name
+        if condition != "missed_part":
+            # The panel where no handle is seen, as the pipeline falls back.
+            mask, shown = primary_mask_or_panel(
+                topology, seg, rgb, label, {**frame_args, "prompts": prompts}
+            )
+            if shown != topology.primary and mask.any():
+                task = dataclasses.replace(topology, primary=shown)
+                masks["primary"] = mask
+                row["primary_fallback"] = shown
         row["segment_ms"] = round(1e3 * (time.perf_counter() - t0), 2)
         for p, m in masks.items():
             row[f"{p}_iou"] = _r(iou(m, truth[p]))

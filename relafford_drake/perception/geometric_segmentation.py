@@ -403,13 +403,8 @@ def decompose(
             continue
         ring = (cv2.dilate(own.astype(np.uint8), np.ones((9, 9), np.uint8)) > 0) & ~own
         labels_around = regions[ring & member_mask]
-        if (ring & (member_mask | (regions == 0))).sum() < p.handle_on_object * ring.sum() or len(
-            labels_around
-        ) == 0:
-            continue  # not in front of the object's surface: an edge of its silhouette
-        seen_around = ring & (regions != 0)
-        if (seen_around & member_mask).sum() < p.handle_on_object * seen_around.sum():
-            continue  # what it stands out of is not the object (a table's leg before a wall)
+        if len(labels_around) == 0 or not on_object(ring, regions, member_mask, p.handle_on_object):
+            continue  # an edge of the silhouette, or a leg before what it stands on
         rim = (cv2.dilate(own.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0) & ~own
         if depth_steps[rim].mean() < p.handle_step_fraction:
             continue  # bounded by a crease, not a step: a convex edge of the object
@@ -485,6 +480,19 @@ def decompose(
             P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
         )
     return Decomposition(regions, roles, pixels)
+
+
+def on_object(ring: np.ndarray, regions: np.ndarray, member_mask: np.ndarray, fraction: float):
+    """Whether a stand-off blob with the pixels ``ring`` around it stands out of the object:
+    ``fraction`` of its ring is the object's or a boundary between regions (a handle's
+    outline), and ``fraction`` of the ring's region pixels, the surface it stands out of, is
+    the object's (a table leg's foot before the counter it stands on, its ring mostly the
+    boundaries around the thin leg, stands out of the counter, not the table)."""
+    boundary = ring & (regions == 0)
+    if (ring & member_mask).sum() + boundary.sum() < fraction * ring.sum():
+        return False
+    seen = ring & ~boundary
+    return bool((seen & member_mask).sum() >= fraction * seen.sum())
 
 
 def _pane(regions, facing, mean_p, mean_n, front, fill_below=0.5, enclosed_fraction=0.05):

@@ -144,6 +144,24 @@ def build_relational_graph(
     )
 
 
+def primary_mask_or_panel(
+    topology: Topology, segmenter: PartSegmenter, color, label, frame: dict
+) -> tuple[np.ndarray, str]:
+    """The primary's mask and the part it shows: the primary's own, or, where no handle stands
+    off the panel (many real doors and drawer fronts have none) or too little of one is seen
+    to make a part (a flush pull, a few pixels), the panel's: the cup holds the panel itself,
+    as a person pulls a handleless door by its edge. ``frame``: the segmenter's depth, K,
+    X_WC and prompts."""
+    mask = segmenter.mask(topology.primary, color, label, **frame)
+    panel_name = panel_part_name(topology.primary)
+    if not panel_name:
+        return mask, topology.primary
+    seen = largest_cluster(depth_to_points(frame["depth"], frame["K"], frame["X_WC"], mask))
+    if len(seen) >= MIN_PART_POINTS:
+        return mask, topology.primary
+    return segmenter.mask(panel_name, color, label, **frame), panel_name
+
+
 def observe_parts(
     topology: Topology,
     segmenter: PartSegmenter,
@@ -171,14 +189,8 @@ def observe_parts(
     frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": prompts}
     # The primary's mask may spill over its edge onto the surface behind (the door around a
     # handle): its points are the largest cluster of what the mask covers.
-    primary_mask = segmenter.mask(topology.primary, color, label, **frame)
+    primary_mask, _ = primary_mask_or_panel(topology, segmenter, color, label, frame)
     primary_pts = largest_cluster(depth_to_points(depth, K, X_WC, primary_mask))
-    if panel_name and len(primary_pts) < MIN_PART_POINTS:
-        # No handle stands off the panel (many real doors and drawer fronts have none), or too
-        # little of one to make a part (a flush pull, seen as a few pixels): the cup holds the
-        # panel itself, as a person pulls a handleless door by its edge.
-        primary_mask = segmenter.mask(panel_name, color, label, **frame)
-        primary_pts = largest_cluster(depth_to_points(depth, K, X_WC, primary_mask))
     anchor_mask = segmenter.mask(topology.anchor, color, label, **frame)
     anchor_pts = depth_to_points(depth, K, X_WC, anchor_mask)
     plane = None

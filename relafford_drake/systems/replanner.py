@@ -375,9 +375,19 @@ class Replanner(LeafSystem):
             return refined
         current = refined
         progress: ManifoldProgress = self._progress.Eval(context)
+        if progress.done and self._at_target(current.plan, X_WA, X_WE, q_target):
+            # Nothing left to follow: a hand that lags there (a lid at its stop) is no stall.
+            return (
+                current if current.stalled_since is None else replace(current, stalled_since=None)
+            )
         q = self._robot_state.Eval(context)[: self._n]
         new = self._check_stall(current, progress.q_commanded, X_WA, X_WE, t, q)
-        if new.plan is current.plan and new.failure is None and progress.done:
+        # A traversal that ends with the hand lagging far behind it is a stall, not a short
+        # one: the arm could not follow (its reach ends, its elbow straight), and planning the
+        # remainder from there, again and again, only hid it (a laptop's screen left at 0.69
+        # of 1.05 rad, "done"). The stall's own course (a replan, then a regrasp) takes it.
+        lagging = new.stalled_since is not None or new.regrasp
+        if new.plan is current.plan and new.failure is None and progress.done and not lagging:
             new = self._complete(new, X_WA, X_WE, q_target, t)
         return new
 
@@ -559,14 +569,18 @@ class Replanner(LeafSystem):
             ),
         )
 
+    def _at_target(self, plan, X_WA, X_WE, q_target) -> bool:
+        """Whether the joint, measured from the hand's motion relative to the anchor, is within
+        the replanner's tolerance of ``q_target``."""
+        tol = self._tolerance[plan.axis.joint == JointType.PRISMATIC]
+        return abs(q_target - achieved_coordinate(plan, X_WA, X_WE)) <= tol
+
     def _complete(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The traversal is over; if the joint lags the target (measured from the hand's
         motion relative to the anchor), plan the remainder from where it is."""
-        if current.completions >= self._max_completions:
-            return current
-        q_done = achieved_coordinate(current.plan, X_WA, X_WE)
-        tol = self._tolerance[current.plan.axis.joint == JointType.PRISMATIC]
-        if abs(q_target - q_done) <= tol:
+        if current.completions >= self._max_completions or self._at_target(
+            current.plan, X_WA, X_WE, q_target
+        ):
             return current
         plan = replan(current.plan, X_WA, X_WE, q_target, t)
         return replace(current, plan=plan, completions=current.completions + 1, stalled_since=None)

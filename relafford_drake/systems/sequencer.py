@@ -631,7 +631,9 @@ class Sequencer(LeafSystem):
         if not self._plan_is_current(i, m):
             return self._command(m, m.data.q_grasp, suction=True)
         t_done = None
-        if i.progress.done:
+        # Not while the hand lags the traversal's end and the replanner waits out the stall
+        # (its replan or regrasp takes the part further).
+        if i.progress.done and i.planner.stalled_since is None:
             t_done = m.data.t_done if m.data.t_done is not None else i.t
         return replace(
             m,
