@@ -677,3 +677,30 @@ def test_a_handle_seen_as_a_few_pixels_falls_back_to_its_panel(monkeypatch):
     monkeypatch.setattr(segmentation, "make_segmenter", lambda name, labels: Sliver(labels))
     _, noisy = evaluate_scene("microwave", 0, "sliver", ("clean", "depth_noise"))
     assert noisy["primary_fallback"] == "door" and noisy["registered"]
+
+
+def test_the_crown_is_what_the_object_holds_highest_and_the_body_is_the_rest():
+    # A faucet's column with a cross handle on top (darker), on the floor: the crown is the
+    # cross, and the body asked beside it leaves it out. A cabinet's flat top is too wide to
+    # be a crown.
+    from synthetic_rgbd import Box, calibration, render
+
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    column = Box(np.array([0.68, -0.04, 0.0]), np.array([0.76, 0.04, 0.25]), 4)
+    plate = Box(np.array([0.62, -0.1, 0.0]), np.array([0.82, 0.1, 0.03]), 4)
+    arm_x = Box(np.array([0.66, -0.01, 0.25]), np.array([0.78, 0.01, 0.27]), 5)
+    arm_y = Box(np.array([0.71, -0.06, 0.25]), np.array([0.73, 0.06, 0.27]), 5)
+    calib = calibration(640, 480)
+    depth, label = render([floor, plate, column, arm_x, arm_y], calib)
+    color = np.full(depth.shape + (4,), 150, np.uint8)
+    color[label == 5, :3] = 60
+    seg = GeometricSegmenter()
+    frame = {"depth": depth, "K": calib.intrinsics(), "X_WC": calib.X_PC}
+    crown = seg.mask("crown", color, None, **frame)
+    cross = label == 5
+    assert (crown & cross).sum() > 0.6 * cross.sum()
+    assert (crown & ~cross).sum() < 0.2 * crown.sum()
+    body = seg.mask("faucet body", color, None, prompts=("handle", "faucet body", "crown"), **frame)
+    assert not (body & crown).any() and (body & (label == 4)).sum() > 1000
+    dec, _ = _decomposed([floor, Box(np.array([0.6, -0.3, 0.0]), np.array([1.0, 0.3, 0.4]), 4)])
+    assert not dec.mask("crown").any()

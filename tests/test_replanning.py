@@ -101,3 +101,41 @@ def test_arc_residual_is_zero_on_the_arc_and_grows_off_it():
     # The same turn about a line 10 cm away: the hand is 10 cm x 0.17 rad off that arc.
     other = ScrewAxis(JointType.REVOLUTE, edge.u_A, np.array([0.2, 0, 0.2]))
     assert arc_residual(other, X_AE0, turned, w) == pytest.approx(0.1 * 2 * np.sin(np.radians(5)))
+
+
+def test_the_anchors_turn_about_the_parts_own_axis_is_dropped_its_tilt_kept():
+    from relafford_drake.planning.replanning import without_turn_about_axis
+
+    own = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.zeros(3))
+    X_WA = RigidTransform(RotationMatrix.MakeZRotation(np.pi), [0.55, -0.1, 0.3])
+    plan = initial_plan(X_WA, own, RigidTransform([0.55, -0.1, 0.4]), 1.0, 0.0)
+    tilt = RotationMatrix.MakeXRotation(np.radians(6))
+    live = RigidTransform(
+        tilt @ RotationMatrix.MakeZRotation(np.radians(20)) @ X_WA.rotation(), [0.56, -0.1, 0.3]
+    )
+    kept = without_turn_about_axis(plan, live)
+    assert np.allclose(kept.translation(), live.translation())
+    turn = kept.rotation() @ X_WA.rotation().inverse()
+    assert np.allclose(turn.matrix(), tilt.matrix(), atol=1e-9)  # the swing, no twist
+    # So the hand's turn on the axis measures the joint, whatever the track's turn about it.
+    X_WE = manifold_pose(X_WA, own, plan.X_WE0, 0.3)
+    jittered = RigidTransform(
+        RotationMatrix.MakeZRotation(np.radians(25)) @ X_WA.rotation(), [0.55, -0.1, 0.3]
+    )
+    assert achieved_coordinate(
+        plan, without_turn_about_axis(plan, jittered), X_WE
+    ) == pytest.approx(0.3)
+
+
+def test_a_hand_that_does_not_turn_with_its_command_on_the_axis_lags():
+    # A knob turned on its own axis, the tool on the axis: the tip stays where it is, and
+    # only the hand's turn tells it lags its command (a turn the wrong way against the
+    # valve's stop).
+    from relafford_drake.planning.replanning import TURN_LAG_LEVER, hand_lag
+
+    own = ScrewAxis(JointType.REVOLUTE, np.array([0, 0, 1.0]), np.zeros(3))
+    X_WA = RigidTransform([0.55, -0.1, 0.3])
+    X_WE = RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.55, -0.1, 0.38])
+    plan = initial_plan(X_WA, own, X_WE, 1.0, 0.0)
+    assert hand_lag(plan, 0.5, X_WE) == pytest.approx(TURN_LAG_LEVER * 0.5)
+    assert hand_lag(plan, 0.5, manifold_pose(X_WA, own, X_WE, 0.5)) == pytest.approx(0.0, abs=1e-9)

@@ -284,8 +284,10 @@ def test_replanner_plans_at_execute_and_replans_when_anchor_moves(robot):
     assert second.replans == 1 and second.plan.version == 1
     assert second.plan.X_WA.translation()[1] == pytest.approx(0.08)
     assert second.plan.q_goal == pytest.approx(TOPOLOGY.q_target)  # nothing achieved yet
-    # The traversal ends with the hand where it started: plan the remainder again, twice at most.
-    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(1.0, 1.0))
+    # The traversal ends with the hand where its command left it, the joint short of the
+    # target (measured against the anchor): plan the remainder again, twice at most. (A hand
+    # far behind its command there is a stall instead.)
+    system.GetInputPort("manifold_progress").FixValue(context, ManifoldProgress(0.0, 1.0))
     third = step()
     assert third.completions == 1 and third.plan.version == 2 and third.replans == 1
     assert step().completions == 2

@@ -250,6 +250,7 @@ def evaluate_scene(
     from relafford_drake.perception.pointcloud import depth_to_points
     from relafford_drake.perception.relational import (
         build_relational_graph,
+        graph_prompts,
         panel_part_name,
         primary_mask_or_panel,
     )
@@ -341,8 +342,7 @@ def evaluate_scene(
         frame_args = {"depth": d, "K": K, "X_WC": X_WC}
         # The masks the graph is built from: asked with the graph's prompts (a segmenter that
         # splits an object answers its body with what the other prompts leave).
-        panel_name = panel_part_name(topology.primary)
-        prompts = tuple(q for q in (topology.primary, topology.anchor, panel_name) if q)
+        prompts = graph_prompts(topology)
         t0 = time.perf_counter()
         masks = {
             p: seg.mask(getattr(topology, p), rgb, label, **frame_args, prompts=prompts)

@@ -31,7 +31,11 @@ prompts from the colour and depth images and the camera's calibration alone:
      with the rim hanging from it (within ``lid_band``, at most half its height over the
      support); without a horizontal face, the top slab of the object;
    - a *body* (body, base, frame, top) is the rest of the object: less the door and its
-     handle where a handle was found, else less the lid.
+     handle where a handle was found, else less the lid;
+   - the *crown* (``CROWN_PART``) is what the object holds highest: its pixels within
+     ``crown_band`` of its top, where they span at most ``crown_max_extent`` (a faucet's
+     cross handle or lever on its column; a cabinet's top is wider and has none). The
+     relational layer asks for it where a turning knob stands off no surface.
 
 The front is the side facing the robot's base (at the world origin, the robot's own mounting),
 not anything read from the simulator. What the priors get wrong is measured (``relafford eval
@@ -62,6 +66,11 @@ HANDLE_WORDS = {"handle", "knob", "lever", "button"}
 LID_WORDS = {"lid", "screen", "seat", "cover", "flap"}
 PANEL_WORDS = {"door", "drawer", "panel"}
 WINDOW_WORDS = {"window", "sash", "pane", "windowpane", "casement", "skylight"}
+# The prompt for what an object holds highest (a faucet's handle on its column), and how
+# near the object's pixels (px) and points (m) what it holds lies.
+CROWN_PART = "crown"
+CROWN_NEAR_PX = 12
+CROWN_NEAR = 0.04
 
 
 @dataclass(frozen=True)
@@ -120,6 +129,10 @@ class GeometricParams:
     # The object is the cluster (regions joined in 3D) of the region nearest the image's centre,
     # unless a cluster near the centre is this many times larger (area × a centre weight).
     cluster_switch: float = 2.0
+    # The crown: the object's pixels within crown_band (m) of its top (its 99th-percentile
+    # height), their largest connected piece, when no wider than crown_max_extent (m).
+    crown_band: float = 0.025
+    crown_max_extent: float = 0.2
 
 
 @dataclass
@@ -152,6 +165,8 @@ def role_of(part: str) -> str:
         return "panel"
     if last in WINDOW_WORDS:
         return "pane"
+    if part.lower().strip() == CROWN_PART:
+        return "crown"
     return "body"
 
 
@@ -479,7 +494,37 @@ def decompose(
         pixels["body"] = _ring_around(
             P, np.isin(regions, roles["lid"]), np.isin(regions, list(support)), p.body_ring
         )
+    pixels["crown"] = _crown(P, np.isin(regions, roles["object"]), p.crown_band, p.crown_max_extent)
     return Decomposition(regions, roles, pixels)
+
+
+def _crown(P: np.ndarray, obj: np.ndarray, band: float, max_extent: float) -> np.ndarray:
+    """What the object (``obj``: its member regions' pixels) holds highest: the pixels by it
+    (within ``CROWN_NEAR_PX`` of it in the image and ``CROWN_NEAR`` of its points in 3D, so
+    that the small regions of a knob's spokes, too small to be members, count) within
+    ``band`` of their top, their largest 8-connected piece; none when that spans more than
+    ``max_extent`` across (a flat top, not a knob)."""
+    out = np.zeros(obj.shape, bool)
+    finite = np.isfinite(P).all(axis=-1)
+    members = P[obj & finite]
+    if len(members) < 20:
+        return out
+    k = 2 * CROWN_NEAR_PX + 1
+    near_px = cv2.dilate(obj.astype(np.uint8), np.ones((k, k), np.uint8)) > 0
+    near_px &= finite
+    dist, _ = cKDTree(members[:: max(1, len(members) // 4000)]).query(P[near_px])
+    by = np.zeros(obj.shape, bool)
+    by[near_px] = dist <= CROWN_NEAR
+    z = P[..., 2]
+    top = float(np.percentile(z[by], 99.0))
+    high = (by & (z >= top - band)).astype(np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(high, connectivity=8)
+    if n <= 1:
+        return out
+    piece = labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    if np.ptp(P[piece][:, :2], axis=0).max() > max_extent:
+        return out
+    return piece
 
 
 def on_object(ring: np.ndarray, regions: np.ndarray, member_mask: np.ndarray, fraction: float):
@@ -774,4 +819,7 @@ class GeometricSegmenter:
         if role != "body" or not others or role in dec.pixels:
             return dec.mask(role)
         taken = set().union(*(dec.roles.get(r, []) for r in others))
-        return np.isin(dec.regions, [r for r in dec.roles.get("object", []) if r not in taken])
+        body = np.isin(dec.regions, [r for r in dec.roles.get("object", []) if r not in taken])
+        for r in others & dec.pixels.keys():
+            body &= ~dec.pixels[r]  # a role given as pixels (the crown)
+        return body

@@ -32,6 +32,7 @@ from relafford_drake.kinematics.axis_rules import (
     transform_points,
 )
 from relafford_drake.kinematics.manifolds import stay_open_target
+from relafford_drake.perception.geometric_segmentation import CROWN_PART, role_of
 from relafford_drake.perception.parts import (
     MIN_PART_POINTS,
     grasp_alternatives,
@@ -150,16 +151,40 @@ def primary_mask_or_panel(
     """The primary's mask and the part it shows: the primary's own, or, where no handle stands
     off the panel (many real doors and drawer fronts have none) or too little of one is seen
     to make a part (a flush pull, a few pixels), the panel's: the cup holds the panel itself,
-    as a person pulls a handleless door by its edge. ``frame``: the segmenter's depth, K,
+    as a person pulls a handleless door by its edge; for a handle turning on its own axis,
+    the object's crown (see :func:`turns_on_its_own_axis`). ``frame``: the segmenter's depth, K,
     X_WC and prompts."""
     mask = segmenter.mask(topology.primary, color, label, **frame)
-    panel_name = panel_part_name(topology.primary)
-    if not panel_name:
+    fallback = panel_part_name(topology.primary)
+    if not fallback and turns_on_its_own_axis(topology):
+        # A knob or lever that turns on its own axis stands off no surface (a faucet's cross
+        # handle on its column, seen against the room): what the object holds highest.
+        fallback = CROWN_PART
+    if not fallback:
         return mask, topology.primary
     seen = largest_cluster(depth_to_points(frame["depth"], frame["K"], frame["X_WC"], mask))
     if len(seen) >= MIN_PART_POINTS:
         return mask, topology.primary
-    return segmenter.mask(panel_name, color, label, **frame), panel_name
+    return segmenter.mask(fallback, color, label, **frame), fallback
+
+
+def graph_prompts(topology: Topology) -> tuple[str, ...]:
+    """Every part name a graph asks the segmenter for: the primary, the anchor, and what the
+    primary may fall back to (its panel, or the object's crown); a segmenter that splits an
+    object into parts answers the anchor with what the others do not take."""
+    fallback = panel_part_name(topology.primary) or (
+        CROWN_PART if turns_on_its_own_axis(topology) else None
+    )
+    return tuple(p for p in (topology.primary, topology.anchor, fallback) if p)
+
+
+def turns_on_its_own_axis(topology: Topology) -> bool:
+    """A revolute primary on its own axis whose prompt is a handle (a faucet's, a valve's)."""
+    return (
+        AxisRule(topology.axis_rule) == AxisRule.OWN_AXIS
+        and topology.joint == JointType.REVOLUTE
+        and role_of(topology.primary) == "handle"
+    )
 
 
 def observe_parts(
@@ -184,9 +209,7 @@ def observe_parts(
     """
     # The frame, and every part name this graph asks for (a segmenter that splits an object
     # into parts answers "body" with what the other prompts do not take).
-    panel_name = panel_part_name(topology.primary)
-    prompts = tuple(p for p in (topology.primary, topology.anchor, panel_name) if p)
-    frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": prompts}
+    frame = {"depth": depth, "K": K, "X_WC": X_WC, "prompts": graph_prompts(topology)}
     # The primary's mask may spill over its edge onto the surface behind (the door around a
     # handle): its points are the largest cluster of what the mask covers.
     primary_mask, _ = primary_mask_or_panel(topology, segmenter, color, label, frame)

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
 
 from relafford_drake.graph import JointType, ManifoldPlan, ScrewAxis
 from relafford_drake.kinematics.manifolds import joint_coordinate, joint_motion_A, manifold_pose
@@ -50,6 +51,30 @@ def anchor_moved(
 ) -> bool:
     """|p_A(t) − p_A(plan)| > δ or the anchor turned more than δ_R (rad) since the plan."""
     return pose_moved(plan.X_WA, X_WA_live, max_translation, max_rotation)
+
+
+def without_turn_about_axis(plan: ManifoldPlan, X_WA_live: RigidTransform) -> RigidTransform:
+    """The live anchor pose less its turn, since the plan, about the plan's own axis
+    direction (swing–twist: the twist about the axis is dropped, the swing kept), about
+    the live anchor's origin.
+
+    For a part that turns on its own axis (a faucet's handle on its round column, a knob),
+    the body's turn about that axis is all but invisible to registration (it jittered ±20°
+    from frame to frame as the hand hid the spout), and the joint's coordinate, measured
+    from the hand's turn relative to the anchor, took each jitter for progress (0.46 rad
+    'achieved' with the handle unmoved), and each jitter past δ_R replanned the same arc
+    (six times: the episode failed "unstable")."""
+    u = plan.X_WA.rotation() @ np.asarray(plan.axis.u_A, float)
+    turn = X_WA_live.rotation() @ plan.X_WA.rotation().inverse()
+    q = turn.ToQuaternion()
+    w, v = q.w(), np.array([q.x(), q.y(), q.z()])
+    along = u * float(v @ u)
+    norm = np.hypot(w, np.linalg.norm(along))
+    if norm < 1e-9:  # a half-turn about a line square to the axis: no twist to drop
+        return X_WA_live
+    twist = RotationMatrix(Quaternion(w / norm, *(along / norm)))
+    swing = turn @ twist.inverse()
+    return RigidTransform(swing @ plan.X_WA.rotation(), X_WA_live.translation())
 
 
 def pose_moved(
@@ -202,11 +227,20 @@ def path_posture(plan: ManifoldPlan, fraction: float) -> np.ndarray | None:
     return path_command(tuple(np.asarray(plan.q_path)), fraction)
 
 
+# A turn of the hand counts as the lag of a point this far (m) from the tool's tip.
+TURN_LAG_LEVER = 0.1
+
+
 def hand_lag(plan: ManifoldPlan, q_commanded: float, X_WE_measured: RigidTransform) -> float:
     """How far (m) the hand is from where the plan commands it at total coordinate
-    ``q_commanded`` (offset included): a stalled arm lags more and more behind its command."""
+    ``q_commanded`` (offset included): a stalled arm lags more and more behind its command.
+    Its turn counts too, as the lag of a point ``TURN_LAG_LEVER`` from the tip: a knob or a
+    faucet's handle turned on its own axis, the tool on the axis, leaves the tip where it
+    was however far the hand lags its turn."""
     X_WE_commanded = manifold_pose(plan.X_WA, plan.axis, plan.X_WE0, q_commanded - plan.q_offset)
-    return float(np.linalg.norm(X_WE_commanded.translation() - X_WE_measured.translation()))
+    shift = np.linalg.norm(X_WE_commanded.translation() - X_WE_measured.translation())
+    turn = (X_WE_commanded.rotation().inverse() @ X_WE_measured.rotation()).ToAngleAxis().angle()
+    return float(max(shift, TURN_LAG_LEVER * abs(turn)))
 
 
 @dataclass(frozen=True)

@@ -47,6 +47,7 @@ from relafford_drake.planning.replanning import (
     replan,
     resumed_plan,
     turning_axis,
+    without_turn_about_axis,
 )
 from relafford_drake.systems.latency import LatencyLog
 
@@ -219,6 +220,10 @@ class Replanner(LeafSystem):
         graph = self._perception.Eval(context).graph
         tracked: TrackerState = self._tracked.Eval(context)
         X_WA = tracked.poses.X_WA if tracked.poses else graph.X_WA
+        if current.plan is not None and AxisRule(graph.topology.axis_rule) == AxisRule.OWN_AXIS:
+            # The body's turn about the part's own axis is noise to registration, and no
+            # motion of the manifold (see without_turn_about_axis).
+            X_WA = without_turn_about_axis(current.plan, X_WA)
         # A copy: an input port's RigidTransform is a view of the end-effector system's
         # output cache, rewritten in place at the next evaluation, and it is kept in the plan.
         X_WE = RigidTransform(self._X_WE.Eval(context))
