@@ -494,7 +494,8 @@ _COMMANDS = {
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code (0, 2 for a user error, 130 on Ctrl-C)."""
+    """Run the command line; returns the exit code (0, 2 for a user error, 1 for an internal
+    error, whose traceback goes to a file, 130 on Ctrl-C)."""
     import logging
 
     logging.getLogger("drake").setLevel(logging.ERROR)
@@ -509,6 +510,28 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("relafford: interrupted", file=sys.stderr)
         return 130
+    except Exception as e:  # a bug: one line here, the traceback kept in a file
+        if os.environ.get("RELAFFORD_DEBUG"):
+            raise
+        path = _keep_traceback()
+        print(
+            f"relafford: internal error: {type(e).__name__}: {one_line(e)} (a bug; the "
+            f"traceback is in {path}, RELAFFORD_DEBUG=1 prints it here)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+def _keep_traceback() -> str:
+    """Write the exception being handled to a new file in the temporary folder; its path."""
+    import tempfile
+    import traceback
+
+    with tempfile.NamedTemporaryFile(
+        "w", prefix="relafford-error-", suffix=".txt", delete=False
+    ) as f:
+        traceback.print_exc(file=f)
+        return f.name
 
 
 if __name__ == "__main__":

@@ -444,3 +444,25 @@ def test_an_unresolvable_meshcat_host_is_one_line(episode, capsys):
     out, err = capsys.readouterr()
     assert out == "" and len(err.splitlines()) == 1 and "no-such-host.invalid" in err
     assert episode.calls == []
+
+
+def test_a_bug_prints_one_line_and_keeps_the_traceback_in_a_file(monkeypatch, capsys):
+    # An internal error is no traceback in the user's face: one line naming the file that
+    # holds it, exit 1; RELAFFORD_DEBUG=1 lets it through.
+    from relafford_drake import cli
+
+    def broken(args):
+        raise ZeroDivisionError("a bug in the code")
+
+    monkeypatch.setitem(cli._COMMANDS, "topology", broken)
+    monkeypatch.delenv("RELAFFORD_DEBUG", raising=False)
+    assert cli.main(["topology", "open the microwave door"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("relafford: internal error: ZeroDivisionError")
+    path = err[0].split("traceback is in ")[1].split(",")[0]
+    with open(path) as f:
+        assert "Traceback" in f.read()
+    os.remove(path)
+    monkeypatch.setenv("RELAFFORD_DEBUG", "1")
+    with pytest.raises(ZeroDivisionError):
+        cli.main(["topology", "open the microwave door"])
