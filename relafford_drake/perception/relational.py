@@ -155,11 +155,7 @@ def primary_mask_or_panel(
     the object's crown (see :func:`turns_on_its_own_axis`). ``frame``: the segmenter's depth, K,
     X_WC and prompts."""
     mask = segmenter.mask(topology.primary, color, label, **frame)
-    fallback = panel_part_name(topology.primary)
-    if not fallback and turns_on_its_own_axis(topology):
-        # A knob or lever that turns on its own axis stands off no surface (a faucet's cross
-        # handle on its column, seen against the room): what the object holds highest.
-        fallback = CROWN_PART
+    fallback = primary_fallback(topology)
     if not fallback:
         return mask, topology.primary
     seen = largest_cluster(depth_to_points(frame["depth"], frame["K"], frame["X_WC"], mask))
@@ -172,10 +168,17 @@ def graph_prompts(topology: Topology) -> tuple[str, ...]:
     """Every part name a graph asks the segmenter for: the primary, the anchor, and what the
     primary may fall back to (its panel, or the object's crown); a segmenter that splits an
     object into parts answers the anchor with what the others do not take."""
-    fallback = panel_part_name(topology.primary) or (
-        CROWN_PART if turns_on_its_own_axis(topology) else None
-    )
+    fallback = primary_fallback(topology)
     return tuple(p for p in (topology.primary, topology.anchor, fallback) if p)
+
+
+def primary_fallback(topology: Topology) -> str | None:
+    """What the graph holds where the primary is not seen: a handle's panel, or, for a knob
+    or lever that turns on its own axis and stands off no surface (a faucet's cross handle
+    on its column, seen against the room), the object's crown; else None."""
+    if panel := panel_part_name(topology.primary):
+        return panel
+    return CROWN_PART if turns_on_its_own_axis(topology) else None
 
 
 def turns_on_its_own_axis(topology: Topology) -> bool:

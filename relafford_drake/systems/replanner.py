@@ -583,9 +583,8 @@ class Replanner(LeafSystem):
     def _complete(self, current: ReplannerState, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The traversal is over; if the joint lags the target (measured from the hand's
         motion relative to the anchor), plan the remainder from where it is."""
-        if current.completions >= self._max_completions or self._at_target(
-            current.plan, X_WA, X_WE, q_target
-        ):
+        # (Called at the traversal's end, which ``_next`` has found short of the target.)
+        if current.completions >= self._max_completions:
             return current
         plan = replan(current.plan, X_WA, X_WE, q_target, t)
         return replace(current, plan=plan, completions=current.completions + 1, stalled_since=None)
