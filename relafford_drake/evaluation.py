@@ -39,6 +39,8 @@ class InitialTruth:
 
     X_WO: RigidTransform
     q: float
+    # The coordinate of each joint that can satisfy the instruction (GroundTruth.joints).
+    q_joints: tuple[float, ...] = ()
 
 
 class HeldMotion:
@@ -49,27 +51,33 @@ class HeldMotion:
 
     def __init__(self, station):
         self._gt = station.ground_truth
-        self._total = 0.0
-        self._q_in: float | None = None  # the coordinate where the current EXECUTE began
+        self._total = 0.0 if self._gt is None else np.zeros(len(self._gt.joints))
+        self._q_in = None  # the coordinates where the current EXECUTE began
         self.executed = False
 
     def observe(self, phase, root_context) -> None:
         if self._gt is None:
             return
         if phase == Phase.EXECUTE and self._q_in is None:
-            self._q_in = self._gt.joint_position(root_context)
+            self._q_in = self._gt.joint_positions(root_context)
             self.executed = True
         elif phase != Phase.EXECUTE and self._q_in is not None:
-            self._total += self._gt.joint_position(root_context) - self._q_in
+            self._total = self._total + self._gt.joint_positions(root_context) - self._q_in
             self._q_in = None
 
-    def delta(self, root_context) -> float | None:
-        """Joint change while held; None when execution never began."""
+    def deltas(self, root_context) -> np.ndarray | None:
+        """The change while held of each of the ground truth's ``joints``; None when
+        execution never began."""
         if not self.executed:
             return None
         if self._q_in is None:
-            return self._total
-        return self._total + self._gt.joint_position(root_context) - self._q_in
+            return np.asarray(self._total)
+        return self._total + self._gt.joint_positions(root_context) - self._q_in
+
+    def delta(self, root_context) -> float | None:
+        """The task joint's change while held; None when execution never began."""
+        deltas = self.deltas(root_context)
+        return None if deltas is None else float(deltas[0])
 
 
 def probe_record(probe) -> dict | None:
@@ -181,7 +189,31 @@ def capture_initial_truth(station, root_context) -> InitialTruth | None:
     gt = station.ground_truth
     if gt is None:
         return None
-    return InitialTruth(X_WO=gt.root_pose(root_context), q=gt.joint_position(root_context))
+    q_joints = tuple(float(q) for q in gt.joint_positions(root_context))
+    return InitialTruth(X_WO=gt.root_pose(root_context), q=q_joints[0], q_joints=q_joints)
+
+
+def judged_joint(
+    gt, initial: InitialTruth, root_context, held: HeldMotion | None, topology: Topology
+) -> int:
+    """Which of ``gt.joints`` the episode is judged on: the task joint, unless another joint
+    the instruction names as well (a double oven's other door) moved further the asked way
+    while held (over the episode where nothing was held)."""
+    if len(gt.joints) < 2 or len(initial.q_joints) != len(gt.joints):
+        return 0
+    if held is None:
+        held_deltas = gt.joint_positions(root_context) - np.asarray(initial.q_joints)
+    else:
+        held_deltas = held.deltas(root_context)
+        if held_deltas is None:  # never executed: nothing to tell the joints apart by
+            return 0
+    way = 1.0 if topology.direction == Direction.OPEN else -1.0
+    moved = [
+        abs(d) if truth.either_way else way * d
+        for d, truth in zip(held_deltas, gt.joints, strict=True)
+    ]
+    k = int(np.argmax(moved))
+    return k if moved[k] > moved[0] else 0
 
 
 def axis_errors(
@@ -252,12 +284,18 @@ def measure(
     graph = episode.pipeline_output("perception", root_context).graph
     planner = episode.pipeline_output("replanner_status", root_context)
     gt = episode.station.ground_truth
+    judged = None
     if gt is not None:
-        delta = gt.joint_position(root_context) - initial.q
-        held_delta = held.delta(root_context) if held is not None else None
+        k = judged_joint(gt, initial, root_context, held, topology)
+        truth = gt.joints[k]
+        judged = truth.name
+        q_start = initial.q_joints[k] if initial.q_joints else initial.q
+        delta = gt.joint_position(root_context, truth) - q_start
+        held_deltas = held.deltas(root_context) if held is not None else None
+        held_delta = None if held_deltas is None else float(held_deltas[k])
         held_delta = 0.0 if held is not None and held_delta is None else held_delta
-        angle, dist = axis_errors(graph, gt.object.joint, initial.X_WO)
-        if gt.object.joint.either_way:  # it opens either way: magnitude and line only
+        angle, dist = axis_errors(graph, truth, initial.X_WO)
+        if truth.either_way:  # it opens either way: magnitude and line only
             delta = abs(delta)
             held_delta = None if held_delta is None else abs(held_delta)
             angle = None if angle is None else min(angle, 180.0 - angle)
@@ -268,7 +306,7 @@ def measure(
             planner.refined_axis,
             planner.X_WA_refined,
             graph.X_WP.translation() if graph is not None else np.zeros(3),
-            gt.object.joint,
+            truth,
             X_WO_refined,
         )
         displacement = float(
@@ -351,6 +389,7 @@ def measure(
         sim_time_s=round(root_context.get_time(), 3),
         wall_time_s=round(wall_time_s, 3),
         ground_truth=gt is not None,
+        judged_joint=judged,
         occlusion=occlusion_hidden(episode.station),
         oracle=bool(scenario.oracle),
     )

@@ -7,7 +7,7 @@ import pytest
 from held_station import held_simulator
 from pydrake.math import RigidTransform, RotationMatrix
 
-from relafford_drake.evaluation import HeldMotion, axis_errors, judge
+from relafford_drake.evaluation import HeldMotion, InitialTruth, axis_errors, judge, judged_joint
 from relafford_drake.graph import (
     Action,
     AxisRule,
@@ -64,7 +64,7 @@ def test_a_lift_left_open_past_its_target_reached_it():
 
 def test_held_motion_records_the_joint_across_execution():
     q = {"value": 0.0}
-    gt = SimpleNamespace(joint_position=lambda context: q["value"])
+    gt = SimpleNamespace(joints=(None,), joint_positions=lambda context: np.array([q["value"]]))
     held = HeldMotion(SimpleNamespace(ground_truth=gt))
     for phase, value in [
         (Phase.REACH, 0.3),  # moved by itself before the grasp: not counted
@@ -90,6 +90,34 @@ def test_held_motion_records_the_joint_across_execution():
     never = HeldMotion(SimpleNamespace(ground_truth=gt))
     never.observe(Phase.GRASP, None)
     assert never.delta(None) is None
+
+
+def test_the_episode_is_judged_on_the_twin_the_robot_opened_not_one_that_moved_by_itself():
+    """A double oven: "open the oven" is done by opening either door. The judged joint is the
+    one that moved furthest the asked way while held; a twin that swung by itself outside
+    execution, or a task joint that moved at least as far, leaves the task joint judged."""
+    q = np.zeros(2)
+    task = SimpleNamespace(either_way=False)
+    twin = SimpleNamespace(either_way=False)
+    gt = SimpleNamespace(joints=(task, twin), joint_positions=lambda context: q.copy())
+    initial = InitialTruth(X_WO=RigidTransform(), q=0.0, q_joints=(0.0, 0.0))
+    held = HeldMotion(SimpleNamespace(ground_truth=gt))
+    assert judged_joint(gt, initial, None, held, _topology()) == 0  # nothing executed
+    for phase, value in [(Phase.REACH, (0.0, 0.3)), (Phase.EXECUTE, (0.0, 0.3))]:
+        q[:] = value  # the twin swung 0.3 before the grasp: not the robot's
+        held.observe(phase, None)
+    q[:] = (0.05, 0.3)
+    assert judged_joint(gt, initial, None, held, _topology()) == 0
+    q[:] = (0.05, 1.2)  # the cup was on the other door, and it opened
+    assert judged_joint(gt, initial, None, held, _topology()) == 1
+    assert held.deltas(None) == pytest.approx([0.05, 0.9])
+    # Asked to close: the twin opening is no closing.
+    assert judged_joint(gt, initial, None, held, _topology(direction=Direction.CLOSE)) == 0
+    # One joint only (a procedural object): the task joint.
+    one = SimpleNamespace(joints=(task,), joint_positions=lambda context: q[:1].copy())
+    assert (
+        judged_joint(one, InitialTruth(RigidTransform(), 0.0, (0.0,)), None, None, _topology()) == 0
+    )
 
 
 def test_axis_errors_angle_and_line_distance():

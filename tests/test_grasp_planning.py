@@ -11,7 +11,12 @@ from pydrake.math import RigidTransform, RotationMatrix
 from relafford_drake.errors import UnreachablePoseError
 from relafford_drake.graph import JointType, ScrewAxis
 from relafford_drake.kinematics.manifolds import manifold_pose
-from relafford_drake.planning.grasp_ik import search_grasp_configurations, solve_pose_ik
+from relafford_drake.planning.grasp_ik import (
+    TABLE_CLEARANCE,
+    arm_bodies,
+    search_grasp_configurations,
+    solve_pose_ik,
+)
 from relafford_drake.scenes.robots import PANDA, make_robot_plant
 
 PREGRASP = 0.10
@@ -106,6 +111,49 @@ def test_grasp_out_of_reach_is_a_named_error(robot):
 
     with pytest.raises(UnreachablePoseError, match="grasp"):
         search_grasp_configurations(plant, ee, far, PREGRASP, path_for, np.array(PANDA.q_home))
+
+
+def _pushed_up_into(z: float) -> RigidTransform:
+    """The cup pushed up at 70° into a face 60 cm out and ``z`` high: a drop-down door held
+    near the end of its opening, from below."""
+    a = np.radians(70.0)
+    z_G = np.array([-np.cos(a), 0.0, np.sin(a)])
+    x_G = np.array([0.0, 1.0, 0.0])
+    return RigidTransform(
+        RotationMatrix(np.column_stack([x_G, np.cross(z_G, x_G), z_G])), [0.6, 0.0, z]
+    )
+
+
+def test_the_grasp_and_manifold_ik_keep_the_arm_off_the_table(robot):
+    """Held low from below, the unconstrained IK puts the wrist on the table (a real oven
+    door stalled there at 0.85 of 1.22 rad, the path "followed" by IK): the grasp search's
+    IK keeps the arm's links above it, and a path point only reachable through the table is
+    not followed."""
+    plant, ee = robot
+    home = np.asarray(PANDA.q_home)
+    context = plant.CreateDefaultContext()
+
+    def lowest(q):
+        plant.SetPositions(context, q)
+        return min(
+            plant.EvalBodyPoseInWorld(context, b).translation()[2] for b in arm_bodies(plant, ee)
+        )
+
+    low = _pushed_up_into(0.30)
+    assert lowest(solve_pose_ik(plant, ee, low, home, free_roll=True)) < TABLE_CLEARANCE
+    with pytest.raises(UnreachablePoseError):
+        solve_pose_ik(plant, ee, low, home, free_roll=True, clear_table=True)
+    higher = _pushed_up_into(0.50)  # its pre-grasp 9 cm lower
+    q = solve_pose_ik(plant, ee, higher, home, free_roll=True, clear_table=True)
+    assert lowest(q) >= TABLE_CLEARANCE - 1e-3
+
+    def path_for(X_rolled):  # on down to the low pose, at the grasp's roll
+        return [RigidTransform(X_rolled.rotation(), low.translation())]
+
+    followed, *_ = search_grasp_configurations(
+        plant, ee, higher, PREGRASP, path_for, home, cone=0.0
+    )
+    assert followed == 0
 
 
 def test_a_low_grasp_square_out_of_reach_is_taken_tilted_within_the_cone(robot):

@@ -103,6 +103,39 @@ def test_fixture_moves_along_its_ground_truth_and_renders(folder):
     assert np.isin(label, station.part_labels[obj.primary]).sum() >= 50
 
 
+def test_a_twin_of_the_task_part_is_judged_as_well(tmp_path):
+    """A second drawer with the same label and slide (a table's other drawer, a double oven's
+    other door): "open the drawer" is done by opening either, so its joint is an equivalent
+    one, opening the same way; a single drawer has none."""
+    import json
+    import shutil
+
+    folder = tmp_path / "two_drawers"
+    shutil.copytree(DRAWER, folder)
+    urdf = (folder / "mobility.urdf").read_text()
+    twin = (
+        '<link name="link_2"><visual name="drawer_front-4"><origin xyz="0 -0.35 0"/><geometry>'
+        '<mesh filename="textured_objs/original-2.obj"/></geometry></visual></link>\n'
+        '<joint name="joint_2" type="prismatic"><origin xyz="0 0 0" rpy="0 0 0"/>'
+        '<axis xyz="0 0 1"/><limit lower="0" upper="0.5"/>'
+        '<child link="link_2"/><parent link="link_1"/></joint>\n'
+    )
+    (folder / "mobility.urdf").write_text(urdf.replace("</robot>", twin + "</robot>"))
+    (folder / "semantics.txt").write_text(
+        (folder / "semantics.txt").read_text() + "link_2 slider drawer\n"
+    )
+    entries = json.loads((folder / "mobility_v2.json").read_text())
+    entries.append({**entries[0], "id": 2, "parts": [{"id": 4, "name": "drawer_front"}]})
+    (folder / "mobility_v2.json").write_text(json.dumps(entries))
+
+    assert load_partnet(DRAWER, np.random.default_rng(0)).equivalent_joints == ()
+    obj = load_partnet(folder, np.random.default_rng(0))
+    (twin_truth,) = obj.equivalent_joints
+    assert {obj.joint.name, twin_truth.name} == {"joint_0", "joint_2"}
+    assert twin_truth.joint == JointType.PRISMATIC
+    assert np.allclose(twin_truth.axis_O, obj.joint.axis_O, atol=1e-9)
+
+
 def test_missing_folder_is_a_named_error(tmp_path):
     with pytest.raises(UnknownObjectError):
         load_partnet(tmp_path / "nope", np.random.default_rng(0))

@@ -212,7 +212,7 @@ def joint_path(
     path = [q]
     for X in waypoints(plan, n)[1:]:
         try:
-            q = solve_pose_ik(robot, ee_frame, X, q, limit_margin=0.1)
+            q = solve_pose_ik(robot, ee_frame, X, q, limit_margin=0.1, clear_table=True)
         except UnreachablePoseError:
             pass
         path.append(q)

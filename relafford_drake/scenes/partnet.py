@@ -372,6 +372,17 @@ def load_partnet(
     if relation is not None:
         room = min(gt.upper - q0, q0 - gt.lower)
         gt = dataclasses.replace(gt, either_way=bool(room >= _opening(relation, gt.joint)))
+    # The task part's twins (same label, same joint type: a double oven's other door), which
+    # the instruction names as well: evaluation judges whichever of them the robot opened.
+    task_type = model.joint_to(task_link).get("type")
+    twins = [
+        m
+        for m in moving
+        if m != task_link
+        and label_of(m) == label_of(task_link)
+        and model.joint_to(m).get("type") == task_type
+    ]
+    equivalents = [_twin_truth(built, base, m, gt.either_way, drag) for m in twins]
     # Yaw so that the primary's face (front_B, horizontal) points at the robot (−x of world,
     # i.e. +x of the placed frame O), and set the bounding box's bottom on the support.
     yaw_front = np.arctan2(front_B[1], front_B[0]) if np.linalg.norm(front_B[:2]) > 0.5 else 0.0
@@ -399,7 +410,10 @@ def load_partnet(
             _set_origin(j, X.translation(), RollPitchYaw(X.rotation()).vector())
     text = ET.tostring(model.root, encoding="unicode")
     text = _filter_start_overlaps(text, base, start={gt.name: q0})
-    gt = dataclasses.replace(gt, axis_O=X_OB.rotation() @ gt.axis_O, point_O=X_OB @ gt.point_O)
+    gt, *equivalents = [
+        dataclasses.replace(j, axis_O=X_OB.rotation() @ j.axis_O, point_O=X_OB @ j.point_O)
+        for j in (gt, *equivalents)
+    ]
     return GeneratedObject(
         category=kb["name"] if kb else (partnet_cat.lower() or "partnet"),
         model_name=name,
@@ -415,6 +429,7 @@ def load_partnet(
         fixed_base=True,
         footprint=(depth, float(hi_O[1] - lo_O[1])),
         q0=q0,
+        equivalent_joints=tuple(equivalents),
         params={
             "folder": str(folder),
             "scale": s,
@@ -855,6 +870,40 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slid
         if np.linalg.norm(r) > 1e-6:
             facing = r / np.linalg.norm(r)
     return gt, q0, X_BP.inverse() @ X_BG, facing, (every.min(axis=0), every.max(axis=0))
+
+
+def _twin_truth(built, base, link, either_way, drag) -> JointGroundTruth:
+    """The ground truth of the joint that moves ``link``, a twin of the task part, in the
+    root frame: it starts at 0 (``_admit_zero_start`` leaves every other joint's range
+    holding 0) and opens the way with more room (PartNet-Mobility models a part closed at a
+    limit), either way where the task's joint does (``either_way``)."""
+    _, plant, _, instance = built
+    context = plant.CreateDefaultContext()
+    root = plant.GetBodyByName(base, instance)
+    child = plant.GetBodyByName(link, instance)
+    joint = next(
+        plant.get_joint(j)
+        for j in plant.GetJointIndices(instance)
+        if plant.get_joint(j).child_body().index() == child.index()
+    )
+    X_BF = joint.frame_on_parent().CalcPose(context, root.body_frame())
+    revolute = joint.type_name() == "revolute"
+    axis_F = np.asarray(joint.revolute_axis() if revolute else joint.translation_axis())
+    lower = float(joint.position_lower_limits()[0])
+    upper = float(joint.position_upper_limits()[0])
+    sign = 1.0 if upper >= -lower else -1.0
+    jt = JointType.REVOLUTE if revolute else JointType.PRISMATIC
+    return JointGroundTruth(
+        name=joint.name(),
+        joint=jt,
+        axis_O=sign * (X_BF.rotation() @ axis_F),
+        point_O=X_BF.translation(),
+        lower=lower if np.isfinite(lower) else -np.pi,
+        upper=upper if np.isfinite(upper) else np.pi,
+        damping=drag[joint.name()].damping if joint.name() in drag else 0.0,
+        sign=sign,
+        either_way=either_way,
+    )
 
 
 def _opening(relation: dict, joint: JointType) -> float:

@@ -86,11 +86,23 @@ class GroundTruth:
     object: GeneratedObject
     object_instance: object
 
-    def joint_position(self, root_context) -> float:
-        """The task joint's coordinate, signed so that positive opens."""
+    def joint_position(self, root_context, truth=None) -> float:
+        """The task joint's coordinate (or ``truth``'s, one of :attr:`joints`), signed so
+        that positive opens."""
+        truth = truth or self.object.joint
         plant_context = self.plant.GetMyContextFromRoot(root_context)
-        joint = self.plant.GetJointByName(self.object.joint.name, self.object_instance)
-        return float(joint.GetOnePosition(plant_context)) * self.object.joint.sign
+        joint = self.plant.GetJointByName(truth.name, self.object_instance)
+        return float(joint.GetOnePosition(plant_context)) * truth.sign
+
+    @property
+    def joints(self) -> tuple:
+        """The joints that can satisfy the instruction: the task joint first, then the
+        object's ``equivalent_joints``."""
+        return (self.object.joint, *self.object.equivalent_joints)
+
+    def joint_positions(self, root_context) -> np.ndarray:
+        """:meth:`joint_position` of each of :attr:`joints`."""
+        return np.array([self.joint_position(root_context, j) for j in self.joints])
 
     def root_body(self):
         return self.plant.GetBodyByName(self.object.root_link, self.object_instance)

@@ -66,6 +66,10 @@ class GeneratedObject:
     params: dict = field(default_factory=dict)
     # Format of the ``sdf`` text: "sdf", or "urdf" for loaded PartNet-Mobility objects.
     model_format: str = "sdf"
+    # Other joints the instruction names as well as ``joint`` (evaluation only): parts of the
+    # same kind, label and joint type, such as a double oven's second door, a refrigerator's
+    # freezer door or a table's other drawer. "Open the oven" is done by opening either door.
+    equivalent_joints: tuple[JointGroundTruth, ...] = ()
 
 
 # How far the counter block under a raised object reaches past its footprint (m): a little
