@@ -390,6 +390,7 @@ def measure(
         wall_time_s=round(wall_time_s, 3),
         ground_truth=gt is not None,
         judged_joint=judged,
+        task_joint=gt.object.joint.name if gt is not None else None,
         occlusion=occlusion_hidden(episode.station),
         oracle=bool(scenario.oracle),
     )

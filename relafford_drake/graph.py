@@ -303,9 +303,11 @@ class EpisodeResult:
     joint_delta_held: float | None = None
     # False on a hardware station: joint_delta is then the pipeline's own estimate.
     ground_truth: bool = True
-    # The joint the deltas above are of: the task joint, or another that the instruction
-    # names as well and that moved further (a double oven's other door); ground truth.
+    # The joint the deltas above are of: the task joint (``task_joint``), or another that
+    # the instruction names as well and that moved further (a double oven's other door);
+    # ground truth.
     judged_joint: str | None = None
+    task_joint: str | None = None
     # Replans onto a screw fitted to the hand's motion, and that refined axis's angle (deg)
     # and line distance (cm) from the true joint (None without a refinement).
     refinements: int = 0

@@ -390,8 +390,8 @@ def test_partnet_rows_name_their_perception_and_the_summary_keeps_oracles_apart(
     # Seed 0 opens and reaches, seed 1 opens short, seed 2 moves < 0.1, seed 3 fails.
     assert (microwave["trials"], microwave["opened"], microwave["reached"]) == (4, 2, 1)
     assert table["overall"] == {
-        "objects": 4, "trials": 16, "opened": 4, "reached": 2, "opened_rate": 0.25,
-        "reached_rate": 0.125,
+        "objects": 4, "trials": 16, "opened": 4, "reached": 2, "opened_a_twin": 0,
+        "opened_rate": 0.25, "reached_rate": 0.125,
         "failure_reasons": {"unknown_category": 8, "grasp_failed": 2, "joint moved < 0.1": 2},
     }  # fmt: skip
     md = (out / "summary.md").read_text()
@@ -408,6 +408,17 @@ def test_partnet_rows_name_their_perception_and_the_summary_keeps_oracles_apart(
     assert tables["geometric, noisy depth"]["overall"]["trials"] == 16
     md = (out / "summary.md").read_text()
     assert "label image (oracle), noisy depth (ORACLE: not the product's figure)" in md
+
+
+def test_a_row_judged_on_a_twin_of_the_task_part_is_counted_as_such():
+    from relafford_drake.bench.suite import on_twin
+
+    def row(judged, task):
+        return {"result": {"judged_joint": judged, "task_joint": task}}
+
+    assert on_twin(row("joint_4", "joint_3"))
+    assert not on_twin(row("joint_3", "joint_3"))
+    assert not on_twin(row(None, None))  # a hardware station, or an older record
 
 
 def test_a_partnet_run_resumes_where_it_stopped_and_repeats_no_row(tmp_path):

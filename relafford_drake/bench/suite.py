@@ -841,6 +841,14 @@ def opened(row: dict) -> bool:
     return r.get("success") is True and abs(float(r.get("joint_delta") or 0.0)) >= OPENED_THRESHOLD
 
 
+def on_twin(row: dict) -> bool:
+    """Whether a row was judged on a twin of the task part (``EpisodeResult.judged_joint``:
+    a double oven's other door), not on the task joint."""
+    r = row["result"]
+    judged, task = r.get("judged_joint"), r.get("task_joint")
+    return bool(judged and task and judged != task)
+
+
 def failure_kind(row: dict) -> str:
     """A failed row's reason as counted: its name before the first colon
     ("perception_failed", "grasp_lost", "unknown_category"), "error (Type)" for a crash."""
@@ -902,6 +910,7 @@ def _partnet_table(rows: list[dict]) -> dict:
                 "trials": n,
                 "opened": n_open,
                 "reached": n_reach,
+                "opened_a_twin": sum(opened(r) and on_twin(r) for r in rs),
                 "opened_rate": n_open / n if n else None,
                 "reached_rate": n_reach / n if n else None,
                 "failure_reasons": dict(sorted(kinds.items(), key=lambda kv: (-kv[1], kv[0]))),
@@ -1155,6 +1164,13 @@ def _partnet_markdown(t: dict) -> list[str]:
             f"**{o['reached']}/{o['trials']} ({_pct(o['reached_rate'])})** | | |",
             "",
         ]
+        if o.get("opened_a_twin"):
+            lines += [
+                f"Of those opened, {o['opened_a_twin']} opened a twin of the task part (the same "
+                "label and joint type: a double oven's other door), which the instruction names "
+                "as well.",
+                "",
+            ]
         if o["failure_reasons"]:
             counted = ", ".join(f"{k} {n}" for k, n in o["failure_reasons"].items())
             lines += [f"Not opened ({label}): {counted}.", ""]
