@@ -679,6 +679,32 @@ def test_a_handle_seen_as_a_few_pixels_falls_back_to_its_panel(monkeypatch):
     assert noisy["primary_fallback"] == "door" and noisy["registered"]
 
 
+def test_an_object_of_slivers_on_a_counter_that_runs_out_of_view_is_found():
+    """A thin faucet (1.2 cm bars) on a counter that runs out of the image: no one region of
+    it is sizable (its faces are a few pixels wide), and the counter touches the border, so
+    no region seeds an object (real faucet 1343 ended ``perception_failed``). What stands on
+    the counter inside its outline is the object: its body and its crown are found, the
+    counter left out."""
+    from synthetic_rgbd import Box, calibration, render
+
+    calib = calibration(640, 480)
+    floor = Box(*map(np.asarray, FLOOR[:2]), 3)
+    counter = Box(np.array([0.3, -0.9, 0.0]), np.array([1.8, 0.9, 0.1]), 4)
+    column = Box(np.array([0.74, -0.006, 0.1]), np.array([0.752, 0.006, 0.35]), 5)
+    spout = Box(np.array([0.66, -0.006, 0.30]), np.array([0.74, 0.006, 0.312]), 5)
+    depth, label = render([floor, counter, column, spout], calib)
+    color = np.full(depth.shape + (4,), 128, np.uint8)
+    faucet = label == 5
+    seg = GeometricSegmenter()
+    frame = {"depth": depth, "K": calib.intrinsics(), "X_WC": calib.X_PC}
+    prompts = ("handle", "faucet body", "crown")
+    body = seg.mask("faucet body", color, None, prompts=prompts, **frame)
+    crown = seg.mask("crown", color, None, **frame)
+    assert (body & faucet).sum() > 0.7 * faucet.sum()
+    assert (body & (label == 4)).sum() < 0.02 * body.sum()
+    assert crown.any() and (crown & ~faucet).sum() < 0.1 * crown.sum()
+
+
 def test_the_crown_is_what_the_object_holds_highest_and_the_body_is_the_rest():
     # A faucet's column with a cross handle on top (darker), on the floor: the crown is the
     # cross, and the body asked beside it leaves it out. A cabinet's flat top is too wide to

@@ -223,41 +223,55 @@ def decompose(
         free = split
         count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
 
-    # 2. Per-region figures.
-    flat = regions.ravel()
-    area = np.bincount(flat, minlength=count).astype(float)
-    Pf, Nf = P.reshape(-1, 3), N.reshape(-1, 3)
-    good = np.isfinite(Pf).all(axis=1) & np.isfinite(Nf).all(axis=1)
-    mean_p = np.zeros((count, 3))
-    mean_n = np.zeros((count, 3))
-    z_min = np.full(count, np.inf)
-    z_max = np.full(count, -np.inf)
-    for k in range(3):
-        mean_p[:, k] = np.bincount(flat[good], Pf[good, k], minlength=count)
-        mean_n[:, k] = np.bincount(flat[good], Nf[good, k], minlength=count)
-    n_good = np.maximum(np.bincount(flat[good], minlength=count), 1)
-    mean_p /= n_good[:, None]
-    mean_n /= np.linalg.norm(mean_n, axis=1, keepdims=True) + 1e-12
-    np.minimum.at(z_min, flat[good], Pf[good, 2])
-    np.maximum.at(z_max, flat[good], Pf[good, 2])
-    x0, y0, bw, bh = stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3]
-    # The normals' stencil leaves a frame of boundary pixels: a region "touches" the border
-    # when it reaches that frame.
-    m = p.normal_stencil_px + 2
-    border = (x0 <= m) | (y0 <= m) | (x0 + bw >= w - m) | (y0 + bh >= h - m)
-    horizontal = mean_n[:, 2] >= np.cos(np.radians(p.horizontal_deg))
-    candidate = area >= p.min_region_px
-    candidate[0] = False
-    # The table (the robot's own mounting surface) is background wherever it is seen.
-    candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
+    # 2. Per-region figures; once more when what stands on a counter is only slivers (below).
+    sizable_px = max(p.min_region_px, 0.002 * h * w)
+    for attempt in (0, 1):
+        # 2. Per-region figures.
+        flat = regions.ravel()
+        area = np.bincount(flat, minlength=count).astype(float)
+        Pf, Nf = P.reshape(-1, 3), N.reshape(-1, 3)
+        good = np.isfinite(Pf).all(axis=1) & np.isfinite(Nf).all(axis=1)
+        mean_p = np.zeros((count, 3))
+        mean_n = np.zeros((count, 3))
+        z_min = np.full(count, np.inf)
+        z_max = np.full(count, -np.inf)
+        for k in range(3):
+            mean_p[:, k] = np.bincount(flat[good], Pf[good, k], minlength=count)
+            mean_n[:, k] = np.bincount(flat[good], Nf[good, k], minlength=count)
+        n_good = np.maximum(np.bincount(flat[good], minlength=count), 1)
+        mean_p /= n_good[:, None]
+        mean_n /= np.linalg.norm(mean_n, axis=1, keepdims=True) + 1e-12
+        np.minimum.at(z_min, flat[good], Pf[good, 2])
+        np.maximum.at(z_max, flat[good], Pf[good, 2])
+        x0, y0, bw, bh = stats[:, 0], stats[:, 1], stats[:, 2], stats[:, 3]
+        # The normals' stencil leaves a frame of boundary pixels: a region "touches" the border
+        # when it reaches that frame.
+        m = p.normal_stencil_px + 2
+        border = (x0 <= m) | (y0 <= m) | (x0 + bw >= w - m) | (y0 + bh >= h - m)
+        horizontal = mean_n[:, 2] >= np.cos(np.radians(p.horizontal_deg))
+        candidate = area >= p.min_region_px
+        candidate[0] = False
+        # The table (the robot's own mounting surface) is background wherever it is seen.
+        candidate &= ~(horizontal & (np.abs(mean_p[:, 2] - p.table_height) < p.table_tolerance))
 
-    # 3. The object: from the seed (below), every candidate joined to it in 3D. A support in
-    # view (a counter's top) is found by what it carries, not by where the search stops.
-    adjacency = _adjacency(regions, P, candidate, p.join_distance)
-    # What runs out of the image (the table, a wall, the arm at the image's edge) starts no
-    # object: the seed and a rival cluster's seed are sizable regions inside the image. It
-    # joins an object it touches in 3D (the side of a cabinet too large for the view).
-    sizable = candidate & ~border & (area >= max(p.min_region_px, 0.002 * h * w))
+        # 3. The object: from the seed (below), every candidate joined to it in 3D. A support in
+        # view (a counter's top) is found by what it carries, not by where the search stops.
+        adjacency = _adjacency(regions, P, candidate, p.join_distance)
+        # What runs out of the image (the table, a wall, the arm at the image's edge) starts no
+        # object: the seed and a rival cluster's seed are sizable regions inside the image. It
+        # joins an object it touches in 3D (the side of a cabinet too large for the view).
+        sizable = candidate & ~border & (area >= sizable_px)
+        if attempt == 0 and not sizable.any():
+            # No one region is sizable: an object of slivers (a faucet: its round column and
+            # thin spout break up where the noisy normals turn) on a counter that runs out of
+            # the image. What stands on the counter, inside its outline, becomes one region.
+            standing = _standing_on(P, regions, area, horizontal, candidate, mean_p, p)
+            if standing is not None and standing.sum() >= sizable_px:
+                rim = cv2.dilate(standing.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+                free = np.where(standing, 1, np.where(rim, 0, free)).astype(np.uint8)
+                count, regions, stats, _ = cv2.connectedComponentsWithStats(free, connectivity=4)
+                continue
+        break
     # The seed is the region nearest the image's centre: the object is set up in view, the
     # arm, where not filtered out of the depth by the caller, is at the image's edge).
     ys, xs = np.nonzero(sizable[regions])
@@ -274,6 +288,11 @@ def decompose(
         # (The support's pieces at its level, split by what stands on it, outline it together.)
         flat_at = np.nonzero(candidate & horizontal & (np.abs(level - level[seed]) < 0.01))[0]
         carried = _carried(regions, flat_at, sizable, level, p.stands_above)
+        if not carried:
+            carried = _carried_slivers(
+                regions, flat_at, candidate & ~border, level, area, adjacency, p.stands_above,
+                sizable_px=max(p.min_region_px, 0.002 * h * w),
+            )  # fmt: skip
         if carried:
             seed = max(carried, key=lambda r: area[r])
             support = {int(r) for r in flat_at}
@@ -728,6 +747,31 @@ def _clusters(adjacency: dict[int, set[int]], nodes) -> list[set[int]]:
     return out
 
 
+def _standing_on(P, regions, area, horizontal, candidate, mean_p, p) -> np.ndarray | None:
+    """The pixels of what stands on the largest counter in view (a horizontal candidate
+    region above the table): higher than its top by more than ``stands_above`` (up to 1 m),
+    inside its outline in the image, the largest 8-connected piece after a 3×3 opening (the
+    noise's specks go); None without a counter."""
+    counters = np.nonzero(
+        candidate & horizontal & (mean_p[:, 2] > p.table_height + p.table_tolerance)
+    )[0]
+    if not len(counters):
+        return None
+    counter = int(max(counters, key=lambda r: area[r]))
+    top = mean_p[counter, 2]
+    ys, xs = np.nonzero(regions == counter)
+    hull = cv2.convexHull(np.stack([xs, ys], axis=1).astype(np.int32))
+    inside = np.zeros(regions.shape, np.uint8)
+    cv2.fillConvexPoly(inside, hull, 1)
+    z = np.nan_to_num(P[..., 2], nan=-np.inf)
+    mask = (inside > 0) & (z > top + p.stands_above) & (z < top + 1.0)
+    mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if n < 2:
+        return None
+    return labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+
+
 def _carried(
     regions: np.ndarray, support, sizable: np.ndarray, level: np.ndarray, above: float
 ) -> list[int]:
@@ -748,6 +792,18 @@ def _carried(
         and counts[r] >= 0.5 * (regions == r).sum()
         and level[r] > level[support].max() + above
     ]
+
+
+def _carried_slivers(regions, support, small, level, area, adjacency, above, sizable_px):
+    """What the ``support`` carries when no one region of it is sizable: an object of slivers
+    (a faucet's round column, its thin spout and lever, broken up where the normals turn).
+    The ``small`` regions inside the support's outline and above it (``_carried``), joined
+    among themselves in 3D; the largest such group if it is ``sizable_px`` together, else
+    none."""
+    inside = set(_carried(regions, support, small, level, above))
+    groups = _clusters({r: adjacency.get(r, set()) & inside for r in inside}, sorted(inside))
+    groups = [g for g in groups if sum(area[r] for r in g) >= sizable_px]
+    return sorted(max(groups, key=lambda g: sum(area[r] for r in g))) if groups else []
 
 
 def _adjacency(
