@@ -10,9 +10,10 @@ This is scene set-up, not perception: it reads the model (the task joint, the no
 frame on the part) as a person looking at the object would, never the pipeline. For each
 candidate it takes the nominal grasp frame along the joint's opening motion and asks the
 robot's own inverse kinematics (``planning.grasp_ik``, its links kept off the table) to follow
-it, as the pipeline's reach does (a drop-down door held low is set on a higher counter); the static camera must see that path. Candidates are tried nearest-first to the hand's
-home position; the first that the arm follows all the way wins, else the one it follows
-furthest. :class:`Placement` says where the object went and why.
+it, as the pipeline's reach does (a drop-down door held low is set on a higher counter); the
+static camera must see that path. Candidates are tried nearest-first to the hand's home
+position; the first that the arm follows all the way wins, else the one it follows furthest.
+:class:`Placement` says where the object went and why.
 """
 
 from __future__ import annotations
