@@ -104,7 +104,7 @@ def lowest_link(robot: MultibodyPlant, bodies, q: np.ndarray) -> float:
     """The height (m) of the lowest origin of ``bodies`` with the robot at ``q``."""
     context = robot.CreateDefaultContext()
     robot.SetPositions(context, q)
-    return min(robot.EvalBodyPoseInWorld(context, b).translation()[2] for b in bodies)
+    return min(b.body_frame().CalcPoseInWorld(context).translation()[2] for b in bodies)
 
 
 # How far (rad) the cup's approach axis may tilt from the perceived face normal when the square
