@@ -226,7 +226,6 @@ def decompose(
     # 2. Per-region figures; once more when what stands on a counter is only slivers (below).
     sizable_px = max(p.min_region_px, 0.002 * h * w)
     for attempt in (0, 1):
-        # 2. Per-region figures.
         flat = regions.ravel()
         area = np.bincount(flat, minlength=count).astype(float)
         Pf, Nf = P.reshape(-1, 3), N.reshape(-1, 3)
@@ -291,7 +290,7 @@ def decompose(
         if not carried:
             carried = _carried_slivers(
                 regions, flat_at, candidate & ~border, level, area, adjacency, p.stands_above,
-                sizable_px=max(p.min_region_px, 0.002 * h * w),
+                sizable_px,
             )  # fmt: skip
         if carried:
             seed = max(carried, key=lambda r: area[r])

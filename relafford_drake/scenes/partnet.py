@@ -729,6 +729,27 @@ def _filter_start_overlaps(text: str, base: str, start: dict[str, float] | None 
     return text.replace("</robot>", "".join(groups) + "</robot>")
 
 
+def _joint_moving(built, base, link):
+    """The 1-dof joint whose child is ``link`` in :func:`_plant_from_text`'s plant ``built``:
+    (the joint, its frame on the parent in the root frame X_BF, its axis in that frame, its
+    lower and upper limits)."""
+    _, plant, _, instance = built
+    context = plant.CreateDefaultContext()
+    root = plant.GetBodyByName(base, instance)
+    child = plant.GetBodyByName(link, instance)
+    joint = next(
+        plant.get_joint(j)
+        for j in plant.GetJointIndices(instance)
+        if plant.get_joint(j).child_body().index() == child.index()
+    )
+    X_BF = joint.frame_on_parent().CalcPose(context, root.body_frame())
+    revolute = joint.type_name() == "revolute"
+    axis_F = np.asarray(joint.revolute_axis() if revolute else joint.translation_axis())
+    lower = float(joint.position_lower_limits()[0])
+    upper = float(joint.position_upper_limits()[0])
+    return joint, X_BF, axis_F, lower, upper
+
+
 def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slides_out=False):
     """Joint axis and point in the root frame, the nominal grasp frame on the primary link,
     the primary's outward face normal (root frame) and the object's bounding box; ``built``
@@ -737,17 +758,8 @@ def _ground_truth(built, base, task_link, primary_link, anchor_name, parts, slid
     diagram, plant, scene_graph, instance = built
     context = plant.CreateDefaultContext()
     root = plant.GetBodyByName(base, instance)
-    child = plant.GetBodyByName(task_link, instance)
-    joint = next(
-        plant.get_joint(j)
-        for j in plant.GetJointIndices(instance)
-        if plant.get_joint(j).child_body().index() == child.index()
-    )
-    X_BF = joint.frame_on_parent().CalcPose(context, root.body_frame())
+    joint, X_BF, axis_F, lower, upper = _joint_moving(built, base, task_link)
     kind = joint.type_name()
-    axis_F = np.asarray(joint.revolute_axis() if kind == "revolute" else joint.translation_axis())
-    lower = float(joint.position_lower_limits()[0])
-    upper = float(joint.position_upper_limits()[0])
     inspector = scene_graph.model_inspector()
 
     def points_of(links):
@@ -877,20 +889,8 @@ def _twin_truth(built, base, link, either_way, drag) -> JointGroundTruth:
     root frame: it starts at 0 (``_admit_zero_start`` leaves every other joint's range
     holding 0) and opens the way with more room (PartNet-Mobility models a part closed at a
     limit), either way where the task's joint does (``either_way``)."""
-    _, plant, _, instance = built
-    context = plant.CreateDefaultContext()
-    root = plant.GetBodyByName(base, instance)
-    child = plant.GetBodyByName(link, instance)
-    joint = next(
-        plant.get_joint(j)
-        for j in plant.GetJointIndices(instance)
-        if plant.get_joint(j).child_body().index() == child.index()
-    )
-    X_BF = joint.frame_on_parent().CalcPose(context, root.body_frame())
+    joint, X_BF, axis_F, lower, upper = _joint_moving(built, base, link)
     revolute = joint.type_name() == "revolute"
-    axis_F = np.asarray(joint.revolute_axis() if revolute else joint.translation_axis())
-    lower = float(joint.position_lower_limits()[0])
-    upper = float(joint.position_upper_limits()[0])
     sign = 1.0 if upper >= -lower else -1.0
     jt = JointType.REVOLUTE if revolute else JointType.PRISMATIC
     return JointGroundTruth(
