@@ -311,6 +311,12 @@ def test_the_partnet_suite_finds_every_folder_and_takes_its_instruction_from_k(
         ("7119", "Microwave", "open the microwave"),
         ("tables/19179", "Table", "open the table"),
     ]
+    # A folder of links to some of them (a subset of a dataset), and a link back up.
+    links = tmp_path / "subset"
+    links.mkdir()
+    (links / "7119").symlink_to(root / "7119")
+    (links / "up").symlink_to(links)
+    assert [(f.name, i) for f, _, i in partnet_objects(links)] == [("7119", "open the microwave")]
     # The repository's own fixtures: cabinets (StorageFurniture), K's name for them.
     assert {(f.name, i) for f, _, i in partnet_objects(FIXTURES)} == {
         ("cabinet_door", "open the cabinet"),

@@ -46,6 +46,7 @@ import argparse
 import dataclasses
 import hashlib
 import json
+import os
 import statistics
 import sys
 from dataclasses import dataclass
@@ -235,6 +236,21 @@ def _model_cat(folder: Path) -> str:
     return category.strip() if isinstance(category, str) else ""
 
 
+def _urdf_folders(root: Path) -> list[Path]:
+    """The folders holding a ``mobility.urdf`` under ``root``, sorted, through symbolic links
+    as well (a subset of a dataset is often a folder of links to it), each real folder once."""
+    found, seen = set(), set()
+    for folder, subfolders, files in os.walk(root, followlinks=True):
+        real = os.path.realpath(folder)
+        if real in seen:  # a link back up, or a second link to the same folder
+            subfolders[:] = []
+            continue
+        seen.add(real)
+        if "mobility.urdf" in files:
+            found.add(Path(folder))
+    return sorted(found)
+
+
 def partnet_objects(root, only: list[str] | None = None) -> list[tuple[Path, str, str]]:
     """Every PartNet-Mobility folder (one holding ``mobility.urdf``) under ``root``, sorted,
     as (folder, category, instruction): the category from its ``meta.json`` ``model_cat``,
@@ -247,7 +263,7 @@ def partnet_objects(root, only: list[str] | None = None) -> list[tuple[Path, str
     if not root.is_dir():
         raise BenchError(f"--objects {str(root)!r} is not a folder")
     root = root.resolve()
-    folders = sorted({p.parent for p in root.rglob("mobility.urdf")})
+    folders = _urdf_folders(root)
     if not folders:
         raise BenchError(
             f"--objects {str(root)!r} holds no PartNet-Mobility folder (one with mobility.urdf)"
