@@ -17,8 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.eigen_geometry import AngleAxis
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.multibody.tree import BodyIndex
 from scipy.spatial import cKDTree
 
@@ -79,33 +78,25 @@ class TemplateTracker(SharedWhenCopied):
         """The template's centroid, in world, at the first frame's pose."""
         return self._points.mean(axis=0)
 
-    def _remapped(self, T_init: RigidTransform, T: RigidTransform) -> RigidTransform:
-        """The step from ``T_init`` to ``T`` less its part along what the template does not
-        constrain (solution remapping: Zhang, Kaess & Singh, "On degeneracy of
-        optimization-based state estimation problems", ICRA 2016). A box's top face alone
-        fixes no horizontal direction, nor a turn about up: on a noisy frame point-to-plane
-        ICP slid a microwave's track 3 cm that way while the arm approached, and turned a
-        small box, seen only as its front wall under the lid, 11° in its first frame. The
-        step, when it goes more along those motions than along the others, is dropped
-        there and kept in the rest; a real knock moves the part along what its surfaces fix
-        as well, and is taken whole. A knock mostly along a weak motion is missed."""
+    def _slides(self, T_init: RigidTransform, T: RigidTransform, still: float = 0.005) -> bool:
+        """Whether the step from ``T_init`` to ``T`` is a slide along what the template does
+        not constrain (degeneracy, after Zhang, Kaess & Singh, "On degeneracy of
+        optimization-based state estimation problems", ICRA 2016): more than ``still`` (m;
+        a turn counts as the arc it sweeps at the template's radius) along its weak motions
+        while less than that along the others. A box's top face alone fixes no horizontal
+        direction, nor a turn about up, and on a noisy frame point-to-plane ICP slid a
+        microwave's track 3 cm that way while the arm approached. Such a step is not taken
+        (the part stays); a real knock moves the part along what its surfaces fix too. A
+        knock purely along a weak motion is missed."""
         centre, radius, weak = self._weak
         R0 = T_init.rotation()
-        w = (T.rotation() @ R0.inverse()).ToAngleAxis()
+        R_step = T.rotation() @ R0.inverse()
+        w = R_step.ToAngleAxis()
         omega = R0.inverse() @ (w.axis() * w.angle())
         v = R0.inverse() @ ((T @ centre) - (T_init @ centre))
         xi = np.concatenate([omega * radius, v])
         along = weak.T @ (weak @ xi)
-        if np.linalg.norm(along) <= np.linalg.norm(xi - along):
-            return T  # mostly along what the surfaces fix: a motion, taken whole
-        xi = xi - along
-        turn = R0 @ (xi[:3] / radius)
-        angle = float(np.linalg.norm(turn))
-        R_step = (
-            RotationMatrix(AngleAxis(angle, turn / angle)) if angle > 1e-12 else RotationMatrix()
-        )
-        R = R_step @ R0
-        return RigidTransform(R, (T_init @ centre) + R0 @ xi[3:] - R @ centre)
+        return bool(np.linalg.norm(along) > still and np.linalg.norm(xi - along) < still)
 
     def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
@@ -141,12 +132,12 @@ class TemplateTracker(SharedWhenCopied):
             )
             transform = result.transformation
         T = RigidTransform(np.asarray(result.transformation))
-        if len(self._weak[2]):
-            T = self._remapped(T_init, T)
+        if len(self._weak[2]) and self._slides(T_init, T):
+            T = T_init
         return Registration(T=T, rmse=float(result.inlier_rmse), fitness=float(result.fitness))
 
 
-def weak_motions(points: np.ndarray, radius: float, ratio: float = 0.03):
+def weak_motions(points: np.ndarray, radius: float, ratio: float = 0.02):
     """The rigid motions that point-to-plane ICP of ``points`` does not constrain: with the
     surface normals n_i (from ``radius`` neighbourhoods) and the points about their centroid
     c, the eigenvectors of the information matrix Σ J_iᵀ J_i, J_i = [(p_i − c) × n_i / r,
