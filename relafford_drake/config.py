@@ -164,6 +164,11 @@ class ReplannerConfig:
     probe_distance: float = 0.04
     probe_revolute_above_deg: float = 2.0
     probe_max_angle_deg: float = 25.0
+    # A probe whose pull moved the tracked anchor more than this (m, deg) (a light box tips
+    # up on the lid held level) returns the hand to where it began before the motion, so
+    # that the body settles and the motion starts from the closed part.
+    probe_return_moved: float = 0.01
+    probe_return_moved_deg: float = 2.0
 
 
 @dataclass

@@ -477,6 +477,11 @@ class ReplannerState(SharedWhenCopied):
     probing: bool = False
     probe: object | None = None
     probes: int = 0
+    # After a probe whose pull moved the body (a light box tips under it): the axis it found,
+    # planned on once the hand is back where the probe began (the plan meanwhile the return).
+    probe_found: ScrewAxis | None = None
+    # The tracked anchor poses at the probe's hand samples after the first (X_WA, in W).
+    probe_anchors: tuple = ()
 
 
 @dataclass(frozen=True)

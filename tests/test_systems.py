@@ -1160,6 +1160,62 @@ def test_an_opening_starts_with_a_probe_that_picks_the_hinge_the_part_turns_abou
         assert not s.probing and np.allclose(s.plan.axis.u_A, perceived.u_A)
 
 
+def test_a_probe_that_tips_a_light_box_reads_the_hinge_against_the_tipped_body_and_returns(
+    robot,
+):
+    """A light box under a lid held level by the cup: the straight pull lifts the lid's hinge
+    edge and tips the whole box up, the hand turns nothing in the world. Against the tracked
+    (tipped) body the hand turned about the real hinge: the probe picks that hypothesis, then
+    takes the hand straight back to where the probe began (the box settles), and only from
+    there plans the whole motion on the hinge found."""
+    from relafford_drake.kinematics.manifolds import manifold_pose
+
+    other = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, -1.0]), np.array([0.0, -0.3, 0.0]))
+    system, context, X_WA, X_WE0 = _executing_replanner(
+        robot, ReplannerConfig(), hypotheses=(other,)
+    )
+
+    def feed(t, X_WE, X_WA_live, progress):
+        context.SetTime(t)
+        system.GetInputPort("X_WE_measured").FixValue(context, X_WE)
+        poses = TrackedPoses(t, X_WE, X_WA_live, False, True)
+        system.GetInputPort("tracked_poses").FixValue(context, TrackerState(poses=poses))
+        system.GetInputPort("manifold_progress").FixValue(context, progress)
+        system.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        return system.GetOutputPort("replanner_status").Eval(context)
+
+    first = feed(0.0, X_WE0, X_WA, ManifoldProgress(0.0, 0.0))
+    assert first.probing
+    X_AE0 = X_WA.inverse() @ X_WE0
+    pull_W = -X_WE0.rotation().matrix()[:, 2]
+    for k, q in enumerate(np.radians(np.linspace(0.5, 6.0, 10))):
+        # The hand goes straight back, level; the body tips so that, in it, the hand turned
+        # by q about the other edge.
+        X_WE = RigidTransform(X_WE0.rotation(), X_WE0.translation() + 0.003 * (k + 1) * pull_W)
+        X_AE = manifold_pose(RigidTransform(), other, X_AE0, q)
+        done = ManifoldProgress(0.03, 1.0 if k == 9 else 0.5)
+        status = feed(0.1 * (k + 1), X_WE, X_WE @ X_AE.inverse(), done)
+    assert status.probe.source == "hypothesis 0"
+    assert status.probing and status.probe_found is not None
+    # The return: straight back along the pull, in the frame where the probe began.
+    back = status.plan
+    assert back.axis.joint == JointType.PRISMATIC and back.X_WA.IsExactlyEqualTo(X_WA)
+    assert np.allclose(X_WA.rotation() @ back.axis.u_A, -pull_W)
+    assert back.q_goal == pytest.approx(0.03)
+    assert np.allclose(
+        manifold_pose(back.X_WA, back.axis, back.X_WE0, back.q_goal).translation(),
+        X_WE0.translation(),
+    )
+    # Back there, the box settled: the motion on the hinge found, from the grasp.
+    status = feed(1.2, X_WE0, X_WA, ManifoldProgress(0.03, 1.0))
+    assert not status.probing and status.probe_found is None
+    assert np.allclose(status.plan.axis.u_A, other.u_A) and np.allclose(
+        status.plan.axis.p_A, other.p_A
+    )
+    assert status.plan.q_offset == 0.0 and status.plan.q_goal == pytest.approx(TOPOLOGY.q_target)
+    assert status.q_achieved == pytest.approx(0.0, abs=1e-9)
+
+
 def test_a_slider_is_not_probed_off_its_face_but_doors_lids_and_drawers_are():
     from relafford_drake.knowledge import resolve_topology
     from relafford_drake.systems.replanner import probe_first

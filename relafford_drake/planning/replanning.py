@@ -165,6 +165,29 @@ def replan(
     return _next_plan(plan, X_WA_live, X_WE_live, q_target, q_done, t, plan.X_AE_grasp)
 
 
+def return_plan(probe: ManifoldPlan, X_WE: RigidTransform, t: float) -> ManifoldPlan:
+    """The straight move that undoes a probe's pull (``probe``: a prismatic plan along the
+    pull, in the anchor frame where the probe began): from the hand at ``X_WE`` back along the
+    pull by as far as the hand went along it, in that same frame (so back to where the hand
+    was in the world, not on a body the pull moved)."""
+    u = np.asarray(probe.axis.u_A, float)
+    u = u / np.linalg.norm(u)
+    pulled = float(
+        u @ (probe.X_WA.inverse() @ X_WE).translation() - u @ probe.X_AE_grasp.translation()
+    )
+    back = ScrewAxis(JointType.PRISMATIC, -u, np.zeros(3))
+    return ManifoldPlan(
+        X_WA=probe.X_WA,
+        axis=back,
+        X_WE0=X_WE,
+        q_goal=max(pulled, 0.0),
+        q_offset=0.0,
+        t_start=t,
+        version=probe.version + 1,
+        X_AE_grasp=probe.X_WA.inverse() @ X_WE,
+    )
+
+
 def resumed_plan(
     plan: ManifoldPlan,
     X_WA: RigidTransform,

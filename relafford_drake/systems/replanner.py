@@ -46,6 +46,7 @@ from relafford_drake.planning.replanning import (
     refine_screw,
     replan,
     resumed_plan,
+    return_plan,
     turning_axis,
     without_turn_about_axis,
 )
@@ -156,6 +157,7 @@ class Replanner(LeafSystem):
             revolute_above_deg=config.probe_revolute_above_deg,
             max_angle_deg=config.probe_max_angle_deg,
         )
+        self._probe_return = (config.probe_return_moved, np.radians(config.probe_return_moved_deg))
         self._refine_confirmations = max(1, config.refine_confirmations)
         self._max_axis_switches = config.max_axis_switches if on else 0
         self._hypothesis_turn = (
@@ -274,8 +276,10 @@ class Replanner(LeafSystem):
             # samples would fit the knock, not the joint. Then the record starts again.
             if current.probing:
                 # The probe's second: the hand in the anchor frame where the probe began (a
-                # jittering anchor track would restart the record every update).
+                # jittering anchor track would restart the record every update), and the
+                # tracked anchor with it (``_probe_step`` may read the hand against it).
                 samples = current.hand_samples + (current.plan.X_WA.inverse() @ X_WE,)
+                current = replace(current, probe_anchors=current.probe_anchors + (X_WA,))
             else:
                 quiet = (
                     np.linalg.norm(X_WA.translation() - current.plan.X_WA.translation())
@@ -283,7 +287,9 @@ class Replanner(LeafSystem):
                 )
                 samples = current.hand_samples + (X_AE,) if quiet else (X_AE,)
             current = replace(current, hand_samples=samples)
-            if current.probing:
+            if current.probe_found is not None:
+                new = self._return_step(context, current, X_WA, X_WE, q_target, t)
+            elif current.probing:
                 new = self._probe_step(context, graph, current, X_WA, X_WE, q_target, t)
             else:
                 new = self._next(context, graph, current, tracked, X_WA, X_WE, q_target, t)
@@ -327,9 +333,37 @@ class Replanner(LeafSystem):
             hypotheses += front_face_edges(graph.primary, graph.anchor, graph.axis.joint)
         with self._latency.time("probe"):
             found = probe_axis(current.hand_samples, graph.axis, hypotheses, **self._probe_settings)
+            if found.joint != graph.axis.joint or found.source == "none":
+                # The hand turned too little to tell, or about no edge, where the probe
+                # began. A light body tips up under a lid that the stiff cup holds level
+                # (the hand then turns nothing in the world): against the tracked body it
+                # turned about the lid's hinge.
+                live = probe_axis(
+                    self._against_anchor(current),
+                    graph.axis,
+                    hypotheses,
+                    **self._probe_settings,
+                )
+                if live.joint == graph.axis.joint and live.source != "none":
+                    found = live
         axis = (
             found.axis if found.joint == graph.axis.joint and found.source != "none" else graph.axis
         )
+        if axis is not graph.axis:
+            # Judged against the true joint like a refinement (evaluation.RefinedTruth).
+            current = replace(
+                current, probes=current.probes + 1, refined_axis=axis, X_WA_refined=X_WA
+            )
+        if pose_moved(current.plan.X_WA, X_WA, *self._probe_return):
+            # The pull moved the body (a light box tips up on its lid held level): back to
+            # where the probe began first, so that it settles (``_return_step``).
+            return replace(
+                current,
+                plan=return_plan(current.plan, X_WE, t),
+                probe=found,
+                probe_found=axis,
+                stalled_since=None,
+            )
         probed = replace(
             current,
             plan=replace(current.plan, axis=axis),
@@ -337,12 +371,44 @@ class Replanner(LeafSystem):
             probe=found,
             stalled_since=None,
         )
-        plan = replan(probed.plan, X_WA, X_WE, q_target, t)
-        out = replace(probed, plan=plan)
-        if axis is not graph.axis:
-            # Judged against the true joint like a refinement (evaluation.RefinedTruth).
-            out = replace(out, probes=current.probes + 1, refined_axis=axis, X_WA_refined=X_WA)
-        return out
+        return replace(probed, plan=replan(probed.plan, X_WA, X_WE, q_target, t))
+
+    @staticmethod
+    def _against_anchor(current) -> tuple:
+        """The probe's hand poses in the anchor frame tracked with each (``probe_anchors``;
+        ``hand_samples`` are in the frame where the probe began)."""
+        X_WA0 = current.plan.X_WA
+        anchors = (X_WA0,) + current.probe_anchors
+        anchors = anchors[len(anchors) - len(current.hand_samples) :]
+        return tuple(
+            X_WA.inverse() @ X_WA0 @ X_AE
+            for X_WA, X_AE in zip(anchors, current.hand_samples, strict=True)
+        )
+
+    def _return_step(self, context, current, X_WA, X_WE, q_target, t) -> ReplannerState:
+        """While the hand goes back to where the probe began: once there (or stalled), the
+        whole motion on the axis the probe found, from this grasp pose and the body where
+        the tracker has it now."""
+        progress: ManifoldProgress = self._progress.Eval(context)
+        lag = hand_lag(current.plan, progress.q_commanded, X_WE)
+        since = current.stalled_since
+        since = (t if since is None else since) if lag > self._stall_distance else None
+        if not (progress.done or (since is not None and t - since >= self._stall_time)):
+            return replace(current, stalled_since=since)
+        plan = replace(
+            initial_plan(X_WA, current.probe_found, X_WE, q_target, t),
+            version=current.plan.version + 1,
+        )
+        return replace(
+            current,
+            plan=plan,
+            probing=False,
+            probe_found=None,
+            stalled_since=None,
+            hand_samples=(X_WA.inverse() @ X_WE,),
+            X_WA_last=X_WA,
+            X_WE_last=X_WE,
+        )
 
     def _next(self, context, graph, current, tracked, X_WA, X_WE, q_target, t) -> ReplannerState:
         """The replan triggers in order: the held part turns about another axis hypothesis,
