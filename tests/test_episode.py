@@ -31,6 +31,20 @@ def test_open_the_microwave_door_end_to_end():
     assert lat["init"] + lat["perception"] <= lat["first_motion"] < 1e3 * result.wall_time_s
 
 
+def test_a_probe_finds_the_hinge_of_a_box_whose_edge_was_guessed_wrong():
+    """A procedural box turned aside (its hinge to the robot's right): its closed lid shows no
+    hinge cue to the camera, and the prior (lids hinge at the back) is 90° off. The probe's
+    pull tips the light box up on its lid held level; read against the tipped body, the hand
+    turned about the real hinge; the hand goes back, the box settles, and the lid opens about
+    that hinge past vertical to its stop."""
+    result = run_episode(load_scenario("", seed=30, object="box", instruction="open the box"))
+    assert result.axis_error_deg > 45.0  # the guess
+    assert result.probe["source"].startswith("hypothesis"), result.probe
+    assert result.axis_error_refined_deg < 5.0
+    assert result.success and result.reached_target, result.failure_reason
+    assert result.object_displacement_m < 0.05  # opened, not dragged
+
+
 def test_a_run_result_names_the_perception_its_scenario_ran_with(capsys):
     """``relafford run --json`` prints the result: its ``perception`` is the scenario's, set
     here both ways against whatever the defaults are."""
