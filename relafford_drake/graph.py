@@ -456,6 +456,9 @@ class ReplannerState(SharedWhenCopied):
     regrasps: int = 0
     t_execute: float | None = None
     q_at_grasp: float = 0.0
+    # Whether a regrasp may follow if this grasp is lost now (regrasps left, and the part
+    # moved far enough since it began): a seal that tears then is grasped again.
+    regrasp_ready: bool = False
     # Axis hypotheses (``RelationalGraph.axis_hypotheses``): which one the plan is on (0 the
     # perceived axis, i the i-th hypothesis), how many times the held part's turn switched
     # the plan to another, and how many consecutive updates the latest turn voted for one.
@@ -492,6 +495,9 @@ class SequencerStatus:
     t_phase: float = 0.0
     log: tuple = ()
     failure: str | None = None
+    # In RELEASE: the part is let go to be grasped again (the replanner asked for a regrasp,
+    # or the seal tore with the part well on its way and the replanner allowed one).
+    regrasp: bool = False
 
 
 @dataclass(frozen=True)

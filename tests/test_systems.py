@@ -1117,6 +1117,56 @@ def test_sequencer_keeps_a_grasp_whose_part_has_moved(robot):
     assert released.data.failure == "stalled: twice"
 
 
+def test_a_regrasp_is_ready_once_the_part_moved_past_the_regrasp_motion(robot):
+    config = ReplannerConfig(probe=False)
+    steps = np.radians([0.0, 2.0, 4.0, 6.0, 8.0])
+    statuses = _replanner_on_arc(robot, config, _plan().axis, steps)
+    ready = [s.regrasp_ready for s in statuses]
+    assert ready == [False, False, False, True, True]  # 5° since the grasp
+    exhausted = ReplannerConfig(probe=False, max_regrasps=0)
+    assert not any(
+        s.regrasp_ready for s in _replanner_on_arc(robot, exhausted, _plan().axis, steps)
+    )
+
+
+@pytest.mark.parametrize("ready", [True, False])
+def test_a_seal_that_tears_with_the_part_well_on_its_way_is_grasped_again(robot, ready):
+    """The vacuum drops in execution. With the part well on its way since this grasp and a
+    regrasp left (the replanner's ``regrasp_ready``), the sequencer lets go to grasp it again,
+    and the replanner takes that for a regrasp from the coordinate achieved; otherwise the
+    episode fails ``grasp_lost``."""
+    from relafford_drake.systems.sequencer import ExecuteData, Inputs, SequencerMemory
+
+    plant, handles = robot
+    system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
+    q = np.r_[PANDA.q_home]
+    poses = TrackedPoses(3.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
+    planner = ReplannerState(plan=_plan(), t_execute=2.0, q_achieved=0.9, regrasp_ready=ready)
+    memory = SequencerMemory(
+        status=SequencerStatus(Phase.EXECUTE, t_phase=2.0),
+        data=ExecuteData(q_grasp=q, candidate=0, candidates=1),
+        q_command=q,
+    )
+    inputs = Inputs(
+        3.0, 1.0, _graph_state(), TrackerState(poses=poses), q, False, planner, ManifoldProgress()
+    )
+    after = system._step(inputs, memory)
+    if not ready:
+        assert after.status.phase == Phase.FAILED
+        assert after.status.failure.startswith("grasp_lost")
+        return
+    assert after.status.phase == Phase.RELEASE and after.status.regrasp
+    assert after.data.regrasp and after.data.failure is None
+    # The replanner, told so in the release, asks for that regrasp itself.
+    replanner = Replanner(0.1, plant, handles.ee_frame(plant), ReplannerConfig())
+    context = replanner.CreateDefaultContext()
+    context.get_mutable_abstract_state(0).set_value(planner)
+    replanner.GetInputPort("sequencer_status").FixValue(context, after.status)
+    replanner.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+    status = replanner.GetOutputPort("replanner_status").Eval(context)
+    assert status.regrasp and status.regrasps == 1 and status.q_achieved == pytest.approx(0.9)
+
+
 def test_an_opening_starts_with_a_probe_that_picks_the_hinge_the_part_turns_about(robot):
     """The first plan is the probe: a straight pull back along the cup's axis. When its
     traversal is done, the direction the hand turned about picks, of the perceived axis and

@@ -208,6 +208,11 @@ class Replanner(LeafSystem):
         status: SequencerStatus = self._status.Eval(context)
         current: ReplannerState = context.get_abstract_state(self._state).get_value()
         if status.phase != Phase.EXECUTE:
+            if status.phase == Phase.RELEASE and status.regrasp and not current.regrasp:
+                # The sequencer lets go to grasp again (the seal tore, ``regrasp_ready``):
+                # a regrasp like one asked for, from the coordinate achieved.
+                new = _regrasp(current, current.q_achieved or 0.0)
+                state.get_mutable_abstract_state(self._state).set_value(new)
             return
         if (
             current.t_execute is not None
@@ -298,6 +303,14 @@ class Replanner(LeafSystem):
         elif new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
             new = replace(new, q_achieved=q_achieved)
+        if new.plan is not None and not new.probing and new.q_achieved is not None:
+            prismatic = new.plan.axis.joint == JointType.PRISMATIC
+            ready = new.regrasps < self._max_regrasps and (
+                abs(new.q_achieved - new.q_at_grasp) >= self._regrasp_motion[prismatic]
+            )
+            new = replace(new, regrasp_ready=bool(ready))
+        else:
+            new = replace(new, regrasp_ready=False)
         if new.plan is not current.plan:
             q = self._robot_state.Eval(context)[: self._n]
             with self._latency.time("replan_ik"):

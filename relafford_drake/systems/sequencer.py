@@ -333,6 +333,15 @@ class Sequencer(LeafSystem):
                         retry=self._next_candidate(m),
                     ),
                 ),
+                # The seal tore with the part well on its way: grasp it again where it is
+                # now and go on (a vacuum gripper's controller reads the drop, too).
+                Transition(
+                    lambda i, m: (
+                        not i.vacuum and i.planner.regrasp_ready and self._plan_is_current(i, m)
+                    ),
+                    Phase.RELEASE,
+                    lambda i, m: self._release(i, regrasp=True),
+                ),
                 Transition(
                     lambda i, m: not i.vacuum and "grasp_lost: vacuum dropped during execution",
                     Phase.FAILED,
@@ -478,7 +487,11 @@ class Sequencer(LeafSystem):
     @staticmethod
     def _enter(m: SequencerMemory, phase: Phase, t: float, data, failure=None):
         status = SequencerStatus(
-            phase=phase, t_phase=t, log=_log(m.status, t, phase), failure=failure
+            phase=phase,
+            t_phase=t,
+            log=_log(m.status, t, phase),
+            failure=failure,
+            regrasp=isinstance(data, ReleaseData) and data.regrasp,
         )
         return replace(m, status=status, data=data)
 
