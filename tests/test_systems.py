@@ -1210,14 +1210,16 @@ def test_an_opening_starts_with_a_probe_that_picks_the_hinge_the_part_turns_abou
         assert not s.probing and np.allclose(s.plan.axis.u_A, perceived.u_A)
 
 
+@pytest.mark.parametrize("step", [0.003, 0.0005])
 def test_a_probe_that_tips_a_light_box_reads_the_hinge_against_the_tipped_body_and_returns(
-    robot,
+    robot, step
 ):
     """A light box under a lid held level by the cup: the straight pull lifts the lid's hinge
     edge and tips the whole box up, the hand turns nothing in the world. Against the tracked
     (tipped) body the hand turned about the real hinge: the probe picks that hypothesis, then
     takes the hand straight back to where the probe began (the box settles), and only from
-    there plans the whole motion on the hinge found."""
+    there plans the whole motion on the hinge found. A hand that hardly moved (0.5 cm) reads
+    nothing off the body's track: there the body's turn is the track's jitter."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
     other = ScrewAxis(JointType.REVOLUTE, np.array([0.0, 0.0, -1.0]), np.array([0.0, -0.3, 0.0]))
@@ -1241,10 +1243,14 @@ def test_a_probe_that_tips_a_light_box_reads_the_hinge_against_the_tipped_body_a
     for k, q in enumerate(np.radians(np.linspace(0.5, 6.0, 10))):
         # The hand goes straight back, level; the body tips so that, in it, the hand turned
         # by q about the other edge.
-        X_WE = RigidTransform(X_WE0.rotation(), X_WE0.translation() + 0.003 * (k + 1) * pull_W)
+        X_WE = RigidTransform(X_WE0.rotation(), X_WE0.translation() + step * (k + 1) * pull_W)
         X_AE = manifold_pose(RigidTransform(), other, X_AE0, q)
         done = ManifoldProgress(0.03, 1.0 if k == 9 else 0.5)
         status = feed(0.1 * (k + 1), X_WE, X_WE @ X_AE.inverse(), done)
+    if step < 0.001:
+        assert status.probe.source == "none"  # the perceived axis, after the return
+        assert np.allclose(status.probe_found.u_A, _plan().axis.u_A)
+        return
     assert status.probe.source == "hypothesis 0"
     assert status.probing and status.probe_found is not None
     # The return: straight back along the pull, in the frame where the probe began.
