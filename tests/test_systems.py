@@ -1210,7 +1210,7 @@ def test_an_opening_starts_with_a_probe_that_picks_the_hinge_the_part_turns_abou
         assert not s.probing and np.allclose(s.plan.axis.u_A, perceived.u_A)
 
 
-@pytest.mark.parametrize("step", [0.003, 0.0005])
+@pytest.mark.parametrize("step", [0.003, 0.0015])
 def test_a_probe_that_tips_a_light_box_reads_the_hinge_against_the_tipped_body_and_returns(
     robot, step
 ):
@@ -1218,7 +1218,7 @@ def test_a_probe_that_tips_a_light_box_reads_the_hinge_against_the_tipped_body_a
     edge and tips the whole box up, the hand turns nothing in the world. Against the tracked
     (tipped) body the hand turned about the real hinge: the probe picks that hypothesis, then
     takes the hand straight back to where the probe began (the box settles), and only from
-    there plans the whole motion on the hinge found. A hand that hardly moved (0.5 cm) reads
+    there plans the whole motion on the hinge found. A hand held back (1.5 cm of a 4 cm pull) reads
     nothing off the body's track: there the body's turn is the track's jitter."""
     from relafford_drake.kinematics.manifolds import manifold_pose
 
@@ -1247,8 +1247,8 @@ def test_a_probe_that_tips_a_light_box_reads_the_hinge_against_the_tipped_body_a
         X_AE = manifold_pose(RigidTransform(), other, X_AE0, q)
         done = ManifoldProgress(0.03, 1.0 if k == 9 else 0.5)
         status = feed(0.1 * (k + 1), X_WE, X_WE @ X_AE.inverse(), done)
-    if step < 0.001:
-        assert status.probe.source == "none"  # the perceived axis, after the return
+    if step < 0.002:
+        assert not status.probe.source.startswith("hypothesis")  # perceived, after the return
         assert np.allclose(status.probe_found.u_A, _plan().axis.u_A)
         return
     assert status.probe.source == "hypothesis 0"

@@ -34,7 +34,6 @@ from relafford_drake.graph import (
 )
 from relafford_drake.kinematics.axis_rules import front_face_edges
 from relafford_drake.planning.replanning import (
-    PROBE_MIN_MOTION,
     achieved_coordinate,
     anchor_moved,
     arc_residual,
@@ -347,12 +346,13 @@ class Replanner(LeafSystem):
             hypotheses += front_face_edges(graph.primary, graph.anchor, graph.axis.joint)
         with self._latency.time("probe"):
             found = probe_axis(current.hand_samples, graph.axis, hypotheses, **self._probe_settings)
-            moved = found.motion >= PROBE_MIN_MOTION
+            moved = found.motion >= 0.5 * self._probe_distance
             if moved and (found.joint != graph.axis.joint or found.source == "none"):
-                # The hand moved but turned too little to tell, or about no edge, where the
-                # probe began. A light body tips up under a lid that the stiff cup holds
-                # level (the hand then turns nothing in the world): against the tracked body
-                # it turned about the lid's hinge. (Not when the hand did not move: then the
+                # The hand went at least half the pull but turned too little to tell, or
+                # about no edge, where the probe began. A light body tips up under a lid
+                # that the stiff cup holds level (the hand then turns nothing in the world):
+                # against the tracked body it turned about the lid's hinge. (Not when the
+                # part held the hand back, 1 cm of a real laptop's stiff screen: then the
                 # tracked body's jitter is all that turns.)
                 live = probe_axis(
                     self._against_anchor(current),
