@@ -1094,25 +1094,31 @@ def test_sequencer_lets_go_of_a_grasp_on_something_else_and_tries_the_next_candi
     assert "(2 grasp candidates)" in after.status.failure
 
 
-def test_sequencer_keeps_a_grasp_whose_part_has_moved(robot):
-    """A stall after the part moved is the replanner's business (regrasp, stall replan), not
-    a wrong part."""
+def _step_executing_sequencer(robot, planner, vacuum: bool, candidates: int):
+    """One step of a Sequencer executing since t = 2 s (at t = 3 s, the arm at home, the part
+    tracked in view) with the replanner's status ``planner``; returns its memory after."""
     from relafford_drake.systems.sequencer import ExecuteData, Inputs, SequencerMemory
 
     plant, handles = robot
     system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
     q = np.r_[PANDA.q_home]
     poses = TrackedPoses(3.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
-    planner = ReplannerState(t_execute=2.0, q_achieved=0.4, failure="stalled: twice")
     memory = SequencerMemory(
         status=SequencerStatus(Phase.EXECUTE, t_phase=2.0),
-        data=ExecuteData(q_grasp=q, candidate=0, candidates=3),
+        data=ExecuteData(q_grasp=q, candidate=0, candidates=candidates),
         q_command=q,
     )
     inputs = Inputs(
-        3.0, 1.0, _graph_state(), TrackerState(poses=poses), q, True, planner, ManifoldProgress()
+        3.0, 1.0, _graph_state(), TrackerState(poses=poses), q, vacuum, planner, ManifoldProgress()
     )
-    released = system._step(inputs, memory)
+    return system._step(inputs, memory)
+
+
+def test_sequencer_keeps_a_grasp_whose_part_has_moved(robot):
+    """A stall after the part moved is the replanner's business (regrasp, stall replan), not
+    a wrong part."""
+    planner = ReplannerState(t_execute=2.0, q_achieved=0.4, failure="stalled: twice")
+    released = _step_executing_sequencer(robot, planner, vacuum=True, candidates=3)
     assert released.status.phase == Phase.RELEASE and released.data.retry is None
     assert released.data.failure == "stalled: twice"
 
@@ -1135,22 +1141,9 @@ def test_a_seal_that_tears_with_the_part_well_on_its_way_is_grasped_again(robot,
     regrasp left (the replanner's ``regrasp_ready``), the sequencer lets go to grasp it again,
     and the replanner takes that for a regrasp from the coordinate achieved; otherwise the
     episode fails ``grasp_lost``."""
-    from relafford_drake.systems.sequencer import ExecuteData, Inputs, SequencerMemory
-
     plant, handles = robot
-    system = Sequencer(plant, handles.ee_frame(plant), period=0.01)
-    q = np.r_[PANDA.q_home]
-    poses = TrackedPoses(3.0, RigidTransform([0.7, 0, 0.2]), RigidTransform([1, 0, 0]), True, True)
     planner = ReplannerState(plan=_plan(), t_execute=2.0, q_achieved=0.9, regrasp_ready=ready)
-    memory = SequencerMemory(
-        status=SequencerStatus(Phase.EXECUTE, t_phase=2.0),
-        data=ExecuteData(q_grasp=q, candidate=0, candidates=1),
-        q_command=q,
-    )
-    inputs = Inputs(
-        3.0, 1.0, _graph_state(), TrackerState(poses=poses), q, False, planner, ManifoldProgress()
-    )
-    after = system._step(inputs, memory)
+    after = _step_executing_sequencer(robot, planner, vacuum=False, candidates=1)
     if not ready:
         assert after.status.phase == Phase.FAILED
         assert after.status.failure.startswith("grasp_lost")

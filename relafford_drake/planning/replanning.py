@@ -346,15 +346,11 @@ class ProbeResult:
     turn_axis_A: np.ndarray | None = None
 
 
-# The least motion (m) of the hand over a probe that tells anything (``probe_axis``).
-PROBE_MIN_MOTION = 0.01
-
-
 def probe_axis(
     samples_A: Sequence[RigidTransform],
     perceived: ScrewAxis,
     hypotheses: Sequence[ScrewAxis] = (),
-    min_motion: float = PROBE_MIN_MOTION,
+    min_motion: float = 0.01,
     revolute_above_deg: float = 2.0,
     max_angle_deg: float = 25.0,
 ) -> ProbeResult:

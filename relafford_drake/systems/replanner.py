@@ -303,14 +303,13 @@ class Replanner(LeafSystem):
         elif new.plan is not None:
             q_achieved = round(float(achieved_coordinate(new.plan, X_WA, X_WE)), 4)
             new = replace(new, q_achieved=q_achieved)
-        if new.plan is not None and not new.probing and new.q_achieved is not None:
-            prismatic = new.plan.axis.joint == JointType.PRISMATIC
-            ready = new.regrasps < self._max_regrasps and (
-                abs(new.q_achieved - new.q_at_grasp) >= self._regrasp_motion[prismatic]
-            )
-            new = replace(new, regrasp_ready=bool(ready))
-        else:
-            new = replace(new, regrasp_ready=False)
+        ready = (
+            new.plan is not None
+            and not new.probing
+            and new.q_achieved is not None
+            and self._can_regrasp(new, new.q_achieved)
+        )
+        new = replace(new, regrasp_ready=ready)
         if new.plan is not current.plan:
             q = self._robot_state.Eval(context)[: self._n]
             with self._latency.time("replan_ik"):
@@ -328,15 +327,8 @@ class Replanner(LeafSystem):
         (``probe_axis``) and plan the whole motion on it, counted from the grasp. A probe
         that finds another joint type than the topology's, or no motion, leaves the
         perceived axis (the stall and wrong-part logic then take over)."""
-        progress: ManifoldProgress = self._progress.Eval(context)
-        lag = hand_lag(current.plan, progress.q_commanded, X_WE)
-        since = current.stalled_since
-        if lag > self._stall_distance:
-            since = t if since is None else since
-        else:
-            since = None
-        stalled = since is not None and t - since >= self._stall_time
-        if not (progress.done or stalled):
+        over, since = self._traversal_over(context, current, X_WE, t)
+        if not over:
             return (
                 replace(current, stalled_since=since) if since != current.stalled_since else current
             )
@@ -389,6 +381,19 @@ class Replanner(LeafSystem):
         )
         return replace(probed, plan=replan(probed.plan, X_WA, X_WE, q_target, t))
 
+    def _traversal_over(self, context, current, X_WE, t) -> tuple[bool, float | None]:
+        """Whether the current (probe or return) traversal is over: done, or the hand has
+        lagged it by ``stall_distance`` for ``stall_time``; and since when it lags (None:
+        it does not)."""
+        progress: ManifoldProgress = self._progress.Eval(context)
+        since = current.stalled_since
+        if hand_lag(current.plan, progress.q_commanded, X_WE) > self._stall_distance:
+            since = t if since is None else since
+        else:
+            since = None
+        stalled = since is not None and t - since >= self._stall_time
+        return bool(progress.done or stalled), since
+
     @staticmethod
     def _against_anchor(current) -> tuple:
         """The probe's hand poses in the anchor frame tracked with each (``probe_anchors``;
@@ -405,11 +410,8 @@ class Replanner(LeafSystem):
         """While the hand goes back to where the probe began: once there (or stalled), the
         whole motion on the axis the probe found, from this grasp pose and the body where
         the tracker has it now."""
-        progress: ManifoldProgress = self._progress.Eval(context)
-        lag = hand_lag(current.plan, progress.q_commanded, X_WE)
-        since = current.stalled_since
-        since = (t if since is None else since) if lag > self._stall_distance else None
-        if not (progress.done or (since is not None and t - since >= self._stall_time)):
+        over, since = self._traversal_over(context, current, X_WE, t)
+        if not over:
             return replace(current, stalled_since=since)
         plan = replace(
             initial_plan(X_WA, current.probe_found, X_WE, q_target, t),
@@ -615,10 +617,7 @@ class Replanner(LeafSystem):
         prismatic = plan.axis.joint == JointType.PRISMATIC
         q_done = achieved_coordinate(plan, X_WA, X_WE)
         limited = q is not None and self.at_joint_limit(q)
-        can_regrasp = (
-            current.regrasps < self._max_regrasps
-            and abs(q_done - current.q_at_grasp) >= self._regrasp_motion[prismatic]
-        )
+        can_regrasp = self._can_regrasp(current, q_done)
         # An arm at its joint limit cannot catch up: regrasp without waiting (the longer it
         # strains against the part there, the likelier the seal tears).
         waited = t - since >= self._stall_time
@@ -654,6 +653,16 @@ class Replanner(LeafSystem):
                 f"stalled: the hand lagged its manifold command by {100 * lag:.1f} cm for "
                 f"{t - since:.1f} s (after {current.stall_replans} stall replan)"
             ),
+        )
+
+    def _can_regrasp(self, current: ReplannerState, q_done: float) -> bool:
+        """Whether a regrasp may follow now: one left, and the part moved at least the
+        regrasp motion (``regrasp_min_rotation_deg`` / ``regrasp_min_translation``) since
+        this grasp, to ``q_done`` on the current plan's axis."""
+        prismatic = current.plan.axis.joint == JointType.PRISMATIC
+        return bool(
+            current.regrasps < self._max_regrasps
+            and abs(q_done - current.q_at_grasp) >= self._regrasp_motion[prismatic]
         )
 
     def _at_target(self, plan, X_WA, X_WE, q_target) -> bool:
