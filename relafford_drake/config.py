@@ -50,6 +50,11 @@ class TrackerConfig:
     # pass reaches 9 cm; a 0.25 s shove moves the microwave about 6 cm a frame at 10 Hz.
     max_jump: float = 0.12
     max_jump_deg: float = 30.0
+    # Before the hand holds the part, the object is registered whole, and only when the robot
+    # leaves at least this fraction of its template in view: what the arm leaves of a box at
+    # the end of an approach (its front wall, a strip of its lid) let ICP sink it 2 cm and
+    # turn it 7 deg, and the reach was planned again after the drift.
+    min_seen_before_hold: float = 0.5
     # While held, whether the primary moves with the hand is asked of the frame once the hand
     # has carried the part's centre this far (m) from where the cup sealed, and the cup is
     # judged on something else after this many frames in a row show the part where it was.

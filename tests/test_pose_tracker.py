@@ -447,3 +447,133 @@ def test_an_anchor_hidden_by_the_hand_is_not_lost(calib, segmenter, perception):
     for t in (1.2, 1.5, 1.8):
         s = step(tracker, context, calib, t, scene, X_WE=far)
     assert s.lost
+
+
+def test_a_part_never_held_is_registered_with_its_anchor_as_one_body(calib):
+    """A closed laptop: the lid (primary) covers its base (anchor) but for a 1 cm strip of the
+    base's front and side faces. Alone, that strip leaves the turn about its length to the
+    noise (on a real laptop ICP rolled it 25-90 deg per frame while the hand came); cropped by
+    prediction and never held, the lid moves with its base, and the two registered as one
+    body keep still on 20 noisy frames of a still object."""
+    from synthetic_rgbd import FLOOR_LABEL, Box
+
+    floor = Box(np.array([-2.0, -2.0, -0.05]), np.array([3.0, 2.0, 0.0]), FLOOR_LABEL)
+    base = Box(np.array([0.60, -0.17, 0.0]), np.array([0.90, 0.17, 0.010]), BODY_LABEL)
+    lid = Box(np.array([0.603, -0.167, 0.010]), np.array([0.90, 0.167, 0.020]), 2)
+    depth, label = render([floor, base, lid], calib)
+    topology = resolve_topology("open the microwave door")[0]
+    graph = build_relational_graph(
+        topology,
+        LabelImageSegmenter(PART_LABELS),
+        None,
+        depth,
+        label,
+        calib.intrinsics(),
+        calib.X_PC,
+    )
+    assert len(graph.anchor.points_W) < len(graph.primary.points_W) / 5  # a strip
+    tracker = make_tracker(calib, _FirstFrameOnly())
+    context = new_context(tracker, PerceptionState(graph=graph, attempts=1))
+    tracker.GetInputPort("X_WE_measured").FixValue(context, RigidTransform([0.0, -1.0, 2.0]))
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for k in range(20):
+        context.SetTime(0.1 * k)
+        noisy = depth + rng.normal(0.0, 0.003, depth.shape).astype(np.float32)
+        _, depth_image, label_image = drake_images(noisy, label)
+        tracker.GetInputPort("depth_image_32f").FixValue(context, depth_image)
+        tracker.GetInputPort("label_image").FixValue(context, label_image)
+        tracker.CalcForcedUnrestrictedUpdate(context, context.get_mutable_state())
+        poses = tracker.GetOutputPort("tracked_poses").Eval(context).poses
+        d, angle = motion(poses.X_WA, graph.X_WA)
+        worst = max(worst, np.degrees(angle))
+        assert np.linalg.norm(d) < 0.005, (k, d)
+    assert worst < 1.0, worst  # the strip alone: 2.2 deg
+
+
+def test_what_the_robot_hides_is_left_out_of_the_registration(calib):
+    """Template points the robot keeps the camera from seeing (on it, or behind it on their
+    pixel) are left out of the fit; a point behind a nearer surface that is not the robot
+    counts as seen (that surface may be the part, moved towards the camera). Left in, the
+    hidden half of a template matched what lay under the hand and pulled the pose there."""
+    from synthetic_rgbd import Box
+
+    from relafford_drake.perception.tracking import TemplateTracker, hidden_by
+
+    template, K, X_WC = _body_template(calib), calib.intrinsics(), calib.X_PC
+    c, o = 0.5 * (BODY_LO + BODY_HI), X_WC.translation()
+    mid = o + 0.5 * (c - o)
+    slab = Box(mid - [0.15, 0.4, 0.4], mid + [0.15, 0.4, 0.4], 9)
+
+    def inside_slab(p):
+        return np.all((p >= slab.lo - 1e-3) & (p <= slab.hi + 1e-3), axis=1)
+
+    def nothing(p):
+        return np.zeros(len(p), bool)
+
+    behind = render([*microwave_scene(), slab], calib)[0]
+    assert hidden_by(behind, K, X_WC, inside_slab)(template).all()
+    assert not hidden_by(behind, K, X_WC, nothing)(template).any()
+    in_view = render(microwave_scene(), calib)[0]
+    assert not hidden_by(in_view, K, X_WC, inside_slab)(template).any()
+    assert hidden_by(in_view, K, X_WC, lambda p: p[:, 1] > 0.0)(template).any()
+
+    # Two patches of one plane; the frame shows the first where it was and, where the
+    # second was, a surface 2 cm above it (what the hand holds down, say).
+    rng = np.random.default_rng(0)
+    a = np.column_stack([rng.uniform(0.0, 0.1, 2000), rng.uniform(0.0, 0.1, 2000), np.zeros(2000)])
+    b = a + [0.2, 0.0, 0.0]
+    tracker = TemplateTracker(np.vstack([a, b]))
+    frame = np.vstack([a, b + [0.0, 0.0, 0.02]])
+    pulled = tracker.register(frame, RigidTransform())
+    assert abs(pulled.T.translation()[2]) > 0.003  # half way up, and tilted
+    kept = tracker.register(frame, RigidTransform(), expected=lambda p: p[:, 0] < 0.15)
+    assert np.linalg.norm(kept.T.translation()) < 1e-3
+
+
+@pytest.mark.parametrize("hidden_fraction", [0.3, 0.7])
+def test_before_the_hold_an_object_the_robot_mostly_hides_keeps_its_pose(
+    calib, perception, hidden_fraction
+):
+    """Never held, the object is registered only while the robot leaves at least half of it
+    in view (``min_seen_before_hold``): with 70% of it behind the arm, a frame that shows it
+    3 cm away keeps the last pose (unseen, not lost); with 30%, the knock is followed."""
+    tracker = make_tracker(calib, _FirstFrameOnly())
+    context = new_context(tracker, perception)
+    far_hand = RigidTransform([0.0, -1.0, 2.0])
+    s0 = step(tracker, context, calib, 0.0, microwave_scene(), X_WE=far_hand)
+    y_cut = BODY_HI[1] - hidden_fraction * (BODY_HI[1] - BODY_LO[1])
+    # The robot's self-filter (from its joints) says the points beyond y_cut are on the arm.
+    tracker._exclusion = lambda context, X_WE: lambda p: p[:, 1] > y_cut
+    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT), X_WE=far_hand)
+    assert not s1.lost
+    if hidden_fraction > 0.5:
+        assert not s1.poses.anchor_visible
+        assert s1.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)
+    else:
+        assert s1.poses.anchor_visible
+        d, _ = motion(s1.poses.X_WA, perception.graph.X_WA)
+        assert np.linalg.norm(d - SHIFT) < 5e-3, d
+
+
+def test_a_thin_strip_is_not_rolled_about_its_length():
+    """A strip 30 x 1 x 0.5 cm (a closed laptop's base as the camera sees it): a turn about
+    its length moves its points by no more than its thickness, so ICP's turn that way is not
+    taken (a weak turn, remapped out); a slide across it is."""
+    from pydrake.math import RollPitchYaw
+
+    from relafford_drake.perception.tracking import TemplateTracker
+
+    rng = np.random.default_rng(0)
+    n = 3000
+    front = np.column_stack([np.zeros(n), rng.uniform(-0.15, 0.15, n), rng.uniform(0, 0.01, n)])
+    top = np.column_stack([rng.uniform(0, 0.005, n), rng.uniform(-0.15, 0.15, n), np.full(n, 0.01)])
+    tracker = TemplateTracker(np.vstack([front, top]))
+    assert any(np.linalg.norm(w[:3]) > 0.7 for w in tracker._weak[2])  # the roll is weak
+    rolled = RigidTransform(RollPitchYaw(0.0, 0.5, 0.0), [0.0, 0.0, 0.0])
+    step = RigidTransform([0.01, 0.0, 0.0]) @ rolled  # a 1 cm slide and a 29 deg roll
+    T = tracker._without_weak_turns(RigidTransform(), step)
+    c = tracker.centre
+    assert np.degrees(T.rotation().ToAngleAxis().angle()) < 1.0
+    moved = (T @ c) - c
+    assert abs(moved[0] - ((step @ c) - c)[0]) < 1e-3

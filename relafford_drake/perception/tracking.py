@@ -17,7 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.common.eigen_geometry import AngleAxis
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.tree import BodyIndex
 from scipy.spatial import cKDTree
 
@@ -32,6 +33,8 @@ class Registration:
     T: RigidTransform
     rmse: float
     fitness: float
+    # The fraction of the template that was fitted (the rest not ``expected`` in view).
+    fitted: float = 1.0
 
 
 class TemplateTracker(SharedWhenCopied):
@@ -78,6 +81,35 @@ class TemplateTracker(SharedWhenCopied):
         """The template's centroid, in world, at the first frame's pose."""
         return self._points.mean(axis=0)
 
+    def _without_weak_turns(self, T_init: RigidTransform, T: RigidTransform) -> RigidTransform:
+        """The step from ``T_init`` to ``T`` less the turn in its part along the template's
+        weak motions (solution remapping, after Zhang, Kaess & Singh): a thin strip (a
+        closed laptop's base, seen as its front edge) turned about its own length moves its
+        points by no more than its thickness, and ICP rolled it 25-90 deg a frame on noise.
+        A weak slide is still taken: the ends of a long strip fix it, a little."""
+        centre, radius, weak = self._weak
+        xi = self._step_twist(T_init, T)
+        xi[:3] -= (weak.T @ (weak @ xi))[:3]
+        R0 = T_init.rotation()
+        omega = R0 @ (xi[:3] / radius)
+        angle = float(np.linalg.norm(omega))
+        R_step = (
+            RotationMatrix(AngleAxis(angle, omega / angle)) if angle > 1e-12 else RotationMatrix()
+        )
+        R = R_step @ R0
+        p_centre = (T_init @ centre) + R0 @ xi[3:]
+        return RigidTransform(R, p_centre - R @ centre)
+
+    def _step_twist(self, T_init: RigidTransform, T: RigidTransform) -> np.ndarray:
+        """The step from ``T_init`` to ``T`` as a twist (turn · radius, translation of the
+        template's centre), in the template's frame at ``T_init``."""
+        centre, radius, _ = self._weak
+        R0 = T_init.rotation()
+        w = (T.rotation() @ R0.inverse()).ToAngleAxis()
+        omega = R0.inverse() @ (w.axis() * w.angle())
+        v = R0.inverse() @ ((T @ centre) - (T_init @ centre))
+        return np.concatenate([omega * radius, v])
+
     def _slides(self, T_init: RigidTransform, T: RigidTransform, still: float = 0.005) -> bool:
         """Whether the step from ``T_init`` to ``T`` is a slide along what the template does
         not constrain (degeneracy, after Zhang, Kaess & Singh, "On degeneracy of
@@ -88,27 +120,36 @@ class TemplateTracker(SharedWhenCopied):
         microwave's track 3 cm that way while the arm approached. Such a step is not taken
         (the part stays); a real knock moves the part along what its surfaces fix too. A
         knock purely along a weak motion is missed."""
-        centre, radius, weak = self._weak
-        R0 = T_init.rotation()
-        R_step = T.rotation() @ R0.inverse()
-        w = R_step.ToAngleAxis()
-        omega = R0.inverse() @ (w.axis() * w.angle())
-        v = R0.inverse() @ ((T @ centre) - (T_init @ centre))
-        xi = np.concatenate([omega * radius, v])
+        weak = self._weak[2]
+        xi = self._step_twist(T_init, T)
         along = weak.T @ (weak @ xi)
         return bool(np.linalg.norm(along) > still and np.linalg.norm(xi - along) < still)
 
-    def register(self, current_W: np.ndarray, T_init: RigidTransform) -> Registration:
+    def register(
+        self, current_W: np.ndarray, T_init: RigidTransform, expected=None
+    ) -> Registration:
         """The motion T (template → now) that best explains ``current_W``, from ``T_init``.
 
         Coarse to fine: a first pass with a wide correspondence radius (``coarse_factor`` ×)
         captures fast motions (an object knocked several centimetres between frames), the
-        second, tight and robust, refines.
+        second, tight and robust, refines. ``expected`` (points → bool mask), where given,
+        says which template points, moved by ``T_init``, the frame can show at all: the others
+        (under the robot's hand, whose points the frame's were cleared of) are left out of
+        the fit, where they would match the edge of the hole the hand left and drag the
+        pose towards it.
         """
         import open3d as o3d
 
         reg = o3d.pipelines.registration
-        source = to_open3d(self._points)
+        points = self._points
+        fitted = 1.0
+        if expected is not None:
+            moved = points @ T_init.rotation().matrix().T + T_init.translation()
+            keep = np.asarray(expected(moved), bool)
+            fitted = float(keep.mean())
+            if keep.sum() >= 10:
+                points = points[keep]
+        source = to_open3d(points)
         target = to_open3d(voxel_downsample(current_W, self._voxel))
         target.estimate_normals(
             o3d.geometry.KDTreeSearchParamHybrid(radius=3 * self._voxel, max_nn=30)
@@ -132,9 +173,11 @@ class TemplateTracker(SharedWhenCopied):
             )
             transform = result.transformation
         T = RigidTransform(np.asarray(result.transformation))
-        if len(self._weak[2]) and self._slides(T_init, T):
-            T = T_init
-        return Registration(T=T, rmse=float(result.inlier_rmse), fitness=float(result.fitness))
+        if len(self._weak[2]):
+            T = T_init if self._slides(T_init, T) else self._without_weak_turns(T_init, T)
+        return Registration(
+            T=T, rmse=float(result.inlier_rmse), fitness=float(result.fitness), fitted=fitted
+        )
 
 
 def weak_motions(points: np.ndarray, radius: float, ratio: float = 0.02):
@@ -291,6 +334,27 @@ def seen_points(u, v, d, K: np.ndarray, X_WC: RigidTransform) -> np.ndarray:
     """The world points the camera measured at pixels (``u``, ``v``) with depths ``d``."""
     ray = np.column_stack([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], np.ones(len(u))])
     return (ray * np.asarray(d)[:, None]) @ X_WC.rotation().matrix().T + X_WC.translation()
+
+
+def hidden_by(depth: np.ndarray, K: np.ndarray, X_WC: RigidTransform, on_robot, tolerance=0.015):
+    """Points → mask of those the robot keeps the camera from seeing: on the robot itself
+    (``on_robot``: points → bool, from its joints), or behind a nearer surface on its pixel
+    that is on the robot (the arm between the camera and the part). A point behind any other
+    nearer surface still counts as seen: that surface may be the part itself, moved towards
+    the camera."""
+    depth = np.asarray(depth).reshape(depth.shape[0], depth.shape[1])
+
+    def hidden(points: np.ndarray) -> np.ndarray:
+        points = np.asarray(points, float)
+        out = np.asarray(on_robot(points), bool).copy()
+        u, v, z, ok = _pixels(points, K, X_WC, depth.shape)
+        d = depth[v, u]
+        front = np.flatnonzero(ok & np.isfinite(d) & (d > 0.0) & (d < z - tolerance))
+        if len(front):
+            out[front] |= np.asarray(on_robot(seen_points(u[front], v[front], d[front], K, X_WC)))
+        return out
+
+    return hidden
 
 
 def hidden_in_place(

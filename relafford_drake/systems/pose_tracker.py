@@ -18,6 +18,7 @@ from relafford_drake.perception.tracking import (
     arm_exclusion,
     hand_exclusion,
     held_part_follows,
+    hidden_by,
     hidden_in_place,
     link_origins,
     plausible_step,
@@ -87,6 +88,7 @@ class PoseTracker(LeafSystem):
         self._lost_after = config.lost_after
         self._max_jump = config.max_jump
         self._max_jump_deg = config.max_jump_deg
+        self._min_seen_before_hold = config.min_seen_before_hold
         self._held_test_motion = config.held_test_motion
         self._doubts_needed = config.held_doubts
         self._held_test_radius = config.held_test_radius
@@ -109,7 +111,8 @@ class PoseTracker(LeafSystem):
             n = robot.num_positions() + robot.num_velocities()
             self._robot_state = self.DeclareVectorInputPort("robot_state", n)
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
-        # (primary, anchor) ICP templates; None until perception has found the graph.
+        # (primary, anchor, whole object) ICP templates; None until perception has found the
+        # graph.
         self._templates = self.DeclareAbstractState(AbstractValue.Make(None))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -132,6 +135,9 @@ class PoseTracker(LeafSystem):
                 templates = (
                     TemplateTracker(graph.primary.points_W),
                     TemplateTracker(graph.anchor.points_W),
+                    TemplateTracker(
+                        np.concatenate([graph.primary.points_W, graph.anchor.points_W])
+                    ),
                 )
                 state.get_mutable_abstract_state(self._templates).set_value(templates)
             new = self._track(context, graph, *templates)
@@ -155,6 +161,7 @@ class PoseTracker(LeafSystem):
         graph: RelationalGraph,
         primary_tracker: TemplateTracker,
         anchor_tracker: TemplateTracker,
+        whole_tracker: TemplateTracker,
     ) -> TrackerState:
         t = context.get_time()
         prev: TrackerState = context.get_abstract_state(self._state).get_value()
@@ -176,23 +183,32 @@ class PoseTracker(LeafSystem):
         # test a held part; not otherwise.
         on_robot = self._exclusion(context, X_WE) if by_prediction or held else None
         exclude = on_robot if by_prediction else None
+        # Cropped by prediction and never held, the primary moves with the anchor (nothing
+        # else has moved it): the object is one rigid body, registered whole. The anchor's own
+        # points alone can leave a turn free (a closed laptop's base shows the camera only a
+        # strip of its front edge, which ICP rolled 25-90 deg per frame while the hand came).
+        whole = by_prediction and not prev.held_once
+        registered = whole_tracker if whole else anchor_tracker
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(
                 depth,
                 self._K,
                 X_WC,
-                anchor_tracker.points,
+                registered.points,
                 T_A_prev,
                 exclude=exclude,
-                voxel=anchor_tracker.voxel,
+                voxel=registered.voxel,
             )
         elif self._track_anchor:
             pts = part_points(
                 self._segmenter, graph.topology.anchor, None, depth, label, self._K, X_WC
             )
         if len(pts) >= self._min_anchor:
-            reg = anchor_tracker.register(pts, T_A_prev)
-            if self._accepted(reg, T_A_prev, anchor_tracker):
+            # Template points the robot hides (under the hand, behind the arm) are not fitted.
+            robot_hides = None if exclude is None else hidden_by(depth, self._K, X_WC, exclude)
+            reg = registered.register(pts, T_A_prev, expected=_not(robot_hides))
+            seen_enough = not whole or reg.fitted >= self._min_seen_before_hold
+            if seen_enough and self._accepted(reg, T_A_prev, registered):
                 T_A, rmse, anchor_visible = reg.T, reg.rmse, True
         X_WA = T_A @ graph.X_WA
 
@@ -311,3 +327,8 @@ class PoseTracker(LeafSystem):
             return hand
         q = self._robot_state.Eval(context)[: self._robot.num_positions()]
         return arm_exclusion(link_origins(self._robot, self._robot_context, q), hand)
+
+
+def _not(mask):
+    """Points → the negation of ``mask`` (points → bool), or None for None."""
+    return None if mask is None else (lambda points: ~mask(points))
