@@ -76,12 +76,15 @@ def test_a_run_result_names_the_perception_its_scenario_ran_with(capsys):
 
 @pytest.mark.parametrize("track_anchor", [True, False], ids=["tracked", "anchor_free"])
 def test_knocked_microwave_reaches_its_target_only_with_the_anchor_tracked(track_anchor):
-    """Closed loop: the microwave is shoved 14 cm sideways mid-motion. Tracking the anchor,
+    """Closed loop: the microwave is shoved 15 cm sideways mid-motion. Tracking the anchor,
     the replanner re-instantiates the manifold and the door reaches 60° ± 5°; without anchor
     tracking the plan stays where the microwave was, and the door ends well short, while the
     pipeline wrongly believes it reached the target."""
-    # The generator's own spot for the microwave (the scene this test was set up on).
-    text = "{placement: generated, tracker: {track_anchor: %s}}" % (
+    # The generator's own spot for the microwave (the scene this test was set up on). The
+    # knock comes 2 s into the motion, after the probe: a knock during the probe is taken in
+    # by the plan the probe makes from the live anchor, with no replan to count (with the
+    # scenario's 1 s it reached the target that way, replans 0).
+    text = "{placement: generated, tracker: {track_anchor: %s}, disturbance: {delay: 2.0}}" % (
         "true" if track_anchor else "false"
     )
     r = run_episode(load_scenario("microwave_disturbed", scenario_text=text, seed=0))
