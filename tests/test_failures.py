@@ -22,6 +22,17 @@ def _phases(result):
     return [p["phase"] for p in result.phases]
 
 
+def _attempts(result):
+    """The phases with a reach planned again during its approach (the part's track moved
+    past ``regrasp_distance``: on this microwave the whole-object track steps 4 cm once as
+    the arm passes) counted once: these tests are of what follows each reach."""
+    out = []
+    for phase in _phases(result):
+        if not (phase == "reach" and out and out[-1] == "reach"):
+            out.append(phase)
+    return out
+
+
 def test_perception_failed_when_the_instructions_object_is_not_in_the_scene():
     # "the fridge" on the microwave, with a segmenter that knows object categories (the
     # label-image oracle stands in for one): no "refrigerator body" to find, rather than
@@ -52,7 +63,7 @@ def test_grasp_failed_when_the_cup_cannot_seal():
     assert r.failure_reason.startswith("grasp_failed")
     tries = _phases(r).count("grasp")
     assert tries >= 2 and f"({tries} grasp candidates)" in r.failure_reason
-    assert _phases(r) == ["perceive"] + ["reach", "grasp"] * tries + ["failed"]
+    assert _attempts(r) == ["perceive"] + ["reach", "grasp"] * tries + ["failed"]
 
 
 def test_grasp_lost_when_the_seal_tears_during_execution():
@@ -60,7 +71,7 @@ def test_grasp_lost_when_the_seal_tears_during_execution():
     # so the cup may have held something else; each grasp candidate is tried, then it fails.
     _, r = _run("{suction: {max_force: 3.0}}")
     assert r.sequencer_failure.startswith("grasp_lost: vacuum dropped far from the target")
-    phases = _phases(r)
+    phases = _attempts(r)
     assert phases[:5] == ["perceive", "reach", "grasp", "execute", "release"]
     assert phases[-3:] == ["execute", "release", "failed"]
     assert f"({phases.count('grasp')} grasp candidates)" in r.sequencer_failure
