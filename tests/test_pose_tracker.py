@@ -531,28 +531,49 @@ def test_what_the_robot_hides_is_left_out_of_the_registration(calib):
     assert np.linalg.norm(kept.T.translation()) < 1e-3
 
 
+def _closed_laptop(offset=(0.0, 0.0, 0.0)):
+    """The floor and a closed laptop: its base (the anchor, labelled as the body) under a lid
+    (the primary, labelled as the handle) that covers all but a 1 cm strip of it."""
+    from synthetic_rgbd import FLOOR_LABEL, Box
+
+    floor = Box(np.array([-2.0, -2.0, -0.05]), np.array([3.0, 2.0, 0.0]), FLOOR_LABEL)
+    base = Box(np.array([0.60, -0.17, 0.0]), np.array([0.90, 0.17, 0.010]), BODY_LABEL)
+    lid = Box(np.array([0.603, -0.167, 0.010]), np.array([0.90, 0.167, 0.020]), 2)
+    return [floor, base.moved(offset), lid.moved(offset)]
+
+
 @pytest.mark.parametrize("hidden_fraction", [0.3, 0.7])
-def test_before_the_hold_an_object_the_robot_mostly_hides_keeps_its_pose(
-    calib, perception, hidden_fraction
-):
-    """Never held, the object is registered only while the robot leaves at least half of it
-    in view (``min_seen_before_hold``): with 70% of it behind the arm, a frame that shows it
-    3 cm away keeps the last pose (unseen, not lost); with 30%, the knock is followed."""
+def test_before_the_hold_an_object_the_robot_mostly_hides_keeps_its_pose(calib, hidden_fraction):
+    """Never held, a closed laptop is registered whole, and only while the robot leaves at
+    least half of it in view (``min_seen_before_hold``): with 70% of it behind the arm, a
+    frame that shows it 3 cm away keeps the last pose (unseen, not lost); with 30%, the knock
+    is followed."""
+    depth, label = render(_closed_laptop(), calib)
+    topology = resolve_topology("open the microwave door")[0]
+    graph = build_relational_graph(
+        topology,
+        LabelImageSegmenter(PART_LABELS),
+        None,
+        depth,
+        label,
+        calib.intrinsics(),
+        calib.X_PC,
+    )
     tracker = make_tracker(calib, _FirstFrameOnly())
-    context = new_context(tracker, perception)
+    context = new_context(tracker, PerceptionState(graph=graph, attempts=1))
     far_hand = RigidTransform([0.0, -1.0, 2.0])
-    s0 = step(tracker, context, calib, 0.0, microwave_scene(), X_WE=far_hand)
-    y_cut = BODY_HI[1] - hidden_fraction * (BODY_HI[1] - BODY_LO[1])
+    s0 = step(tracker, context, calib, 0.0, _closed_laptop(), X_WE=far_hand)
+    y_cut = 0.17 - hidden_fraction * 0.34
     # The robot's self-filter (from its joints) says the points beyond y_cut are on the arm.
     tracker._exclusion = lambda context, X_WE: lambda p: p[:, 1] > y_cut
-    s1 = step(tracker, context, calib, 0.1, microwave_scene(offset=SHIFT), X_WE=far_hand)
+    s1 = step(tracker, context, calib, 0.1, _closed_laptop(offset=SHIFT), X_WE=far_hand)
     assert not s1.lost
     if hidden_fraction > 0.5:
         assert not s1.poses.anchor_visible
         assert s1.poses.X_WA.IsNearlyEqualTo(s0.poses.X_WA, 1e-9)
     else:
         assert s1.poses.anchor_visible
-        d, _ = motion(s1.poses.X_WA, perception.graph.X_WA)
+        d, _ = motion(s1.poses.X_WA, graph.X_WA)
         assert np.linalg.norm(d - SHIFT) < 5e-3, d
 
 

@@ -67,6 +67,12 @@ class TemplateTracker(SharedWhenCopied):
         self._weak = weak_motions(points, 3 * voxel)
 
     @property
+    def degenerate(self) -> bool:
+        """Whether the template leaves some rigid motion free (``weak_motions``): a plane, a
+        strip, a cylinder."""
+        return bool(len(self._weak[2]))
+
+    @property
     def voxel(self) -> float:
         """The voxel (m) the template and each frame's points are downsampled to."""
         return self._voxel

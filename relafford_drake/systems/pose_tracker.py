@@ -184,10 +184,18 @@ class PoseTracker(LeafSystem):
         on_robot = self._exclusion(context, X_WE) if by_prediction or held else None
         exclude = on_robot if by_prediction else None
         # Cropped by prediction and never held, the primary moves with the anchor (nothing
-        # else has moved it): the object is one rigid body, registered whole. The anchor's own
-        # points alone can leave a turn free (a closed laptop's base shows the camera only a
-        # strip of its front edge, which ICP rolled 25-90 deg per frame while the hand came).
-        whole = by_prediction and not prev.held_once
+        # else has moved it): where the anchor shows less of itself than the part does and
+        # its points leave a motion free, the object is registered whole, as one rigid body
+        # (a closed laptop's base shows the camera only a strip of its front edge under the
+        # lid, which ICP rolled 25-90 deg per frame while the hand came). An anchor larger
+        # than its part is registered alone: the test microwave registered whole with its
+        # handle stepped 4 cm as the arm passed in front, and its first two grasps missed.
+        whole = (
+            by_prediction
+            and not prev.held_once
+            and anchor_tracker.degenerate
+            and len(anchor_tracker.points) < len(primary_tracker.points)
+        )
         registered = whole_tracker if whole else anchor_tracker
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(
