@@ -24,8 +24,7 @@ def _phases(result):
 
 def _attempts(result):
     """The phases with a reach planned again during its approach (the part's track moved
-    past ``regrasp_distance``: on this microwave the whole-object track steps 4 cm once as
-    the arm passes) counted once: these tests are of what follows each reach."""
+    past ``regrasp_distance``) counted once: these tests are of what follows each reach."""
     out = []
     for phase in _phases(result):
         if not (phase == "reach" and out and out[-1] == "reach"):
