@@ -389,34 +389,43 @@ def _body_template(calib):
     return depth_to_points(depth, calib.intrinsics(), calib.X_PC, mask=label == BODY_LABEL)
 
 
-def test_an_anchor_behind_the_arm_is_hidden_in_place_and_one_that_left_is_gone(calib):
+def _slab_before_the_body(calib):
+    """A slab halfway between the camera and the body, across the whole body's image, and
+    points → whether they are inside it (the robot's self-filter, standing in for the arm)."""
     from synthetic_rgbd import Box
 
-    from relafford_drake.perception.tracking import hidden_in_place
-
-    template, K, X_WC = _body_template(calib), calib.intrinsics(), calib.X_PC
-    # A slab halfway between the camera and the body, across the whole body's image.
-    c, o = 0.5 * (BODY_LO + BODY_HI), X_WC.translation()
+    c, o = 0.5 * (BODY_LO + BODY_HI), calib.X_PC.translation()
     mid = o + 0.5 * (c - o)
     slab = Box(mid - [0.15, 0.4, 0.4], mid + [0.15, 0.4, 0.4], 9)
 
     def inside_slab(p):
         return np.all((p >= slab.lo - 1e-3) & (p <= slab.hi + 1e-3), axis=1)
 
-    def nothing(p):
-        return np.zeros(len(p), bool)
+    return slab, inside_slab
+
+
+def _nothing(p):
+    return np.zeros(len(p), bool)
+
+
+def test_an_anchor_behind_the_arm_is_hidden_in_place_and_one_that_left_is_gone(calib):
+
+    from relafford_drake.perception.tracking import hidden_in_place
+
+    template, K, X_WC = _body_template(calib), calib.intrinsics(), calib.X_PC
+    slab, inside_slab = _slab_before_the_body(calib)
 
     def frame(boxes):
         return render(boxes, calib)[0]
 
     same = RigidTransform()
     # Seen where it was.
-    assert hidden_in_place(frame(microwave_scene()), K, X_WC, template, same, occluders=nothing)
+    assert hidden_in_place(frame(microwave_scene()), K, X_WC, template, same, occluders=_nothing)
     # Behind a surface known to be the robot (its joints): hidden, not lost.
     behind = frame([*microwave_scene(), slab])
     assert hidden_in_place(behind, K, X_WC, template, same, occluders=inside_slab)
     # The same surface unexplained (the part itself, moved towards the camera): gone.
-    assert not hidden_in_place(behind, K, X_WC, template, same, occluders=nothing)
+    assert not hidden_in_place(behind, K, X_WC, template, same, occluders=_nothing)
     # Free space where it was (the body left): gone.
     gone = frame(microwave_scene(with_body=False))
     assert not hidden_in_place(gone, K, X_WC, template, same, occluders=inside_slab)
@@ -449,20 +458,22 @@ def test_an_anchor_hidden_by_the_hand_is_not_lost(calib, segmenter, perception):
     assert s.lost
 
 
-def test_a_part_never_held_is_registered_with_its_anchor_as_one_body(calib):
-    """A closed laptop: the lid (primary) covers its base (anchor) but for a 1 cm strip of the
-    base's front and side faces. Alone, that strip leaves the turn about its length to the
-    noise (on a real laptop ICP rolled it 25-90 deg per frame while the hand came); cropped by
-    prediction and never held, the lid moves with its base, and the two registered as one
-    body keep still on 20 noisy frames of a still object."""
+def _closed_laptop(offset=(0.0, 0.0, 0.0)):
+    """The floor and a closed laptop: its base (the anchor, labelled as the body) under a lid
+    (the primary, labelled as the handle) that covers all but a 1 cm strip of it."""
     from synthetic_rgbd import FLOOR_LABEL, Box
 
     floor = Box(np.array([-2.0, -2.0, -0.05]), np.array([3.0, 2.0, 0.0]), FLOOR_LABEL)
     base = Box(np.array([0.60, -0.17, 0.0]), np.array([0.90, 0.17, 0.010]), BODY_LABEL)
     lid = Box(np.array([0.603, -0.167, 0.010]), np.array([0.90, 0.167, 0.020]), 2)
-    depth, label = render([floor, base, lid], calib)
+    return [floor, base.moved(offset), lid.moved(offset)]
+
+
+def _closed_laptop_graph(calib):
+    """The relational graph of ``_closed_laptop``'s frame, from the label image."""
+    depth, label = render(_closed_laptop(), calib)
     topology = resolve_topology("open the microwave door")[0]
-    graph = build_relational_graph(
+    return build_relational_graph(
         topology,
         LabelImageSegmenter(PART_LABELS),
         None,
@@ -471,6 +482,16 @@ def test_a_part_never_held_is_registered_with_its_anchor_as_one_body(calib):
         calib.intrinsics(),
         calib.X_PC,
     )
+
+
+def test_a_part_never_held_is_registered_with_its_anchor_as_one_body(calib):
+    """A closed laptop: the lid (primary) covers its base (anchor) but for a 1 cm strip of the
+    base's front and side faces. Alone, that strip leaves the turn about its length to the
+    noise (on a real laptop ICP rolled it 25-90 deg per frame while the hand came); cropped by
+    prediction and never held, the lid moves with its base, and the two registered as one
+    body keep still on 20 noisy frames of a still object."""
+    depth, label = render(_closed_laptop(), calib)
+    graph = _closed_laptop_graph(calib)
     assert len(graph.anchor.points_W) < len(graph.primary.points_W) / 5  # a strip
     tracker = make_tracker(calib, _FirstFrameOnly())
     context = new_context(tracker, PerceptionState(graph=graph, attempts=1))
@@ -496,24 +517,14 @@ def test_what_the_robot_hides_is_left_out_of_the_registration(calib):
     pixel) are left out of the fit; a point behind a nearer surface that is not the robot
     counts as seen (that surface may be the part, moved towards the camera). Left in, the
     hidden half of a template matched what lay under the hand and pulled the pose there."""
-    from synthetic_rgbd import Box
 
     from relafford_drake.perception.tracking import TemplateTracker, hidden_by
 
     template, K, X_WC = _body_template(calib), calib.intrinsics(), calib.X_PC
-    c, o = 0.5 * (BODY_LO + BODY_HI), X_WC.translation()
-    mid = o + 0.5 * (c - o)
-    slab = Box(mid - [0.15, 0.4, 0.4], mid + [0.15, 0.4, 0.4], 9)
-
-    def inside_slab(p):
-        return np.all((p >= slab.lo - 1e-3) & (p <= slab.hi + 1e-3), axis=1)
-
-    def nothing(p):
-        return np.zeros(len(p), bool)
-
+    slab, inside_slab = _slab_before_the_body(calib)
     behind = render([*microwave_scene(), slab], calib)[0]
     assert hidden_by(behind, K, X_WC, inside_slab)(template).all()
-    assert not hidden_by(behind, K, X_WC, nothing)(template).any()
+    assert not hidden_by(behind, K, X_WC, _nothing)(template).any()
     in_view = render(microwave_scene(), calib)[0]
     assert not hidden_by(in_view, K, X_WC, inside_slab)(template).any()
     assert hidden_by(in_view, K, X_WC, lambda p: p[:, 1] > 0.0)(template).any()
@@ -531,34 +542,13 @@ def test_what_the_robot_hides_is_left_out_of_the_registration(calib):
     assert np.linalg.norm(kept.T.translation()) < 1e-3
 
 
-def _closed_laptop(offset=(0.0, 0.0, 0.0)):
-    """The floor and a closed laptop: its base (the anchor, labelled as the body) under a lid
-    (the primary, labelled as the handle) that covers all but a 1 cm strip of it."""
-    from synthetic_rgbd import FLOOR_LABEL, Box
-
-    floor = Box(np.array([-2.0, -2.0, -0.05]), np.array([3.0, 2.0, 0.0]), FLOOR_LABEL)
-    base = Box(np.array([0.60, -0.17, 0.0]), np.array([0.90, 0.17, 0.010]), BODY_LABEL)
-    lid = Box(np.array([0.603, -0.167, 0.010]), np.array([0.90, 0.167, 0.020]), 2)
-    return [floor, base.moved(offset), lid.moved(offset)]
-
-
 @pytest.mark.parametrize("hidden_fraction", [0.3, 0.7])
 def test_before_the_hold_an_object_the_robot_mostly_hides_keeps_its_pose(calib, hidden_fraction):
     """Never held, a closed laptop is registered whole, and only while the robot leaves at
     least half of it in view (``min_seen_before_hold``): with 70% of it behind the arm, a
     frame that shows it 3 cm away keeps the last pose (unseen, not lost); with 30%, the knock
     is followed."""
-    depth, label = render(_closed_laptop(), calib)
-    topology = resolve_topology("open the microwave door")[0]
-    graph = build_relational_graph(
-        topology,
-        LabelImageSegmenter(PART_LABELS),
-        None,
-        depth,
-        label,
-        calib.intrinsics(),
-        calib.X_PC,
-    )
+    graph = _closed_laptop_graph(calib)
     tracker = make_tracker(calib, _FirstFrameOnly())
     context = new_context(tracker, PerceptionState(graph=graph, attempts=1))
     far_hand = RigidTransform([0.0, -1.0, 2.0])

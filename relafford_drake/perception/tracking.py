@@ -17,12 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.tree import BodyIndex
 from scipy.spatial import cKDTree
 
 from relafford_drake.graph import SharedWhenCopied
+from relafford_drake.kinematics.se3 import so3_exp
 from relafford_drake.perception.pointcloud import to_open3d, voxel_downsample
 
 
@@ -97,12 +97,7 @@ class TemplateTracker(SharedWhenCopied):
         xi = self._step_twist(T_init, T)
         xi[:3] -= (weak.T @ (weak @ xi))[:3]
         R0 = T_init.rotation()
-        omega = R0 @ (xi[:3] / radius)
-        angle = float(np.linalg.norm(omega))
-        R_step = (
-            RotationMatrix(AngleAxis(angle, omega / angle)) if angle > 1e-12 else RotationMatrix()
-        )
-        R = R_step @ R0
+        R = RotationMatrix(so3_exp(R0 @ (xi[:3] / radius))) @ R0
         p_centre = (T_init @ centre) + R0 @ xi[3:]
         return RigidTransform(R, p_centre - R @ centre)
 

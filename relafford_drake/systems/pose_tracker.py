@@ -111,8 +111,8 @@ class PoseTracker(LeafSystem):
             n = robot.num_positions() + robot.num_velocities()
             self._robot_state = self.DeclareVectorInputPort("robot_state", n)
         self._state = self.DeclareAbstractState(AbstractValue.Make(TrackerState()))
-        # (primary, anchor, whole object) ICP templates; None until perception has found the
-        # graph.
+        # (primary, anchor, whole object or None) ICP templates; None until perception has
+        # found the graph.
         self._templates = self.DeclareAbstractState(AbstractValue.Make(None))
         self.DeclarePeriodicUnrestrictedUpdateEvent(config.period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)  # for unit tests
@@ -132,16 +132,28 @@ class PoseTracker(LeafSystem):
         with self._latency.time("tracking"):
             templates = context.get_abstract_state(self._templates).get_value()
             if templates is None:
-                templates = (
-                    TemplateTracker(graph.primary.points_W),
-                    TemplateTracker(graph.anchor.points_W),
-                    TemplateTracker(
-                        np.concatenate([graph.primary.points_W, graph.anchor.points_W])
-                    ),
-                )
+                primary = TemplateTracker(graph.primary.points_W)
+                anchor = TemplateTracker(graph.anchor.points_W)
+                templates = (primary, anchor, self._whole_template(graph, primary, anchor))
                 state.get_mutable_abstract_state(self._templates).set_value(templates)
             new = self._track(context, graph, *templates)
         state.get_mutable_abstract_state(self._state).set_value(new)
+
+    def _whole_template(self, graph, primary: TemplateTracker, anchor: TemplateTracker):
+        """The primary's and the anchor's points as one template, registered until the cup
+        first holds the part, where that is needed (else None). Cropped by prediction and
+        never held, the primary moves with the anchor (nothing else has moved it): where the
+        anchor shows less of itself than the part does and its points leave a motion free,
+        the object is registered whole, as one rigid body (a closed laptop's base shows the
+        camera only a strip of its front edge under the lid, which ICP rolled 25-90 deg per
+        frame while the hand came). An anchor larger than its part is registered alone: the
+        test microwave registered whole with its handle stepped 4 cm as the arm passed in
+        front, and its first two grasps missed."""
+        if not (
+            self._by_prediction and anchor.degenerate and len(anchor.points) < len(primary.points)
+        ):
+            return None
+        return TemplateTracker(np.concatenate([graph.primary.points_W, graph.anchor.points_W]))
 
     def _accepted(self, reg, T_prev: RigidTransform, tracker: TemplateTracker) -> bool:
         """A registration is taken when it fits (RMSE, fitness) and its step from the last
@@ -161,7 +173,7 @@ class PoseTracker(LeafSystem):
         graph: RelationalGraph,
         primary_tracker: TemplateTracker,
         anchor_tracker: TemplateTracker,
-        whole_tracker: TemplateTracker,
+        whole_tracker: TemplateTracker | None,
     ) -> TrackerState:
         t = context.get_time()
         prev: TrackerState = context.get_abstract_state(self._state).get_value()
@@ -183,19 +195,8 @@ class PoseTracker(LeafSystem):
         # test a held part; not otherwise.
         on_robot = self._exclusion(context, X_WE) if by_prediction or held else None
         exclude = on_robot if by_prediction else None
-        # Cropped by prediction and never held, the primary moves with the anchor (nothing
-        # else has moved it): where the anchor shows less of itself than the part does and
-        # its points leave a motion free, the object is registered whole, as one rigid body
-        # (a closed laptop's base shows the camera only a strip of its front edge under the
-        # lid, which ICP rolled 25-90 deg per frame while the hand came). An anchor larger
-        # than its part is registered alone: the test microwave registered whole with its
-        # handle stepped 4 cm as the arm passed in front, and its first two grasps missed.
-        whole = (
-            by_prediction
-            and not prev.held_once
-            and anchor_tracker.degenerate
-            and len(anchor_tracker.points) < len(primary_tracker.points)
-        )
+        # Never held, the object is registered whole where that is needed (_whole_template).
+        whole = whole_tracker is not None and not prev.held_once
         registered = whole_tracker if whole else anchor_tracker
         if self._track_anchor and by_prediction:
             pts = predicted_part_points(
